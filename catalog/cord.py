@@ -1,0 +1,80 @@
+"""A cord as the solver uses it: curves, limits and mass, ready to evaluate.
+
+:class:`Cord` is the runtime form of a catalogue entry (built-in or a user's).
+The file format and its validation live in :mod:`catalog.schema`; this class
+only holds checked data and answers the solver's questions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from catalog.curves import ForceCurve
+
+#: Working window recommended by cord makers (the paper, "Dynamic System Description").
+DEFAULT_MIN_ELONGATION = 0.20
+DEFAULT_MAX_ELONGATION = 0.80
+#: Never stretch a cord past 100 % (the paper).
+DEFAULT_STRAIN_LIMIT = 1.0
+
+
+@dataclass(frozen=True)
+class Cord:
+    """One cord type: the force of a single cord against strain, and its limits.
+
+    ``temperature_coefficient_per_k`` is the relative change of force per
+    kelvin above ``reference_temperature_c`` (None: unknown, no correction).
+    """
+
+    id: str
+    loading: ForceCurve
+    name: str = ""
+    manufacturer: str = ""
+    diameter_mm: float | None = None
+    unloading: ForceCurve | None = None
+    min_elongation: float = DEFAULT_MIN_ELONGATION
+    max_elongation: float = DEFAULT_MAX_ELONGATION
+    strain_limit: float = DEFAULT_STRAIN_LIMIT
+    rated_load_n: float | None = None
+    breaking_load_n: float | None = None
+    mass_kg_per_m: float | None = None
+    temperature_coefficient_per_k: float | None = None
+    reference_temperature_c: float = 20.0
+    builtin: bool = False
+    sources: dict[str, dict[str, str]] = field(default_factory=dict)
+
+    @property
+    def launch_branch(self) -> str:
+        """``unloading`` where the cord has that branch (the launch unloads it), else ``loading``."""
+        return "unloading" if self.unloading is not None else "loading"
+
+    def force_scale(self, temperature_c: float | None = None, derating: float = 1.0) -> float:
+        """Factor on the catalogue force for temperature [°C] and an ageing derating [-]."""
+        if not 0 < derating <= 1.5:
+            raise ValueError(f"cord {self.id}: derating factor must lie in (0, 1.5], got {derating}")
+        scale = derating
+        if temperature_c is not None and self.temperature_coefficient_per_k is not None:
+            scale *= 1.0 + self.temperature_coefficient_per_k * (temperature_c - self.reference_temperature_c)
+        if scale <= 0:
+            raise ValueError(f"cord {self.id}: temperature {temperature_c} °C gives a non-positive force")
+        return scale
+
+    def launch_curve(self) -> ForceCurve:
+        """The branch the launch runs on, unscaled."""
+        return self.unloading if self.unloading is not None else self.loading
+
+    def window(self, min_elongation: float | None = None, max_elongation: float | None = None) -> tuple[float, float]:
+        """The tighter of a request's window and the cord's own [-], inside the curve's data."""
+        curve = self.launch_curve()
+        lo = max(self.min_elongation, min_elongation if min_elongation is not None else self.min_elongation,
+                 curve.strain_min)
+        hi = min(self.max_elongation, max_elongation if max_elongation is not None else self.max_elongation,
+                 curve.strain_max, self.strain_limit)
+        return lo, hi
+
+    def temperature_note(self, temperature_c: float | None) -> str | None:
+        """Say when a temperature was given but the cord has no coefficient to apply it."""
+        if temperature_c is not None and self.temperature_coefficient_per_k is None:
+            return (f"cord {self.id}: no stiffness temperature coefficient is known; "
+                    f"the catalogue force is used unchanged at {temperature_c:g} °C")
+        return None

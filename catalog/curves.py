@@ -1,0 +1,261 @@
+"""Force–strain curve of one cord, evaluated numerically and symbolically.
+
+A curve is a piecewise cubic in strain ``ε`` [-] giving the force of one cord
+[N]. Linear curves are one segment; tabulated points are joined by the
+monotone piecewise-cubic Hermite interpolant (PCHIP, Fritsch–Carlson slopes
+with the three-point end rule, as in SciPy's ``PchipInterpolator``), which is
+C¹ and never overshoots the data: smooth enough for IPOPT, monotone wherever
+the data are.
+
+One definition, two evaluators: the break points and the polynomial
+coefficients are the curve. :meth:`ForceCurve.force_n` evaluates them with
+numpy and refuses strains outside the data; :func:`piecewise_cubic_symbolic`
+evaluates the same coefficients in CasADi (continued linearly beyond the data
+so an optimiser may probe there; the constraints keep solutions inside).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+#: Strains within this distance of the data range count as inside it [-].
+RANGE_TOLERANCE = 1e-9
+
+
+class CurveRangeError(ValueError):
+    """A curve was asked for a force outside the strain range of its data."""
+
+    def __init__(self, strain: float, strain_min: float, strain_max: float):
+        self.strain = float(strain)
+        self.strain_min = float(strain_min)
+        self.strain_max = float(strain_max)
+        side = "below" if strain < strain_min else "above"
+        gap = (strain_min - strain) if strain < strain_min else (strain - strain_max)
+        super().__init__(
+            f"strain {strain:.4f} is {side} the curve's data range "
+            f"[{strain_min:.4f}, {strain_max:.4f}] by {gap:.4f}; the curve is not "
+            "extrapolated: change the cord length or roller setting, or supply data there"
+        )
+
+
+def pchip_slopes(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Node slopes [N per unit strain] of the monotone cubic Hermite interpolant.
+
+    Interior: weighted harmonic mean of the neighbouring secants (zero where
+    they change sign). Ends: the shape-preserving three-point formula.
+    """
+    h = np.diff(x)
+    delta = np.diff(y) / h
+    if len(x) == 2:
+        return np.array([delta[0], delta[0]])
+    slopes = np.zeros_like(y)
+    for k in range(1, len(x) - 1):
+        if delta[k - 1] * delta[k] <= 0.0:
+            slopes[k] = 0.0
+        else:
+            w1 = 2.0 * h[k] + h[k - 1]
+            w2 = h[k] + 2.0 * h[k - 1]
+            slopes[k] = (w1 + w2) / (w1 / delta[k - 1] + w2 / delta[k])
+    slopes[0] = _end_slope(h[0], h[1], delta[0], delta[1])
+    slopes[-1] = _end_slope(h[-1], h[-2], delta[-1], delta[-2])
+    return slopes
+
+
+def _end_slope(h0: float, h1: float, d0: float, d1: float) -> float:
+    slope = ((2.0 * h0 + h1) * d0 - h0 * d1) / (h0 + h1)
+    if np.sign(slope) != np.sign(d0):
+        return 0.0
+    if np.sign(d0) != np.sign(d1) and abs(slope) > abs(3.0 * d0):
+        return 3.0 * d0
+    return slope
+
+
+@dataclass(frozen=True)
+class ForceCurve:
+    """Force of one cord [N] against strain [-], as a piecewise cubic.
+
+    ``breakpoints`` has K+1 increasing strains; ``coefficients`` has shape
+    (K, 4): on segment k, ``F = c0 + c1·h + c2·h² + c3·h³`` with
+    ``h = ε − breakpoints[k]``.
+    """
+
+    breakpoints: np.ndarray
+    coefficients: np.ndarray
+
+    def __post_init__(self) -> None:
+        bp = np.asarray(self.breakpoints, dtype=float)
+        cf = np.asarray(self.coefficients, dtype=float).reshape(-1, 4)
+        if bp.ndim != 1 or len(bp) != len(cf) + 1 or len(cf) < 1:
+            raise ValueError("a curve needs K+1 break points for K cubic segments (K >= 1)")
+        if np.any(np.diff(bp) <= 0):
+            raise ValueError("curve break points must be strictly increasing")
+        object.__setattr__(self, "breakpoints", bp)
+        object.__setattr__(self, "coefficients", cf)
+
+    # -- construction -----------------------------------------------------
+    @classmethod
+    def linear(cls, force_at_zero_n: float, force_per_unit_strain_n: float,
+               strain_min: float = 0.0, strain_max: float = 1.0) -> "ForceCurve":
+        """``F = force_at_zero_n + force_per_unit_strain_n · ε`` on [strain_min, strain_max]."""
+        f_lo = force_at_zero_n + force_per_unit_strain_n * strain_min
+        return cls(np.array([strain_min, strain_max]),
+                   np.array([[f_lo, force_per_unit_strain_n, 0.0, 0.0]]))
+
+    @classmethod
+    def from_points(cls, strain, force_n) -> "ForceCurve":
+        """Monotone cubic (PCHIP) through tabulated points (strain [-], force [N])."""
+        x = np.asarray(strain, dtype=float)
+        y = np.asarray(force_n, dtype=float)
+        if x.ndim != 1 or x.shape != y.shape or len(x) < 2:
+            raise ValueError("a tabulated curve needs at least two (strain, force) points of equal count")
+        if np.any(np.diff(x) <= 0):
+            raise ValueError("strain points must be strictly increasing")
+        m = pchip_slopes(x, y)
+        h = np.diff(x)
+        delta = np.diff(y) / h
+        c2 = (3.0 * delta - 2.0 * m[:-1] - m[1:]) / h
+        c3 = (m[:-1] + m[1:] - 2.0 * delta) / h**2
+        return cls(x, np.column_stack([y[:-1], m[:-1], c2, c3]))
+
+    # -- properties ---------------------------------------------------------
+    @property
+    def segment_count(self) -> int:
+        return len(self.coefficients)
+
+    @property
+    def strain_min(self) -> float:
+        return float(self.breakpoints[0])
+
+    @property
+    def strain_max(self) -> float:
+        return float(self.breakpoints[-1])
+
+    def end_slopes(self) -> tuple[float, float]:
+        """dF/dε [N] at the first and last break point (used to continue the curve)."""
+        c_first = self.coefficients[0]
+        c_last = self.coefficients[-1]
+        h = self.breakpoints[-1] - self.breakpoints[-2]
+        return float(c_first[1]), float(c_last[1] + 2 * c_last[2] * h + 3 * c_last[3] * h**2)
+
+    def scaled(self, factor: float) -> "ForceCurve":
+        """The same curve with every force multiplied by ``factor`` (temperature, ageing)."""
+        if not factor > 0:
+            raise ValueError(f"force scale factor must be positive, got {factor}")
+        return ForceCurve(self.breakpoints, self.coefficients * factor)
+
+    def contains(self, strain: float) -> bool:
+        return self.strain_min - RANGE_TOLERANCE <= strain <= self.strain_max + RANGE_TOLERANCE
+
+    def check_range(self, strain: float) -> None:
+        """Raise :class:`CurveRangeError` unless ``strain`` lies within the data."""
+        if not self.contains(strain):
+            raise CurveRangeError(strain, self.strain_min, self.strain_max)
+
+    # -- numeric evaluation -------------------------------------------------
+    def _segments(self, eps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        k = np.clip(np.searchsorted(self.breakpoints, eps, side="right") - 1, 0, self.segment_count - 1)
+        return k, eps - self.breakpoints[k]
+
+    def force_n(self, strain):
+        """Force of one cord [N] at ``strain`` [-]; raises outside the data."""
+        eps = np.asarray(strain, dtype=float)
+        lo, hi = float(np.min(eps)), float(np.max(eps))
+        self.check_range(lo)
+        self.check_range(hi)
+        eps_c = np.clip(eps, self.strain_min, self.strain_max)
+        k, h = self._segments(eps_c)
+        c = self.coefficients[k]
+        f = c[..., 0] + h * (c[..., 1] + h * (c[..., 2] + h * c[..., 3]))
+        return float(f) if np.ndim(strain) == 0 else f
+
+    def stiffness_n(self, strain):
+        """dF/dε of one cord [N per unit strain]; raises outside the data."""
+        eps = np.asarray(strain, dtype=float)
+        self.check_range(float(np.min(eps)))
+        self.check_range(float(np.max(eps)))
+        k, h = self._segments(np.clip(eps, self.strain_min, self.strain_max))
+        c = self.coefficients[k]
+        d = c[..., 1] + h * (2 * c[..., 2] + 3 * h * c[..., 3])
+        return float(d) if np.ndim(strain) == 0 else d
+
+    def antiderivative_n(self, strain):
+        """∫ F dε [N] from the first break point to ``strain``; raises outside the data."""
+        eps = np.atleast_1d(np.asarray(strain, dtype=float))
+        self.check_range(float(np.min(eps)))
+        self.check_range(float(np.max(eps)))
+        c = self.coefficients
+        widths = np.diff(self.breakpoints)
+        full = c[:, 0] * widths + c[:, 1] * widths**2 / 2 + c[:, 2] * widths**3 / 3 + c[:, 3] * widths**4 / 4
+        cumulative = np.concatenate([[0.0], np.cumsum(full)])
+        k, h = self._segments(np.clip(eps, self.strain_min, self.strain_max))
+        ck = c[k]
+        part = ck[:, 0] * h + ck[:, 1] * h**2 / 2 + ck[:, 2] * h**3 / 3 + ck[:, 3] * h**4 / 4
+        out = cumulative[k] + part
+        return float(out[0]) if np.ndim(strain) == 0 else out
+
+    def work_per_unit_length_n(self, strain_low: float, strain_high: float) -> float:
+        """∫ F dε [N] between two strains; times the un-stretched length [m] gives joules."""
+        return float(self.antiderivative_n(strain_high) - self.antiderivative_n(strain_low))
+
+    def is_increasing(self, samples: int = 64) -> bool:
+        """True where the force rises with strain across the whole data range."""
+        eps = np.linspace(self.strain_min, self.strain_max, samples * self.segment_count + 1)
+        return bool(np.all(self.stiffness_n(eps) > 0.0))
+
+    # -- symbolic evaluation -------------------------------------------------
+    def parameter_vector(self, segment_slots: int) -> np.ndarray:
+        """Flat numeric vector for :func:`piecewise_cubic_symbolic` with ``segment_slots`` segments.
+
+        Unused slots repeat the last segment's continuation beyond the data, so
+        a curve with fewer segments fits an NLP built for more.
+        """
+        if segment_slots < self.segment_count:
+            raise ValueError(f"curve has {self.segment_count} segments, slots for {segment_slots}")
+        bp = list(self.breakpoints)
+        cf = [list(row) for row in self.coefficients]
+        slope_lo, slope_hi = self.end_slopes()
+        f_hi = float(self.force_n(self.strain_max))
+        while len(cf) < segment_slots:
+            # A zero-width padding segment would divide nothing but must keep
+            # break points ordered: place it just past the end with the linear
+            # continuation, identical to what follows it.
+            bp.append(bp[-1] + 1e-6)
+            cf.append([f_hi + slope_hi * (bp[-2] - self.strain_max), slope_hi, 0.0, 0.0])
+        return np.concatenate([np.asarray(bp), np.asarray(cf).ravel(), [slope_lo, slope_hi]])
+
+
+def curve_parameter_count(segment_slots: int) -> int:
+    """Length of :meth:`ForceCurve.parameter_vector` for ``segment_slots`` segments."""
+    return (segment_slots + 1) + 4 * segment_slots + 2
+
+
+def piecewise_cubic_symbolic(strain, parameters, segment_slots: int):
+    """CasADi expression of the curve whose :meth:`~ForceCurve.parameter_vector` is ``parameters``.
+
+    Inside the data it equals :meth:`ForceCurve.force_n`; beyond it the curve
+    is continued linearly with its end slopes (C¹), so an optimiser's trial
+    points stay finite and monotone.
+    """
+    K = segment_slots
+    bp = [parameters[i] for i in range(K + 1)]
+    coef = [[parameters[K + 1 + 4 * k + j] for j in range(4)] for k in range(K)]
+    slope_lo = parameters[K + 1 + 4 * K]
+    slope_hi = parameters[K + 2 + 4 * K]
+
+    def cubic(k):
+        h = strain - bp[k]
+        c = coef[k]
+        return c[0] + h * (c[1] + h * (c[2] + h * c[3]))
+
+    # Beyond the last break point: linear continuation from the last segment's end value.
+    hK = bp[K] - bp[K - 1]
+    cK = coef[K - 1]
+    f_end = cK[0] + hK * (cK[1] + hK * (cK[2] + hK * cK[3]))
+    value = f_end + slope_hi * (strain - bp[K])
+    for k in range(K - 1, -1, -1):
+        value = ca.if_else(strain < bp[k + 1], cubic(k), value)
+    below = coef[0][0] + slope_lo * (strain - bp[0])
+    return ca.if_else(strain < bp[0], below, value)

@@ -1,0 +1,183 @@
+"""Plain-data description of a catapult and its launch (SI units, radians).
+
+These dataclasses are what a script or the web layer fills in; they check
+that every number is physical and say what to change when it is not.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from catalog.curves import ForceCurve
+
+#: Standard gravity used throughout the solver and in every "g" it reports [m/s²].
+#: 9.81, not 9.80665: the paper's figures (and the brief's recomputed table) use it.
+G = 9.81
+
+
+class LaunchError(ValueError):
+    """A configuration that cannot launch, or is not physical.
+
+    ``reason`` is a stable code (``invalid_input``, ``cannot_start``,
+    ``stops_on_rail``, ``elongation_out_of_range``); ``details`` holds the
+    numbers that say by how much.
+    """
+
+    def __init__(self, reason: str, message: str, **details: float | str):
+        super().__init__(message)
+        self.reason = reason
+        self.message = message
+        self.details = details
+
+
+def _require(condition: bool, field_name: str, message: str) -> None:
+    if not condition:
+        raise LaunchError("invalid_input", f"{field_name}: {message}", field=field_name)
+
+
+def _finite(value: float) -> bool:
+    return isinstance(value, (int, float)) and math.isfinite(value)
+
+
+@dataclass(frozen=True)
+class Thrust:
+    """Propeller thrust along the rail: ``T(v) = static_n · (1 − v / zero_thrust_speed_m_s)``.
+
+    ``zero_thrust_speed_m_s=None`` gives constant thrust (paper, Assumption 12);
+    ``static_n=0`` gives none.
+    """
+
+    static_n: float = 0.0
+    zero_thrust_speed_m_s: float | None = None
+
+    def __post_init__(self) -> None:
+        _require(_finite(self.static_n) and self.static_n >= 0, "thrust.static_n", "must be finite and >= 0 N")
+        if self.zero_thrust_speed_m_s is not None:
+            _require(_finite(self.zero_thrust_speed_m_s) and self.zero_thrust_speed_m_s > 0,
+                     "thrust.zero_thrust_speed_m_s", "must be finite and > 0 m/s")
+
+    @property
+    def slope_n_per_m_s(self) -> float:
+        """Loss of thrust per unit speed [N/(m/s)]."""
+        if self.zero_thrust_speed_m_s is None:
+            return 0.0
+        return self.static_n / self.zero_thrust_speed_m_s
+
+    def at(self, speed_m_s: float) -> float:
+        """Thrust [N] at ``speed_m_s``."""
+        return self.static_n - self.slope_n_per_m_s * speed_m_s
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """UAV plus cradle: what the cords accelerate and what resists."""
+
+    uav_mass_kg: float
+    cradle_mass_kg: float = 0.0
+    friction_coefficient: float = 0.0
+    thrust: Thrust = field(default_factory=Thrust)
+    wing_area_m2: float = 0.0
+    drag_coefficient: float = 0.0
+    lift_coefficient: float = 0.0
+    air_density_kg_m3: float = 1.225
+
+    def __post_init__(self) -> None:
+        _require(_finite(self.uav_mass_kg) and self.uav_mass_kg > 0, "uav.mass_kg", "must be finite and > 0 kg")
+        _require(_finite(self.cradle_mass_kg) and self.cradle_mass_kg >= 0, "cradle.mass_kg", "must be >= 0 kg")
+        _require(_finite(self.friction_coefficient) and 0 <= self.friction_coefficient <= 2,
+                 "cradle.friction_coefficient", "must lie in [0, 2]")
+        for name in ("wing_area_m2", "drag_coefficient", "lift_coefficient"):
+            value = getattr(self, name)
+            _require(_finite(value) and value >= 0, f"uav.{name}", "must be finite and >= 0")
+        _require(_finite(self.air_density_kg_m3) and 0 <= self.air_density_kg_m3 <= 2,
+                 "environment.air_density_kg_m3", "must lie in [0, 2] kg/m³")
+
+    @property
+    def mass_kg(self) -> float:
+        """UAV plus cradle [kg]."""
+        return self.uav_mass_kg + self.cradle_mass_kg
+
+
+@dataclass(frozen=True)
+class Rail:
+    """Launcher geometry (brief section 1)."""
+
+    stroke_m: float
+    elevation_rad: float
+    cord_path_length_m: float
+    roller_travel_m: float = 0.0
+
+    def __post_init__(self) -> None:
+        _require(_finite(self.stroke_m) and self.stroke_m > 0, "rail.stroke_m", "must be finite and > 0 m")
+        _require(_finite(self.elevation_rad) and 0 <= self.elevation_rad <= math.radians(45),
+                 "rail.elevation_deg", "must lie in [0, 45] degrees")
+        _require(_finite(self.cord_path_length_m) and self.cord_path_length_m > self.stroke_m,
+                 "rail.cord_path_length_m", f"must exceed the stroke ({self.stroke_m} m)")
+        _require(_finite(self.roller_travel_m) and self.roller_travel_m >= 0,
+                 "rail.roller_travel_m", "must be finite and >= 0 m")
+
+
+@dataclass(frozen=True)
+class CordSet:
+    """``count`` identical cords of un-stretched length ``length_m``.
+
+    ``curve`` is the branch the launch runs on (the unloading branch where the
+    cord has one); ``force_scale`` multiplies it (temperature, ageing).
+    ``mass_kg_per_m`` enables the cord-mass correction ``m_eff = m + m_cords/3``.
+    ``strain_limit`` is the absolute elongation limit (never above 1.0).
+    """
+
+    curve: ForceCurve
+    count: int
+    length_m: float
+    mass_kg_per_m: float = 0.0
+    force_scale: float = 1.0
+    strain_limit: float = 1.0
+
+    def __post_init__(self) -> None:
+        _require(isinstance(self.count, int) and self.count >= 1, "configuration.count", "must be an integer >= 1")
+        _require(_finite(self.length_m) and self.length_m > 0, "configuration.cord_length_m", "must be > 0 m")
+        _require(_finite(self.mass_kg_per_m) and self.mass_kg_per_m >= 0, "cord.mass_kg_per_m", "must be >= 0")
+        _require(_finite(self.force_scale) and self.force_scale > 0, "cord.force_scale", "must be > 0")
+        _require(_finite(self.strain_limit) and 0 < self.strain_limit <= 1.0, "cord.max_strain",
+                 "must lie in (0, 1]: cords are never stretched past 100 %")
+
+    @property
+    def cords_mass_kg(self) -> float:
+        return self.count * self.length_m * self.mass_kg_per_m
+
+
+@dataclass(frozen=True)
+class Launch:
+    """Everything one launch needs: the vehicle, the rail, the cords and the roller setting."""
+
+    vehicle: Vehicle
+    rail: Rail
+    cords: CordSet
+    roller_displacement_m: float = 0.0
+    include_cord_mass: bool = True
+
+    def __post_init__(self) -> None:
+        d = self.roller_displacement_m
+        _require(_finite(d) and d >= 0, "configuration.roller_displacement_m", "must be finite and >= 0 m")
+        _require(d <= self.rail.roller_travel_m + 1e-12, "configuration.roller_displacement_m",
+                 f"{d:.4g} m exceeds the rail's roller travel {self.rail.roller_travel_m:.4g} m")
+
+    @property
+    def start_path_m(self) -> float:
+        """Cord path length at the locked start with the roller set [m]."""
+        return self.rail.cord_path_length_m + 2.0 * self.roller_displacement_m
+
+    @property
+    def start_strain(self) -> float:
+        b = self.cords.length_m
+        return (self.start_path_m - b) / b
+
+    @property
+    def end_strain(self) -> float:
+        b = self.cords.length_m
+        return (self.start_path_m - self.rail.stroke_m - b) / b
+
+    def with_roller(self, roller_displacement_m: float) -> "Launch":
+        return Launch(self.vehicle, self.rail, self.cords, roller_displacement_m, self.include_cord_mass)

@@ -1,0 +1,82 @@
+"""Fixed-grid integration of the launch, as CasADi expressions.
+
+The launch is integrated in time over ``[0, t_F]`` on ``n_steps`` equal
+classical Runge–Kutta (RK4) steps. ``t_F`` is an input: the simulator finds
+the ``t_F`` at which the cradle reaches the stroke by Newton's method, and the
+sizing NLP carries it as a decision variable with ``s(t_F) = L`` as a
+constraint. Both call the functions built here, which are built once per
+process and thread for each (steps, curve segments) pair.
+
+The state carries the works of thrust, friction and drag, so the work–energy
+balance of the paper (eq. 18–23) comes out of the same integration.
+"""
+
+from __future__ import annotations
+
+import threading
+
+import casadi as ca
+
+from solver.forces import forces_at, parameter_count
+
+#: Outputs of the launch function, in order; each grid output has n_steps + 1 entries.
+GRID_OUTPUTS = ("time_s", "travel_m", "speed_m_s", "acceleration_m_s2", "cord_force_per_cord_n",
+                "normal_force_n", "strain")
+END_OUTPUTS = ("thrust_work_j", "friction_work_j", "drag_work_j")
+
+
+def _rhs(state, p, segment_slots):
+    s, v = state[0], state[1]
+    f = forces_at(s, v, p, segment_slots)
+    return ca.vertcat(v, f.acceleration_m_s2, f.thrust_n * v, f.friction_n * v, f.drag_n * v), f
+
+
+def trajectory_expressions(final_time_s, p, n_steps: int, segment_slots: int) -> dict[str, list]:
+    """RK4 trajectory from rest at s = 0 over ``[0, final_time_s]``, as lists of expressions."""
+    h = final_time_s / n_steps
+    state = ca.SX.zeros(5)
+    out = {name: [] for name in GRID_OUTPUTS}
+
+    def record(i, x):
+        f = forces_at(x[0], x[1], p, segment_slots)
+        out["time_s"].append(i * h)
+        out["travel_m"].append(x[0])
+        out["speed_m_s"].append(x[1])
+        out["acceleration_m_s2"].append(f.acceleration_m_s2)
+        out["cord_force_per_cord_n"].append(f.cord_force_per_cord_n)
+        out["normal_force_n"].append(f.normal_n)
+        out["strain"].append(f.strain)
+
+    record(0, state)
+    for i in range(n_steps):
+        k1, _ = _rhs(state, p, segment_slots)
+        k2, _ = _rhs(state + 0.5 * h * k1, p, segment_slots)
+        k3, _ = _rhs(state + 0.5 * h * k2, p, segment_slots)
+        k4, _ = _rhs(state + h * k3, p, segment_slots)
+        state = state + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+        record(i + 1, state)
+    out["thrust_work_j"] = [state[2]]
+    out["friction_work_j"] = [state[3]]
+    out["drag_work_j"] = [state[4]]
+    return out
+
+
+_local = threading.local()
+
+
+def launch_function(n_steps: int, segment_slots: int) -> ca.Function:
+    """CasADi function ``(t_F, p) -> grid outputs..., end outputs...`` (cached per thread)."""
+    cache = getattr(_local, "functions", None)
+    if cache is None:
+        cache = _local.functions = {}
+    key = (n_steps, segment_slots)
+    if key not in cache:
+        t_final = ca.SX.sym("t_final")
+        p = ca.SX.sym("p", parameter_count(segment_slots))
+        ex = trajectory_expressions(t_final, p, n_steps, segment_slots)
+        names = GRID_OUTPUTS + END_OUTPUTS
+        cache[key] = ca.Function(
+            f"launch_{n_steps}_{segment_slots}", [t_final, p], [ca.vertcat(*ex[n]) for n in names],
+            ["t_final", "p"], list(names),
+        )
+    return cache[key]

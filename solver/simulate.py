@@ -1,0 +1,277 @@
+"""Simulate one launch: exit speed, times, accelerations, energies (brief section 3).
+
+The launch time ``t_F`` is found by Newton's method on ``s(t_F) = L`` over the
+fixed RK4 grid of :mod:`solver.integrator`, so the last grid point lies on the
+rail end. Configurations that cannot launch raise :class:`LaunchError`.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from solver.config import G, Launch, LaunchError
+from solver.forces import forces_at, pack_parameters, parameter_count
+from solver.integrator import END_OUTPUTS, GRID_OUTPUTS, launch_function
+
+#: RK4 steps of the reference simulation; the closed form is matched to ~1e-9 with it.
+DEFAULT_STEPS = 200
+
+#: Work–energy residual above which the integration is not trusted [-].
+RESIDUAL_LIMIT = 1e-6
+
+
+@dataclass
+class EnergyBalance:
+    """Paper eq. 18–23: cord + thrust work = kinetic + gravity + friction + drag (+ cord kinetic) [J]."""
+
+    cord_work_j: float
+    thrust_work_j: float
+    gravity_work_j: float
+    friction_work_j: float
+    drag_work_j: float
+    kinetic_energy_j: float
+    cord_kinetic_energy_j: float
+
+    @property
+    def relative_residual(self) -> float:
+        supplied = self.cord_work_j + self.thrust_work_j
+        spent = (self.kinetic_energy_j + self.cord_kinetic_energy_j + self.gravity_work_j
+                 + self.friction_work_j + self.drag_work_j)
+        return abs(supplied - spent) / max(abs(self.cord_work_j) + abs(self.thrust_work_j), 1e-300)
+
+
+@dataclass
+class Trajectory:
+    """Time histories on the integration grid (the last point is the rail end)."""
+
+    time_s: np.ndarray
+    travel_m: np.ndarray
+    speed_m_s: np.ndarray
+    acceleration_g: np.ndarray
+    cord_force_per_cord_n: np.ndarray
+    normal_force_n: np.ndarray
+    strain: np.ndarray
+
+
+@dataclass
+class LaunchResult:
+    """Performance of one launch (brief section 3). Accelerations in g = 9.81 m/s²."""
+
+    exit_speed_m_s: float
+    launch_time_s: float
+    initial_acceleration_g: float
+    final_acceleration_g: float
+    peak_acceleration_g: float
+    start_elongation: float
+    end_elongation: float
+    max_cord_force_n: float
+    stored_energy_j: float
+    lift_off_before_rail_end: bool
+    lift_off_travel_m: float | None
+    effective_mass_kg: float
+    cords_mass_kg: float
+    cord_mass_included: bool
+    energy: EnergyBalance
+    trajectory: Trajectory
+    exit_speed_without_cord_mass_m_s: float | None = None
+    warnings: list[str] = field(default_factory=list)
+
+
+_local = threading.local()
+
+
+def _force_function(segment_slots: int) -> ca.Function:
+    """``(s, v, p) -> (net force [N], effective mass [kg])`` from the shared force model."""
+    cache = getattr(_local, "force_functions", None)
+    if cache is None:
+        cache = _local.force_functions = {}
+    if segment_slots not in cache:
+        s, v = ca.SX.sym("s"), ca.SX.sym("v")
+        p = ca.SX.sym("p", parameter_count(segment_slots))
+        f = forces_at(s, v, p, segment_slots)
+        cache[segment_slots] = ca.Function("net_force", [s, v, p], [f.net_n, f.effective_mass_kg])
+    return cache[segment_slots]
+
+
+def check_elongation(launch: Launch) -> None:
+    """Raise unless the stroke keeps the cord within its data and its absolute limit."""
+    cords = launch.cords
+    eps0, eps_end = launch.start_strain, launch.end_strain
+    if eps0 > cords.strain_limit + 1e-12:
+        raise LaunchError(
+            "elongation_out_of_range",
+            f"start elongation {eps0:.2%} exceeds the cord's limit {cords.strain_limit:.0%} by "
+            f"{eps0 - cords.strain_limit:.2%}: use a longer cord or less roller displacement",
+            start_elongation=eps0, limit=cords.strain_limit,
+        )
+    curve = cords.curve
+    for label, eps in (("start", eps0), ("end", eps_end)):
+        if not curve.contains(eps):
+            bound = curve.strain_min if eps < curve.strain_min else curve.strain_max
+            raise LaunchError(
+                "elongation_out_of_range",
+                f"{label} elongation {eps:.2%} lies outside the cord curve's data "
+                f"[{curve.strain_min:.2%}, {curve.strain_max:.2%}] by {abs(eps - bound):.2%}; "
+                "the curve is not extrapolated: change the cord length or roller setting",
+                elongation=eps, data_min=curve.strain_min, data_max=curve.strain_max,
+            )
+
+
+def _initial_time_guess(net0: float, net_end_static: float, stroke: float, mass: float) -> float:
+    """Launch time [s] of a linearised launch (force falling linearly along the stroke)."""
+    k = (net0 - net_end_static) / stroke
+    if k <= 1e-9 * net0 / stroke:
+        return math.sqrt(2.0 * stroke * mass / net0)
+    omega = math.sqrt(k / mass)
+    c = 1.0 - k * stroke / net0
+    return (math.acos(max(c, -1.0)) if c > -1.0 else math.pi) / omega
+
+
+def simulate(launch: Launch, n_steps: int = DEFAULT_STEPS,
+             working_window: tuple[float, float] | None = None,
+             compare_without_cord_mass: bool = True) -> LaunchResult:
+    """Integrate one launch from rest to the rail end.
+
+    ``working_window`` (min, max elongation) only adds warnings. Raises
+    :class:`LaunchError` when the cords cannot start the cradle, the cradle
+    stops on the rail or the elongation leaves the curve or its limit.
+    """
+    check_elongation(launch)
+    slots = launch.cords.curve.segment_count
+    p = pack_parameters(launch, slots)
+    stroke = launch.rail.stroke_m
+    net_fn = _force_function(slots)
+    net0, m_eff = (float(x) for x in net_fn(0.0, 0.0, p))
+    if net0 <= 0.0:
+        raise LaunchError(
+            "cannot_start",
+            f"the cords cannot start the cradle: net force at release is {net0:.1f} N "
+            f"(needs > 0); add {-net0:.1f} N of cord force at the start (more cords, more preload) "
+            "or reduce mass, friction or elevation",
+            net_force_n=net0,
+        )
+    net_end_static = float(net_fn(stroke, 0.0, p)[0])
+    fn = launch_function(n_steps, slots)
+    final_time = _find_launch_time(fn, p, stroke, _initial_time_guess(net0, net_end_static, stroke, m_eff))
+    grid = dict(zip(GRID_OUTPUTS + END_OUTPUTS, (np.asarray(x).ravel() for x in fn(final_time, p))))
+    return _result(launch, grid, final_time, m_eff, working_window, n_steps, compare_without_cord_mass)
+
+
+def _stopped(travel, speed, stroke: float) -> LaunchError:
+    reached = float(np.max(travel))
+    return LaunchError(
+        "stops_on_rail",
+        f"the cradle stops {reached:.3f} m along the {stroke:.3f} m stroke, {stroke - reached:.3f} m short: "
+        "the cords' force falls below gravity and friction before the rail end; add cords or preload",
+        travel_reached_m=reached, shortfall_m=stroke - reached,
+    )
+
+
+def _find_launch_time(fn: ca.Function, p: np.ndarray, stroke: float, guess: float) -> float:
+    """The ``t_F`` with ``s(t_F) = L`` on the RK4 grid, bracketed first, then Newton."""
+    horizon = 1.5 * guess
+    for _ in range(40):
+        out = fn(horizon, p)
+        t, s, v = (np.asarray(out[i]).ravel() for i in range(3))
+        moving = v[1:] > 0
+        first_past = np.flatnonzero(s >= stroke)
+        if first_past.size:
+            i = int(first_past[0])
+            if not np.all(moving[: i - 1]):
+                raise _stopped(s[:i], v[:i], stroke)
+            lo, hi = float(t[i - 1]), float(t[i])
+            break
+        if not np.all(moving):
+            raise _stopped(s, v, stroke)
+        horizon *= 2.0
+    else:
+        raise LaunchError("stops_on_rail", "the cradle does not reach the rail end in any reasonable time",
+                          travel_reached_m=float(np.max(s)))
+    tf = lo + (hi - lo) * 0.5
+    for _ in range(60):
+        out = fn(tf, p)
+        s_end, v_end = float(out[1][-1]), float(out[2][-1])
+        residual = s_end - stroke
+        if residual > 0:
+            hi = min(hi, tf)
+        else:
+            lo = max(lo, tf)
+        if abs(residual) <= 1e-13 * stroke:
+            return tf
+        step = residual / v_end if v_end > 0 else math.inf
+        candidate = tf - step
+        tf = candidate if lo < candidate < hi else 0.5 * (lo + hi)
+        if hi - lo <= 1e-15 * hi:
+            return tf
+    return tf
+
+
+def _result(launch: Launch, g: dict, final_time: float, m_eff: float,
+            working_window, n_steps: int, compare_without_cord_mass: bool) -> LaunchResult:
+    cords, vehicle, rail = launch.cords, launch.vehicle, launch.rail
+    speed = g["speed_m_s"]
+    if np.any(speed[1:-1] <= 0.0):
+        raise _stopped(g["travel_m"], speed, rail.stroke_m)
+    eps0, eps_end = launch.start_strain, launch.end_strain
+    stored = cords.count * cords.length_m * cords.force_scale * cords.curve.work_per_unit_length_n(eps_end, eps0)
+    v_end = float(speed[-1])
+    cords_mass = cords.cords_mass_kg
+    moving_cord_mass = m_eff - vehicle.mass_kg
+    energy = EnergyBalance(
+        cord_work_j=stored,
+        thrust_work_j=float(g["thrust_work_j"][0]),
+        gravity_work_j=vehicle.mass_kg * G * rail.stroke_m * math.sin(rail.elevation_rad),
+        friction_work_j=float(g["friction_work_j"][0]),
+        drag_work_j=float(g["drag_work_j"][0]),
+        kinetic_energy_j=0.5 * vehicle.mass_kg * v_end**2,
+        cord_kinetic_energy_j=0.5 * moving_cord_mass * v_end**2,
+    )
+    accel_g = g["acceleration_m_s2"] / G
+    normal = g["normal_force_n"]
+    lifted = np.flatnonzero(normal[:-1] <= 0.0)
+    warnings: list[str] = []
+    if lifted.size:
+        warnings.append(f"lift exceeds weight: the UAV lifts off the cradle {g['travel_m'][lifted[0]]:.2f} m "
+                        f"along the {rail.stroke_m:.2f} m stroke")
+    if working_window is not None:
+        lo, hi = working_window
+        if eps_end < lo - 1e-12 or eps0 > hi + 1e-12:
+            warnings.append(f"cords run from {eps0:.2%} down to {eps_end:.2%} elongation: outside the "
+                            f"{lo:.0%}–{hi:.0%} working window")
+    if float(accel_g[-1]) < 0.0:
+        warnings.append(f"the cradle is decelerating at the rail end ({float(accel_g[-1]):.2f} g): "
+                        "the cords are slack relative to the load; more preload would add speed")
+    residual = energy.relative_residual
+    if residual > RESIDUAL_LIMIT:
+        warnings.append(f"work–energy residual {residual:.1e} exceeds {RESIDUAL_LIMIT:.0e}: refine the integration")
+    result = LaunchResult(
+        exit_speed_m_s=v_end,
+        launch_time_s=float(final_time),
+        initial_acceleration_g=float(accel_g[0]),
+        final_acceleration_g=float(accel_g[-1]),
+        peak_acceleration_g=float(np.max(accel_g)),
+        start_elongation=eps0,
+        end_elongation=eps_end,
+        max_cord_force_n=float(np.max(g["cord_force_per_cord_n"])),
+        stored_energy_j=stored,
+        lift_off_before_rail_end=bool(lifted.size),
+        lift_off_travel_m=float(g["travel_m"][lifted[0]]) if lifted.size else None,
+        effective_mass_kg=m_eff,
+        cords_mass_kg=cords_mass,
+        cord_mass_included=launch.include_cord_mass and cords_mass > 0,
+        energy=energy,
+        trajectory=Trajectory(
+            time_s=g["time_s"], travel_m=g["travel_m"], speed_m_s=speed, acceleration_g=accel_g,
+            cord_force_per_cord_n=g["cord_force_per_cord_n"], normal_force_n=normal, strain=g["strain"],
+        ),
+        warnings=warnings,
+    )
+    if result.cord_mass_included and compare_without_cord_mass:
+        light = Launch(vehicle, rail, cords, launch.roller_displacement_m, include_cord_mass=False)
+        result.exit_speed_without_cord_mass_m_s = simulate(light, n_steps, compare_without_cord_mass=False).exit_speed_m_s
+    return result
