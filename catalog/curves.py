@@ -73,7 +73,7 @@ def _end_slope(h0: float, h1: float, d0: float, d1: float) -> float:
     return slope
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ForceCurve:
     """Force of one cord [N] against strain [-], as a piecewise cubic.
 
@@ -94,6 +94,13 @@ class ForceCurve:
             raise ValueError("curve break points must be strictly increasing")
         object.__setattr__(self, "breakpoints", bp)
         object.__setattr__(self, "coefficients", cf)
+
+    def __eq__(self, other) -> bool:
+        return (isinstance(other, ForceCurve) and np.array_equal(self.breakpoints, other.breakpoints)
+                and np.array_equal(self.coefficients, other.coefficients))
+
+    def __hash__(self) -> int:
+        return hash((self.breakpoints.tobytes(), self.coefficients.tobytes()))
 
     # -- construction -----------------------------------------------------
     @classmethod
@@ -232,6 +239,20 @@ def curve_parameter_count(segment_slots: int) -> int:
     return (segment_slots + 1) + 4 * segment_slots + 2
 
 
+def _unpack(parameters, K: int):
+    """Break points, per-segment coefficients and end slopes of a parameter vector."""
+    bp = [parameters[i] for i in range(K + 1)]
+    coef = [[parameters[K + 1 + 4 * k + j] for j in range(4)] for k in range(K)]
+    return bp, coef, parameters[K + 1 + 4 * K], parameters[K + 2 + 4 * K]
+
+
+def _end_value(bp, coef, K: int):
+    """Value of the last segment's cubic at the last break point."""
+    hK = bp[K] - bp[K - 1]
+    cK = coef[K - 1]
+    return cK[0] + hK * (cK[1] + hK * (cK[2] + hK * cK[3]))
+
+
 def piecewise_cubic_symbolic(strain, parameters, segment_slots: int):
     """CasADi expression of the curve whose :meth:`~ForceCurve.parameter_vector` is ``parameters``.
 
@@ -240,10 +261,7 @@ def piecewise_cubic_symbolic(strain, parameters, segment_slots: int):
     points stay finite and monotone.
     """
     K = segment_slots
-    bp = [parameters[i] for i in range(K + 1)]
-    coef = [[parameters[K + 1 + 4 * k + j] for j in range(4)] for k in range(K)]
-    slope_lo = parameters[K + 1 + 4 * K]
-    slope_hi = parameters[K + 2 + 4 * K]
+    bp, coef, slope_lo, slope_hi = _unpack(parameters, K)
 
     def cubic(k):
         h = strain - bp[k]
@@ -251,11 +269,34 @@ def piecewise_cubic_symbolic(strain, parameters, segment_slots: int):
         return c[0] + h * (c[1] + h * (c[2] + h * c[3]))
 
     # Beyond the last break point: linear continuation from the last segment's end value.
-    hK = bp[K] - bp[K - 1]
-    cK = coef[K - 1]
-    f_end = cK[0] + hK * (cK[1] + hK * (cK[2] + hK * cK[3]))
+    f_end = _end_value(bp, coef, K)
     value = f_end + slope_hi * (strain - bp[K])
     for k in range(K - 1, -1, -1):
         value = ca.if_else(strain < bp[k + 1], cubic(k), value)
     below = coef[0][0] + slope_lo * (strain - bp[0])
     return ca.if_else(strain < bp[0], below, value)
+
+
+def piecewise_cubic_antiderivative_symbolic(strain, parameters, segment_slots: int):
+    """CasADi expression of ∫ F dε [N] from the first break point to ``strain``.
+
+    The exact antiderivative of :func:`piecewise_cubic_symbolic` (including its
+    linear continuations), so a stored energy can be an NLP objective.
+    """
+    K = segment_slots
+    bp, coef, slope_lo, slope_hi = _unpack(parameters, K)
+
+    def partial(k, h):
+        c = coef[k]
+        return h * (c[0] + h * (c[1] / 2 + h * (c[2] / 3 + h * c[3] / 4)))
+
+    cumulative = [0]
+    for k in range(K):
+        cumulative.append(cumulative[-1] + partial(k, bp[k + 1] - bp[k]))
+    f_end = _end_value(bp, coef, K)
+    beyond = strain - bp[K]
+    value = cumulative[K] + beyond * (f_end + 0.5 * slope_hi * beyond)
+    for k in range(K - 1, -1, -1):
+        value = ca.if_else(strain < bp[k + 1], cumulative[k] + partial(k, strain - bp[k]), value)
+    below = strain - bp[0]
+    return ca.if_else(strain < bp[0], below * (coef[0][0] + 0.5 * slope_lo * below), value)

@@ -7,6 +7,7 @@ that every number is physical and say what to change when it is not.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 
 from catalog.curves import ForceCurve
@@ -31,13 +32,20 @@ class LaunchError(ValueError):
         self.details = details
 
 
-def _require(condition: bool, field_name: str, message: str) -> None:
+def _require(condition: bool, field_name: str, message: str, value=None) -> None:
     if not condition:
-        raise LaunchError("invalid_input", f"{field_name}: {message}", field=field_name)
+        got = "" if value is None else f" (got {value!r})"
+        raise LaunchError("invalid_input", f"{field_name}: {message}{got}", field=field_name,
+                          **({} if value is None else {"value": repr(value)}))
 
 
-def _finite(value: float) -> bool:
-    return isinstance(value, (int, float)) and math.isfinite(value)
+def _finite(value) -> bool:
+    """A real, finite number (numpy scalars included, booleans not)."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _whole(value) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
 
 
 @dataclass(frozen=True)
@@ -52,10 +60,10 @@ class Thrust:
     zero_thrust_speed_m_s: float | None = None
 
     def __post_init__(self) -> None:
-        _require(_finite(self.static_n) and self.static_n >= 0, "thrust.static_n", "must be finite and >= 0 N")
+        _require(_finite(self.static_n) and self.static_n >= 0, "thrust.static_n", "must be finite and >= 0 N", self.static_n)
         if self.zero_thrust_speed_m_s is not None:
             _require(_finite(self.zero_thrust_speed_m_s) and self.zero_thrust_speed_m_s > 0,
-                     "thrust.zero_thrust_speed_m_s", "must be finite and > 0 m/s")
+                     "thrust.zero_thrust_speed_m_s", "must be finite and > 0 m/s", self.zero_thrust_speed_m_s)
 
     @property
     def slope_n_per_m_s(self) -> float:
@@ -83,15 +91,15 @@ class Vehicle:
     air_density_kg_m3: float = 1.225
 
     def __post_init__(self) -> None:
-        _require(_finite(self.uav_mass_kg) and self.uav_mass_kg > 0, "uav.mass_kg", "must be finite and > 0 kg")
-        _require(_finite(self.cradle_mass_kg) and self.cradle_mass_kg >= 0, "cradle.mass_kg", "must be >= 0 kg")
+        _require(_finite(self.uav_mass_kg) and self.uav_mass_kg > 0, "uav.mass_kg", "must be finite and > 0 kg", self.uav_mass_kg)
+        _require(_finite(self.cradle_mass_kg) and self.cradle_mass_kg >= 0, "cradle.mass_kg", "must be >= 0 kg", self.cradle_mass_kg)
         _require(_finite(self.friction_coefficient) and 0 <= self.friction_coefficient <= 2,
-                 "cradle.friction_coefficient", "must lie in [0, 2]")
+                 "cradle.friction_coefficient", "must lie in [0, 2]", self.friction_coefficient)
         for name in ("wing_area_m2", "drag_coefficient", "lift_coefficient"):
             value = getattr(self, name)
-            _require(_finite(value) and value >= 0, f"uav.{name}", "must be finite and >= 0")
+            _require(_finite(value) and value >= 0, f"uav.{name}", "must be finite and >= 0", value)
         _require(_finite(self.air_density_kg_m3) and 0 <= self.air_density_kg_m3 <= 2,
-                 "environment.air_density_kg_m3", "must lie in [0, 2] kg/m³")
+                 "environment.air_density_kg_m3", "must lie in [0, 2] kg/m³", self.air_density_kg_m3)
 
     @property
     def mass_kg(self) -> float:
@@ -109,13 +117,14 @@ class Rail:
     roller_travel_m: float = 0.0
 
     def __post_init__(self) -> None:
-        _require(_finite(self.stroke_m) and self.stroke_m > 0, "rail.stroke_m", "must be finite and > 0 m")
+        _require(_finite(self.stroke_m) and self.stroke_m > 0, "rail.stroke_m", "must be finite and > 0 m", self.stroke_m)
         _require(_finite(self.elevation_rad) and 0 <= self.elevation_rad <= math.radians(45),
-                 "rail.elevation_deg", "must lie in [0, 45] degrees")
+                 "rail.elevation_deg", "must lie in [0, 45] degrees",
+                 math.degrees(self.elevation_rad) if _finite(self.elevation_rad) else self.elevation_rad)
         _require(_finite(self.cord_path_length_m) and self.cord_path_length_m > self.stroke_m,
-                 "rail.cord_path_length_m", f"must exceed the stroke ({self.stroke_m} m)")
+                 "rail.cord_path_length_m", f"must exceed the stroke ({self.stroke_m} m)", self.cord_path_length_m)
         _require(_finite(self.roller_travel_m) and self.roller_travel_m >= 0,
-                 "rail.roller_travel_m", "must be finite and >= 0 m")
+                 "rail.roller_travel_m", "must be finite and >= 0 m", self.roller_travel_m)
 
 
 @dataclass(frozen=True)
@@ -136,12 +145,13 @@ class CordSet:
     strain_limit: float = 1.0
 
     def __post_init__(self) -> None:
-        _require(isinstance(self.count, int) and self.count >= 1, "configuration.count", "must be an integer >= 1")
-        _require(_finite(self.length_m) and self.length_m > 0, "configuration.cord_length_m", "must be > 0 m")
-        _require(_finite(self.mass_kg_per_m) and self.mass_kg_per_m >= 0, "cord.mass_kg_per_m", "must be >= 0")
-        _require(_finite(self.force_scale) and self.force_scale > 0, "cord.force_scale", "must be > 0")
+        _require(_whole(self.count) and self.count >= 1, "configuration.count", "must be an integer >= 1", self.count)
+        object.__setattr__(self, "count", int(self.count))
+        _require(_finite(self.length_m) and self.length_m > 0, "configuration.cord_length_m", "must be > 0 m", self.length_m)
+        _require(_finite(self.mass_kg_per_m) and self.mass_kg_per_m >= 0, "cord.mass_kg_per_m", "must be >= 0", self.mass_kg_per_m)
+        _require(_finite(self.force_scale) and self.force_scale > 0, "cord.force_scale", "must be > 0", self.force_scale)
         _require(_finite(self.strain_limit) and 0 < self.strain_limit <= 1.0, "cord.max_strain",
-                 "must lie in (0, 1]: cords are never stretched past 100 %")
+                 "must lie in (0, 1]: cords are never stretched past 100 %", self.strain_limit)
 
     @property
     def cords_mass_kg(self) -> float:
@@ -160,7 +170,7 @@ class Launch:
 
     def __post_init__(self) -> None:
         d = self.roller_displacement_m
-        _require(_finite(d) and d >= 0, "configuration.roller_displacement_m", "must be finite and >= 0 m")
+        _require(_finite(d) and d >= 0, "configuration.roller_displacement_m", "must be finite and >= 0 m", d)
         _require(d <= self.rail.roller_travel_m + 1e-12, "configuration.roller_displacement_m",
                  f"{d:.4g} m exceeds the rail's roller travel {self.rail.roller_travel_m:.4g} m")
 

@@ -37,8 +37,7 @@ def trajectory_expressions(final_time_s, p, n_steps: int, segment_slots: int) ->
     state = ca.SX.zeros(5)
     out = {name: [] for name in GRID_OUTPUTS}
 
-    def record(i, x):
-        f = forces_at(x[0], x[1], p, segment_slots)
+    def record(i, x, f):
         out["time_s"].append(i * h)
         out["travel_m"].append(x[0])
         out["speed_m_s"].append(x[1])
@@ -47,14 +46,15 @@ def trajectory_expressions(final_time_s, p, n_steps: int, segment_slots: int) ->
         out["normal_force_n"].append(f.normal_n)
         out["strain"].append(f.strain)
 
-    record(0, state)
+    k1, f = _rhs(state, p, segment_slots)
     for i in range(n_steps):
-        k1, _ = _rhs(state, p, segment_slots)
+        record(i, state, f)  # the first stage's forces are those at the grid point
         k2, _ = _rhs(state + 0.5 * h * k1, p, segment_slots)
         k3, _ = _rhs(state + 0.5 * h * k2, p, segment_slots)
         k4, _ = _rhs(state + h * k3, p, segment_slots)
         state = state + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
-        record(i + 1, state)
+        k1, f = _rhs(state, p, segment_slots)
+    record(n_steps, state, f)
     out["thrust_work_j"] = [state[2]]
     out["friction_work_j"] = [state[3]]
     out["drag_work_j"] = [state[4]]

@@ -122,7 +122,7 @@ def check_elongation(launch: Launch) -> None:
             )
 
 
-def _initial_time_guess(net0: float, net_end_static: float, stroke: float, mass: float) -> float:
+def linearised_launch_time(net0: float, net_end_static: float, stroke: float, mass: float) -> float:
     """Launch time [s] of a linearised launch (force falling linearly along the stroke)."""
     k = (net0 - net_end_static) / stroke
     if k <= 1e-9 * net0 / stroke:
@@ -134,10 +134,12 @@ def _initial_time_guess(net0: float, net_end_static: float, stroke: float, mass:
 
 def simulate(launch: Launch, n_steps: int = DEFAULT_STEPS,
              working_window: tuple[float, float] | None = None,
-             compare_without_cord_mass: bool = True) -> LaunchResult:
+             compare_without_cord_mass: bool = True,
+             launch_time_guess_s: float | None = None) -> LaunchResult:
     """Integrate one launch from rest to the rail end.
 
-    ``working_window`` (min, max elongation) only adds warnings. Raises
+    ``working_window`` (min, max elongation) only adds warnings;
+    ``launch_time_guess_s`` (e.g. from the sizing NLP) saves Newton steps. Raises
     :class:`LaunchError` when the cords cannot start the cradle, the cradle
     stops on the rail or the elongation leaves the curve or its limit.
     """
@@ -157,7 +159,11 @@ def simulate(launch: Launch, n_steps: int = DEFAULT_STEPS,
         )
     net_end_static = float(net_fn(stroke, 0.0, p)[0])
     fn = launch_function(n_steps, slots)
-    final_time = _find_launch_time(fn, p, stroke, _initial_time_guess(net0, net_end_static, stroke, m_eff))
+    final_time = None
+    if launch_time_guess_s is not None:
+        final_time = _newton_from_guess(fn, p, stroke, launch_time_guess_s)
+    if final_time is None:
+        final_time = _find_launch_time(fn, p, stroke, linearised_launch_time(net0, net_end_static, stroke, m_eff))
     grid = dict(zip(GRID_OUTPUTS + END_OUTPUTS, (np.asarray(x).ravel() for x in fn(final_time, p))))
     return _result(launch, grid, final_time, m_eff, working_window, n_steps, compare_without_cord_mass)
 
@@ -170,6 +176,23 @@ def _stopped(travel, speed, stroke: float) -> LaunchError:
         "the cords' force falls below gravity and friction before the rail end; add cords or preload",
         travel_reached_m=reached, shortfall_m=stroke - reached,
     )
+
+
+def _newton_from_guess(fn: ca.Function, p: np.ndarray, stroke: float, guess: float) -> float | None:
+    """Newton on ``s(t_F) = L`` from a close guess; None if it does not converge cleanly."""
+    tf = guess
+    for _ in range(8):
+        out = fn(tf, p)
+        s_end, v_end = float(out[1][-1]), float(out[2][-1])
+        if not v_end > 0:
+            return None
+        residual = s_end - stroke
+        if abs(residual) <= 1e-13 * stroke:
+            return tf
+        tf -= residual / v_end
+        if not tf > 0:
+            return None
+    return None
 
 
 def _find_launch_time(fn: ca.Function, p: np.ndarray, stroke: float, guess: float) -> float:

@@ -142,7 +142,7 @@ class DesignOutcome:
     """The answer to a :class:`DesignProblem`."""
 
     success: bool
-    status: str                  # "optimal" | "infeasible"
+    status: str                  # "optimal" | "feasible" (time limit hit) | "infeasible" | "time_limit"
     message: str
     required_speed_m_s: float
     best: DesignCandidate | None
@@ -150,3 +150,5 @@ class DesignOutcome:
     diagnosis: Diagnosis | None
     stats: SolverStats
     warnings: list[str] = field(default_factory=list)
+    #: Where a fixed cord length made the request infeasible: the best design with the length left free.
+    free_length_alternative: DesignCandidate | None = None

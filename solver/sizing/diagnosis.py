@@ -1,0 +1,145 @@
+"""Why a sizing request has no design, and what would give it one.
+
+Every figure in a diagnosis is computed for the request at hand: the stroke
+the acceleration limit needs, the speed the strongest allowed set reaches
+(an NLP maximising exit speed), the acceleration the gentlest launch at the
+required speed needs (an NLP without the limit), the cord length the window
+needs against what the path allows, and the roller travel that would be needed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from solver.config import G
+from solver.sizing.problem import DesignCandidate, DesignProblem, Diagnosis, Objective
+from solver.sizing.space import start_acceleration_lower_bound_g
+
+#: Acceleration limit used when asking "how gentle could it be?" [g].
+UNLIMITED_ACCELERATION_G = 100.0
+
+
+def diagnose(run) -> Diagnosis:
+    p: DesignProblem = run.problem
+    req = p.requirements
+    v_req, L = run.required_speed, p.rail.stroke_m
+    binding: list[str] = []
+    suggestions: list[str] = []
+    quantities: dict[str, float] = {"required_speed_m_s": v_req}
+    findings: list[str] = []
+
+    # 1. The stroke: average acceleration over the stroke cannot exceed the peak.
+    stroke_needed = v_req**2 / (2 * req.max_acceleration_g * G)
+    quantities["stroke_needed_at_acceleration_limit_m"] = stroke_needed
+    if stroke_needed > L:
+        binding.append("stroke")
+        findings.append(f"reaching {v_req:.2f} m/s within {req.max_acceleration_g:g} g needs a stroke of at least "
+                        f"{stroke_needed:.2f} m; the rail has {L:g} m")
+        suggestions.append(f"lengthen the stroke to at least {stroke_needed:.2f} m, or allow at least "
+                           f"{v_req**2 / (2 * L * G):.2f} g")
+
+    # 2. Geometry: cords whose window does not fit the rail.
+    blocked = [s for s in run.spaces if not s.feasible]
+    for space in blocked:
+        findings.append(space.blocked)
+    if blocked and len(blocked) == len(run.spaces):
+        binding.append("elongation_window")
+        suggestions.extend(_geometry_suggestions(run))
+    usable = [s for s in run.spaces if s.feasible]
+
+    # 3. Strongest allowed set: fastest launch within the acceleration limit.
+    best_speed = None
+    for space in usable:
+        counts = [n for n in range(1, p.max_cords + 1)
+                  if start_acceleration_lower_bound_g(space, n, p.vehicle, p.rail, run.demand, p.include_cord_mass,
+                                                      energy_needed_j=0.0) <= req.max_acceleration_g]
+        if not counts:
+            findings.append(f"cord {space.cord.id}: even one cord exceeds the {req.max_acceleration_g:g} g "
+                            "limit at release")
+            continue
+        n_top = max(counts)
+        design, _ = run.solve(space, n_top, Objective.MIN_PEAK_ACCELERATION, speed_required=False)
+        if design is not None and (best_speed is None or
+                                   design.performance.exit_speed_m_s > best_speed.performance.exit_speed_m_s):
+            best_speed = design
+    if best_speed is not None:
+        v_top = best_speed.performance.exit_speed_m_s
+        quantities["fastest_allowed_exit_speed_m_s"] = v_top
+        d = best_speed.design
+        if v_top < v_req:
+            binding.append("exit_speed")
+            findings.append(f"the strongest allowed set, {d.count} × {d.cord_id} (b = {d.cord_length_m:.3f} m, "
+                            f"roller {d.roller_displacement_m:.3f} m), reaches {v_top:.2f} m/s of the "
+                            f"{v_req:.2f} m/s required ({v_top / v_req:.1%})")
+            energy_ratio = (v_req / v_top) ** 2
+            suggestions.append(f"about {energy_ratio:.2f}× the launch energy is needed: a stronger cord, more "
+                               f"cords than max_cords = {p.max_cords}, more roller travel or a longer stroke")
+
+    # 4. Gentlest launch that does reach the speed, ignoring the acceleration limit.
+    gentlest = None
+    for space in usable:
+        for n in range(1, p.max_cords + 1):
+            cand = run._bounded(space, n, Objective.MIN_PEAK_ACCELERATION)
+            if cand.pruned == "energy":
+                continue
+            design, _ = run.solve(space, n, Objective.MIN_PEAK_ACCELERATION,
+                                  acceleration_limit_g=UNLIMITED_ACCELERATION_G)
+            if design is not None:
+                if gentlest is None or design.objective_value < gentlest.objective_value:
+                    gentlest = design
+                break  # more cords of the same type only pull harder at release
+    if gentlest is not None:
+        g_need = gentlest.performance.peak_acceleration_g
+        quantities["gentlest_peak_acceleration_g"] = g_need
+        d = gentlest.design
+        if g_need > req.max_acceleration_g:
+            binding.append("peak_acceleration")
+            findings.append(f"the gentlest launch reaching {v_req:.2f} m/s, {d.count} × {d.cord_id} "
+                            f"(b = {d.cord_length_m:.3f} m), peaks at {g_need:.2f} g, above the "
+                            f"{req.max_acceleration_g:g} g limit")
+            suggestions.append(f"allow at least {g_need:.2f} g, or lengthen the stroke")
+    elif usable and best_speed is None:
+        findings.append("no cord set starts the cradle within the limits")
+        binding.append("exit_speed")
+
+    if run.rejections:
+        findings.extend(run.rejections[:3])
+    if run.stats.timed_out:
+        binding.append("time_limit")
+        findings.append(f"the search stopped at the {p.time_limit_s:g} s time limit")
+    if not binding:
+        binding.append("combined")
+        findings.append("each requirement can be met alone, but no cord, count, length and roller setting meets "
+                        "all of them together")
+    message = "No design meets every requirement: " + "; ".join(findings) + "."
+    return Diagnosis(binding=list(dict.fromkeys(binding)), message=message,
+                     suggestions=list(dict.fromkeys(suggestions)), quantities=quantities)
+
+
+def _geometry_suggestions(run) -> list[str]:
+    p = run.problem
+    L, P0, dmax = p.rail.stroke_m, p.rail.cord_path_length_m, p.rail.roller_travel_m
+    out = []
+    for space in run.spaces:
+        lo, hi = space.window
+        if hi <= lo:
+            continue
+        b_min = max(L / (hi - lo), P0 / (1 + hi))
+        if p.cord_length_m is not None and p.cord_length_m < L / (hi - lo):
+            out.append(f"use cords of at least {L / (hi - lo):.3f} m (L/(hi − lo)) instead of "
+                       f"{p.cord_length_m:g} m, or leave the length free")
+        travel = ((1 + lo) * b_min + L - P0) / 2
+        if travel > dmax:
+            out.append(f"give the rear roller at least {travel:.3f} m of travel (has {dmax:g} m) "
+                       f"so that a {b_min:.3f} m cord ends the stroke at {lo:.0%}")
+    return out
+
+
+def free_length_alternative(problem: DesignProblem) -> DesignCandidate | None:
+    """The best design for the same request with the cord length left to the optimiser."""
+    from solver.sizing.search import size_catapult
+
+    free = dataclasses.replace(problem, cord_length_m=None, alternatives=0)
+    outcome = size_catapult(free)
+    return outcome.best

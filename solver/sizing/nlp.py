@@ -1,0 +1,179 @@
+"""The parametric sizing NLP: one cord type and count, continuous length, roller and time.
+
+Decision ``x = [b, d, t_F, z]``: un-stretched cord length [m], rear-roller
+displacement [m], launch time [s] and an epigraph variable for the peak
+acceleration [g]. Everything that changes between candidates and requests
+(the vehicle, rail, the cord curve's coefficients, the count, the limits and
+the objective's weights) is a parameter, so the NLP is built once per process,
+thread and structure (grid steps, curve segments) and then called many times,
+warm-started from the last solution.
+
+The launch is the RK4 single-shooting trajectory of :mod:`solver.integrator`
+over the force model of :mod:`solver.forces`: the physics of the simulator.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from catalog.curves import piecewise_cubic_antiderivative_symbolic, piecewise_cubic_symbolic
+from solver.config import G
+from solver.forces import INDEX, SCALAR_PARAMETERS, parameter_count, strain_at
+from solver.integrator import trajectory_expressions
+
+#: RK4 steps of the NLP's launch. With the simulator's 200 steps the two agree
+#: to ~1e-6 relative; re-simulation checks every answer.
+NLP_STEPS = 16
+#: The peak-acceleration epigraph is imposed on every ACCEL_STRIDE-th grid point
+#: (both ends included): the peak is almost always at release, IPOPT's cost grows
+#: with the constraint count, and re-simulation on the fine grid checks the rest.
+ACCEL_STRIDE = 4
+
+#: Extra parameters after the launch parameters.
+EXTRA_PARAMETERS = (
+    "required_speed_m_s",
+    "rated_load_n",          # per cord; a large number when unknown
+    "weight_peak_acceleration",
+    "weight_stored_energy",
+    "weight_cord_mass",
+    "weight_exit_speed",     # maximises exit speed (diagnosis)
+    "energy_scale_j",
+    "mass_scale_kg",
+    "speed_scale_m_s",
+)
+EXTRA = {name: i for i, name in enumerate(EXTRA_PARAMETERS)}
+
+#: Smallest acceleration at release that counts as "the cradle starts" [g].
+MIN_START_ACCELERATION_G = 1e-3
+
+SUCCESS_STATUSES = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
+
+
+@dataclass
+class NlpSolution:
+    """One IPOPT call: the decision, the objective and IPOPT's own verdict."""
+
+    success: bool
+    return_status: str
+    cord_length_m: float
+    roller_displacement_m: float
+    launch_time_s: float
+    peak_acceleration_g: float
+    exit_speed_m_s: float
+    stored_energy_j: float
+    objective: float
+    iterations: int
+    x: np.ndarray
+    lam_g: np.ndarray
+    lam_x: np.ndarray
+
+
+class SizingNLP:
+    """IPOPT on the launch of one cord set; not thread-safe: one per thread (see :func:`sizing_nlp`)."""
+
+    def __init__(self, n_steps: int, segment_slots: int):
+        self.n_steps = n_steps
+        self.segment_slots = segment_slots
+        K = segment_slots
+        x = ca.SX.sym("x", 4)
+        b, d, t_final, peak_g = x[0], x[1], x[2], x[3]
+        p_launch = ca.SX.sym("p_launch", parameter_count(K))
+        p_extra = ca.SX.sym("p_extra", len(EXTRA_PARAMETERS))
+        ib, idd = INDEX["cord_length_m"], INDEX["roller_displacement_m"]
+        assert idd == ib + 1
+        p = ca.vertcat(p_launch[:ib], b, d, p_launch[idd + 1:])
+        curve_p = p[len(SCALAR_PARAMETERS):]
+        P = {name: p[i] for i, name in enumerate(SCALAR_PARAMETERS)}
+        E = {name: p_extra[i] for i, name in enumerate(EXTRA_PARAMETERS)}
+
+        traj = trajectory_expressions(t_final, p, n_steps, K)
+        stroke = P["stroke_m"]
+        eps_start = strain_at(0.0, p)
+        eps_end = strain_at(stroke, p)
+        scale = P["force_scale"]
+        start_force = scale * piecewise_cubic_symbolic(eps_start, curve_p, K)
+        stored = P["cord_count"] * b * scale * (
+            piecewise_cubic_antiderivative_symbolic(eps_start, curve_p, K)
+            - piecewise_cubic_antiderivative_symbolic(eps_end, curve_p, K))
+        cords_mass = P["cord_count"] * b * P["cord_mass_kg_per_m"]
+        v_end = traj["speed_m_s"][-1]
+        accel_g = ca.vertcat(*traj["acceleration_m_s2"][::ACCEL_STRIDE]) / G
+
+        objective = (E["weight_peak_acceleration"] * peak_g
+                     + E["weight_stored_energy"] * stored / E["energy_scale_j"]
+                     + E["weight_cord_mass"] * cords_mass / E["mass_scale_kg"]
+                     - E["weight_exit_speed"] * v_end / E["speed_scale_m_s"])
+        constraints = ca.vertcat(
+            (traj["travel_m"][-1] - stroke) / stroke,   # 0: reach the rail end at t_F
+            v_end - E["required_speed_m_s"],            # 1: >= 0
+            eps_start,                                  # 2: <= window top
+            eps_end,                                    # 3: >= window bottom
+            start_force - E["rated_load_n"],            # 4: <= 0
+            accel_g[0],                                 # 5: >= start threshold
+            accel_g - peak_g,                           # 6..: <= 0
+        )
+        self.constraint_count = constraints.numel()
+        self.accel_points = accel_g.numel()
+        self._outputs = ca.Function("sizing_outputs", [x, p_launch, p_extra],
+                                    [ca.vertcat(v_end, stored, ca.mmax(accel_g))])
+        nlp = {"x": x, "p": ca.vertcat(p_launch, p_extra), "f": objective, "g": constraints}
+        options = {
+            "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+            "ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-6, "ipopt.max_iter": 200,
+            # The start point comes from an energy estimate close to the optimum,
+            # so a small initial barrier saves about a third of the iterations.
+            "ipopt.mu_init": 1e-3, "ipopt.honor_original_bounds": "yes",
+            "ipopt.max_wall_time": 5.0,
+            "ipopt.warm_start_init_point": "no",
+            "error_on_fail": False,
+        }
+        self._solver = ca.nlpsol(f"sizing_{n_steps}_{K}", "ipopt", nlp, options)
+
+    def solve(self, x0, lbx, ubx, p_launch, p_extra, window: tuple[float, float],
+              speed_required: bool = True, rated_known: bool = True) -> NlpSolution:
+        lo, hi = window
+        inf = np.inf
+        lbg = np.concatenate([[0.0, 0.0 if speed_required else -inf, -inf, lo, -inf, MIN_START_ACCELERATION_G],
+                              np.full(self.accel_points, -inf)])
+        ubg = np.concatenate([[0.0, inf, hi, inf, 0.0 if rated_known else inf, inf],
+                              np.zeros(self.accel_points)])
+        p = np.concatenate([p_launch, p_extra])
+        sol = self._solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
+        stats = self._solver.stats()
+        status = stats.get("return_status", "unknown")
+        x = np.asarray(sol["x"]).ravel()
+        v_end, stored, peak = (float(v) for v in np.asarray(self._outputs(x, p_launch, p_extra)).ravel())
+        return NlpSolution(
+            success=bool(stats.get("success", False)) and status in SUCCESS_STATUSES,
+            return_status=status,
+            cord_length_m=float(x[0]), roller_displacement_m=float(x[1]), launch_time_s=float(x[2]),
+            peak_acceleration_g=peak, exit_speed_m_s=v_end, stored_energy_j=stored,
+            objective=float(sol["f"]), iterations=int(stats.get("iter_count", -1)),
+            x=x, lam_g=np.asarray(sol["lam_g"]).ravel(), lam_x=np.asarray(sol["lam_x"]).ravel(),
+        )
+
+
+_local = threading.local()
+
+
+def sizing_nlp(segment_slots: int, n_steps: int = NLP_STEPS) -> SizingNLP:
+    """The thread's NLP for a curve with ``segment_slots`` segments (built on first use)."""
+    cache = getattr(_local, "nlps", None)
+    if cache is None:
+        cache = _local.nlps = {}
+    key = (n_steps, segment_slots)
+    if key not in cache:
+        cache[key] = SizingNLP(n_steps, segment_slots)
+    return cache[key]
+
+
+def segment_slots_for(segment_count: int) -> int:
+    """Round a curve's segment count up so that few NLP structures serve all cords."""
+    slots = 2
+    while slots < segment_count:
+        slots *= 2
+    return slots

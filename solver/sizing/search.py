@@ -1,0 +1,377 @@
+"""Sizing: bound the discrete space, solve few NLPs, verify every answer by simulation.
+
+1. For every cord, the feasible lengths and stored-energy bounds
+   (:mod:`solver.sizing.space`); for every count, rigorous lower bounds on the
+   energy needed and on the peak acceleration prune pairs that cannot work.
+2. The rest are solved best-bound first with the parametric NLP
+   (:mod:`solver.sizing.nlp`), started from an energy estimate on a small grid,
+   and pruned as soon as their bound cannot beat the designs already found.
+3. Each NLP answer is re-simulated by :func:`solver.simulate.simulate` on its
+   fine grid; an answer that breaks a requirement by more than
+   :data:`VERIFY_RTOL` is never returned as feasible.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from solver.config import CordSet, G, Launch, LaunchError
+from solver.forces import CORD_MASS_FRACTION, pack_parameters
+from solver.simulate import LaunchResult, linearised_launch_time, simulate
+from solver.sizing.nlp import EXTRA, EXTRA_PARAMETERS, sizing_nlp, segment_slots_for
+from solver.sizing.problem import (ConstraintMargin, DesignCandidate, DesignChoice, DesignOutcome, DesignProblem,
+                                   Objective, SolverStats)
+from solver.sizing.space import CordSpace, LaunchDemand, build_space, launch_demand, start_acceleration_lower_bound_g
+
+#: Relative tolerance on speed and acceleration when a design is re-simulated [-].
+VERIFY_RTOL = 1e-4
+#: Absolute tolerance on elongation limits when a design is re-simulated [-].
+VERIFY_STRAIN_TOL = 1e-7
+#: The NLP aims this far inside its speed and acceleration limits (relative), and
+#: this far inside the window (absolute), so that its coarser grid still verifies.
+BACKOFF = 2e-5
+STRAIN_BACKOFF = 2e-7
+#: A constraint counts as binding when its relative margin is below this [-].
+BINDING_RTOL = 1e-3
+
+
+@dataclass
+class Candidate:
+    space: CordSpace
+    count: int
+    bound: float                  # lower bound on the objective
+    pruned: str | None = None     # why the bounds exclude it
+
+
+def objective_value(objective: Objective, count: int, result: LaunchResult, cords_mass_kg: float) -> float:
+    """The number a design is ranked by (lower is better)."""
+    if objective is Objective.MIN_STORED_ENERGY:
+        return result.stored_energy_j
+    if objective is Objective.MIN_CORD_MASS:
+        return cords_mass_kg
+    if objective is Objective.MIN_CORD_COUNT:
+        return float(count)
+    return result.peak_acceleration_g
+
+
+def _rank_key(objective: Objective, candidate: DesignCandidate) -> tuple[float, float]:
+    return (candidate.objective_value, candidate.performance.peak_acceleration_g)
+
+
+class SizingRun:
+    """One call of :func:`size_catapult`; holds the problem and what was learnt so far."""
+
+    def __init__(self, problem: DesignProblem):
+        self.problem = problem
+        self.started = time.perf_counter()
+        self.stats = SolverStats()
+        self.notes: list[str] = []
+        p = problem
+        self.required_speed = p.required_speed_m_s
+        self.spaces = [build_space(c, p.rail, p.requirements, p.cord_length_m, p.temperature_c, p.derating,
+                                   self.required_speed, p.include_cord_mass)
+                       for c in p.cords]
+        for cord in p.cords:
+            note = cord.temperature_note(p.temperature_c)
+            if note:
+                self.notes.append(note)
+        top_energy = max([s.max_energy_per_cord_j for s in self.spaces if s.feasible] or [0.0]) * p.max_cords
+        max_speed = math.sqrt(2 * (top_energy + p.vehicle.thrust.static_n * p.rail.stroke_m) / p.vehicle.mass_kg)
+        self.demand: LaunchDemand = launch_demand(p.vehicle, p.rail, self.required_speed, max_speed)
+        self.nlp_failures: list[str] = []
+        self.rejections: list[str] = []
+
+    # -- time ----------------------------------------------------------------
+    def elapsed_s(self) -> float:
+        return time.perf_counter() - self.started
+
+    def out_of_time(self) -> bool:
+        limit = self.problem.time_limit_s
+        return limit is not None and self.elapsed_s() > limit
+
+    # -- candidates ----------------------------------------------------------
+    def candidates(self, objective: Objective) -> list[Candidate]:
+        p = self.problem
+        out: list[Candidate] = []
+        for space in self.spaces:
+            if not space.feasible:
+                continue
+            if objective is Objective.MIN_CORD_MASS and not space.cord.mass_kg_per_m:
+                self.notes.append(f"cord {space.cord.id}: no mass per metre known, left out of the lightest-set search")
+                continue
+            for n in range(1, p.max_cords + 1):
+                out.append(self._bounded(space, n, objective))
+        return out
+
+    def _bounded(self, space: CordSpace, n: int, objective: Objective) -> Candidate:
+        p, demand = self.problem, self.demand
+        b_lo, b_hi = space.length_range_m
+        cord_mass_lb = CORD_MASS_FRACTION * n * b_lo * space.mass_kg_per_m if p.include_cord_mass else 0.0
+        energy_needed = demand.lower_bound_j + 0.5 * cord_mass_lb * self.required_speed**2
+        cand = Candidate(space, n, 0.0)
+        # Stored energy minus the cords' own kinetic energy, at the best length, must cover the rest.
+        if n * space.max_net_energy_per_cord_j < demand.lower_bound_j:
+            cand.pruned = "energy"
+            return cand
+        accel_lb = start_acceleration_lower_bound_g(space, n, p.vehicle, p.rail, demand, p.include_cord_mass)
+        if accel_lb > p.requirements.max_acceleration_g * (1 + VERIFY_RTOL):
+            cand.pruned = "acceleration"
+            return cand
+        rated = space.cord.rated_load_n
+        if rated is not None:
+            lowest = float(space.curve.force_n(min(space.lowest_start_strain, space.curve.strain_max)))
+            if lowest > rated:
+                cand.pruned = "rated_load"
+                return cand
+        if objective is Objective.MIN_PEAK_ACCELERATION:
+            cand.bound = accel_lb
+        elif objective is Objective.MIN_CORD_COUNT:
+            cand.bound = float(n)
+        elif objective is Objective.MIN_STORED_ENERGY:
+            cand.bound = max(energy_needed, n * space.min_energy_per_cord_j)
+        else:
+            cand.bound = n * b_lo * space.mass_kg_per_m
+        return cand
+
+    # -- one candidate ---------------------------------------------------------
+    def start_point(self, space: CordSpace, n: int, objective: Objective) -> np.ndarray:
+        """A start for IPOPT: the best point of a small (b, d) grid by an energy estimate."""
+        p = self.problem
+        rail, veh = p.rail, p.vehicle
+        L, P0, dmax = rail.stroke_m, rail.cord_path_length_m, rail.roller_travel_m
+        lo, hi = space.window
+        b_lo, b_hi = space.length_range_m
+        lengths = np.linspace(b_lo, b_hi, 1 if b_lo == b_hi else 12)
+        rollers = np.linspace(0.0, dmax, 1 if dmax == 0 else 12)
+        B, D = np.meshgrid(lengths, rollers)
+        eps0 = (P0 + 2 * D - B) / B
+        epsL = eps0 - L / B
+        ok = (eps0 <= hi) & (epsL >= lo)
+        if not np.any(ok):
+            # The window is a narrow band: put εL on its floor at each length.
+            D = np.clip(((1 + lo) * B + L - P0) / 2, 0, dmax)
+            eps0 = (P0 + 2 * D - B) / B
+            epsL = eps0 - L / B
+            ok = (eps0 <= hi + 1e-9) & (epsL >= lo - 1e-9)
+        curve = space.curve
+        e0c = np.clip(eps0, curve.strain_min, curve.strain_max)
+        eLc = np.clip(epsL, curve.strain_min, curve.strain_max)
+        stored = n * B * (curve.antiderivative_n(e0c.ravel()) - curve.antiderivative_n(eLc.ravel())).reshape(B.shape)
+        m_eff = veh.mass_kg + (CORD_MASS_FRACTION * n * B * space.mass_kg_per_m if p.include_cord_mass else 0)
+        need = self.demand.estimate_j + 0.5 * (m_eff - veh.mass_kg) * self.required_speed**2
+        start_force = n * curve.force_n(e0c.ravel()).reshape(B.shape)
+        peak = (start_force - self.demand.resist_at_rest_n) / m_eff / G
+        enough = ok & (stored >= need)
+        if objective is Objective.MIN_STORED_ENERGY:
+            score = stored
+        elif objective is Objective.MIN_CORD_MASS:
+            score = B + 1e-3 * peak
+        else:
+            score = peak
+        if np.any(enough):
+            idx = np.unravel_index(np.argmin(np.where(enough, score, np.inf)), B.shape)
+        else:
+            idx = np.unravel_index(np.argmax(np.where(ok, stored, -np.inf)), B.shape)
+        b0, d0 = float(B[idx]), float(D[idx])
+        net0 = float(start_force[idx]) - self.demand.resist_at_rest_n
+        net_end = n * float(curve.force_n(float(eLc[idx]))) - self.demand.resist_at_rest_n
+        t0 = linearised_launch_time(max(net0, 1e-3), net_end, L, float(m_eff[idx]) if np.ndim(m_eff) else m_eff)
+        return np.array([b0, d0, t0, max(float(peak[idx]), 0.1)])
+
+    def solve(self, space: CordSpace, n: int, objective: Objective, *, speed_required: bool = True,
+              acceleration_limit_g: float | None = None) -> tuple[DesignCandidate | None, "object"]:
+        """NLP for one (cord, count), then its verification. Returns (candidate or None, NLP solution)."""
+        p = self.problem
+        req = p.requirements
+        slots = segment_slots_for(space.curve.segment_count)
+        nlp = sizing_nlp(slots)
+        b_lo, b_hi = space.length_range_m
+        x0 = self.start_point(space, n, objective)
+        launch = self._launch(space, n, x0[0], min(x0[1], p.rail.roller_travel_m))
+        p_launch = pack_parameters(launch, slots)
+        extra = np.zeros(len(EXTRA_PARAMETERS))
+        extra[EXTRA["required_speed_m_s"]] = self.required_speed * (1 + BACKOFF)
+        rated = space.cord.rated_load_n
+        extra[EXTRA["rated_load_n"]] = rated if rated is not None else 0.0
+        extra[EXTRA["energy_scale_j"]] = max(self.demand.estimate_j, 1.0)
+        extra[EXTRA["mass_scale_kg"]] = max(n * b_lo * space.mass_kg_per_m, 1e-3)
+        extra[EXTRA["speed_scale_m_s"]] = max(self.required_speed, 1.0)
+        if not speed_required:
+            extra[EXTRA["weight_exit_speed"]] = 1.0
+        elif objective is Objective.MIN_STORED_ENERGY:
+            extra[EXTRA["weight_stored_energy"]] = 1.0
+            extra[EXTRA["weight_peak_acceleration"]] = 1e-4
+        elif objective is Objective.MIN_CORD_MASS:
+            extra[EXTRA["weight_cord_mass"]] = 1.0
+            extra[EXTRA["weight_peak_acceleration"]] = 1e-4
+        else:
+            extra[EXTRA["weight_peak_acceleration"]] = 1.0
+        a_limit = req.max_acceleration_g if acceleration_limit_g is None else acceleration_limit_g
+        lbx = [b_lo, 0.0, 1e-4, 0.0]
+        ubx = [b_hi, p.rail.roller_travel_m, max(20.0 * x0[2], 5.0), a_limit * (1 - BACKOFF)]
+        x0 = np.clip(x0, lbx, ubx)
+        lo, hi = space.window
+        sol = nlp.solve(x0, lbx, ubx, p_launch, extra, (lo + STRAIN_BACKOFF, hi - STRAIN_BACKOFF),
+                        speed_required=speed_required, rated_known=rated is not None)
+        self.stats.nlp_solves += 1
+        if not sol.success:
+            self.nlp_failures.append(f"{space.cord.id} × {n}: IPOPT {sol.return_status}")
+            return None, sol
+        b = float(np.clip(sol.cord_length_m, b_lo, b_hi))
+        d = float(np.clip(sol.roller_displacement_m, 0.0, p.rail.roller_travel_m))
+        return self.verify(space, n, b, d, objective, speed_required, a_limit, sol.launch_time_s), sol
+
+    def _launch(self, space: CordSpace, n: int, b: float, d: float) -> Launch:
+        p = self.problem
+        cords = CordSet(space.curve, n, b, mass_kg_per_m=space.mass_kg_per_m, strain_limit=space.cord.strain_limit)
+        return Launch(p.vehicle, p.rail, cords, d, include_cord_mass=p.include_cord_mass)
+
+    def verify(self, space: CordSpace, n: int, b: float, d: float, objective: Objective,
+               speed_required: bool = True, a_limit: float | None = None,
+               launch_time_guess_s: float | None = None) -> DesignCandidate | None:
+        """Re-simulate a design on the fine grid; None (with the reason noted) if it breaks a requirement."""
+        launch = self._launch(space, n, b, d)
+        try:
+            result = simulate(launch, working_window=space.window, compare_without_cord_mass=False,
+                              launch_time_guess_s=launch_time_guess_s)
+        except LaunchError as err:
+            self.rejections.append(f"{space.cord.id} × {n}: re-simulation failed: {err.message}")
+            return None
+        margins = self.margins(space, launch, result, a_limit)
+        broken = [m for m in margins if m.relative_margin < -self._tolerance(m) and
+                  (speed_required or m.name != "exit_speed")]
+        if broken:
+            self.rejections.append(f"{space.cord.id} × {n}: re-simulation breaks " + ", ".join(
+                f"{m.name} ({m.value:.6g} vs {m.limit:.6g} {m.unit})" for m in broken))
+            return None
+        choice = DesignChoice(
+            cord_id=space.cord.id, diameter_mm=space.cord.diameter_mm, count=n, cord_length_m=b,
+            roller_displacement_m=d,
+            preload_force_n=float(n * space.curve.force_n(launch.end_strain)),
+        )
+        value = objective_value(objective, n, result, launch.cords.cords_mass_kg)
+        return DesignCandidate(choice, result, value, margins)
+
+    def add_light_exit_speed(self, candidate: DesignCandidate) -> None:
+        """Report the exit speed with the cord mass neglected too (the paper's Assumption 2)."""
+        perf = candidate.performance
+        if perf.cord_mass_included:
+            space = next(s for s in self.spaces if s.cord.id == candidate.design.cord_id)
+            d = candidate.design
+            launch = self._launch(space, d.count, d.cord_length_m, d.roller_displacement_m)
+            light = Launch(launch.vehicle, launch.rail, launch.cords, launch.roller_displacement_m,
+                           include_cord_mass=False)
+            perf.exit_speed_without_cord_mass_m_s = simulate(
+                light, compare_without_cord_mass=False, launch_time_guess_s=perf.launch_time_s).exit_speed_m_s
+
+    @staticmethod
+    def _tolerance(margin: ConstraintMargin) -> float:
+        return VERIFY_STRAIN_TOL if margin.unit == "-" else VERIFY_RTOL
+
+    def margins(self, space: CordSpace, launch: Launch, result: LaunchResult,
+                a_limit: float | None = None) -> list[ConstraintMargin]:
+        p = self.problem
+        lo, hi = space.window
+        a_max = p.requirements.max_acceleration_g if a_limit is None else a_limit
+        rows = [
+            ("exit_speed", result.exit_speed_m_s, self.required_speed, "m/s", +1),
+            ("peak_acceleration", result.peak_acceleration_g, a_max, "g", -1),
+            ("end_elongation", result.end_elongation, lo, "-", +1),
+            ("start_elongation", result.start_elongation, hi, "-", -1),
+            ("roller_travel", launch.roller_displacement_m, p.rail.roller_travel_m, "m", -1),
+        ]
+        if space.cord.rated_load_n is not None:
+            rows.append(("rated_load", result.max_cord_force_n, space.cord.rated_load_n, "N", -1))
+        out = []
+        for name, value, limit, unit, sense in rows:
+            margin = sense * (value - limit)
+            scale = abs(limit) if limit else 1.0
+            relative = margin / scale
+            out.append(ConstraintMargin(name, float(value), float(limit), unit, float(margin), float(relative),
+                                        binding=abs(relative) < BINDING_RTOL))
+        return out
+
+
+def size_catapult(problem: DesignProblem) -> DesignOutcome:
+    """Find the best catapult configuration for ``problem``, or say why there is none.
+
+    Every returned design has been re-simulated and meets every requirement to
+    :data:`VERIFY_RTOL` (relative) and :data:`VERIFY_STRAIN_TOL` (elongation).
+    """
+    from solver.sizing.diagnosis import diagnose, free_length_alternative  # circular at import time
+
+    _check_problem(problem)
+    run = SizingRun(problem)
+    objective = problem.objective
+    found = branch_and_bound(run, objective, keep=1 + max(problem.alternatives, 0))
+    for design in found:
+        run.add_light_exit_speed(design)
+    warnings = list(dict.fromkeys(run.notes))
+    if found:
+        best, alternatives = found[0], found[1: 1 + problem.alternatives]
+        status = "optimal" if not run.stats.timed_out else "feasible"
+        message = (f"{best.design.count} × {best.design.cord_id}, b = {best.design.cord_length_m:.3f} m, "
+                   f"roller {best.design.roller_displacement_m:.3f} m: "
+                   f"{best.performance.exit_speed_m_s:.2f} m/s at {best.performance.peak_acceleration_g:.2f} g peak")
+        if run.stats.timed_out:
+            message += " (time limit reached: best found, not proven optimal)"
+        outcome = DesignOutcome(True, status, message, run.required_speed, best, alternatives, None,
+                                run.stats, warnings)
+    else:
+        diagnosis = diagnose(run)
+        status = "infeasible" if not run.stats.timed_out else "time_limit"
+        outcome = DesignOutcome(False, status, diagnosis.message, run.required_speed, None, [], diagnosis,
+                                run.stats, warnings)
+        if problem.cord_length_m is not None:
+            outcome.free_length_alternative = free_length_alternative(problem)
+    run.stats.wall_time_ms = run.elapsed_s() * 1e3
+    return outcome
+
+
+def branch_and_bound(run: SizingRun, objective: Objective, keep: int) -> list[DesignCandidate]:
+    """Solve candidates best-bound first; stop when no bound can enter the ``keep`` best."""
+    candidates = run.candidates(objective)
+    run.stats.candidates = len(candidates)
+    live = [c for c in candidates if c.pruned is None]
+    run.stats.pruned = len(candidates) - len(live)
+    live.sort(key=lambda c: (c.bound, c.count, c.space.cord.id))
+    found: list[DesignCandidate] = []
+    for cand in live:
+        if len(found) >= keep and _cannot_enter(objective, cand.bound, found[keep - 1].objective_value):
+            run.stats.pruned += 1
+            continue
+        if run.out_of_time():
+            run.stats.timed_out = True
+            break
+        design, _ = run.solve(cand.space, cand.count, objective)
+        if design is not None:
+            found.append(design)
+            found.sort(key=lambda d: _rank_key(objective, d))
+    return found[:keep]
+
+
+def _cannot_enter(objective: Objective, bound: float, threshold: float) -> bool:
+    # Equal cord counts tie and are ranked by peak acceleration, so only a larger count is out.
+    if objective is Objective.MIN_CORD_COUNT:
+        return bound > threshold
+    return bound >= threshold * (1 - 1e-9)
+
+
+def _check_problem(problem: DesignProblem) -> None:
+    def bad(field: str, message: str):
+        raise LaunchError("invalid_input", f"{field}: {message}", field=field)
+
+    if not (math.isfinite(problem.stall_speed_m_s) and problem.stall_speed_m_s > 0):
+        bad("uav.stall_speed_m_s", "must be finite and > 0 m/s")
+    if not problem.cords:
+        bad("search.cord_ids", "needs at least one cord to choose from")
+    if not 1 <= problem.max_cords <= 64:
+        bad("search.max_cords", "must lie in [1, 64]")
+    if problem.cord_length_m is not None and not (math.isfinite(problem.cord_length_m) and problem.cord_length_m > 0):
+        bad("search.cord_length_m", "must be finite and > 0 m")
+    if not 0 <= problem.alternatives <= 50:
+        bad("search.alternatives", "must lie in [0, 50]")

@@ -1,0 +1,166 @@
+"""The continuous design space of one cord type, and analytic bounds over it.
+
+For a cord with window ``[lo, hi]`` on a rail with stroke ``L``, start path
+``P0`` and roller travel ``d_max``, the elongations are
+
+    ε0 = (P0 + 2d − b) / b ≤ hi,    εL = ε0 − L/b ≥ lo,    0 ≤ d ≤ d_max
+
+so the un-stretched length must satisfy ``b ≥ L / (hi − lo)`` and
+``P0/(1 + hi) ≤ b ≤ (P0 + 2·d_max − L)/(1 + lo)``. The bounds here are
+rigorous (they use only the work–energy balance and the monotone curve) and
+decide which (cord, count) pairs are worth an NLP.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from catalog.cord import Cord
+from catalog.curves import ForceCurve
+from solver.config import G, Rail, Vehicle
+from solver.forces import CORD_MASS_FRACTION
+
+#: Points of the length grid on which stored-energy bounds are evaluated.
+LENGTH_GRID = 241
+#: Relative slack added to grid maxima so that they bound the continuous maximum.
+GRID_SLACK = 2e-3
+
+
+@dataclass
+class CordSpace:
+    """What one cord type can do on this rail."""
+
+    cord: Cord
+    curve: ForceCurve               # launch branch, scaled for temperature and ageing
+    force_scale: float
+    window: tuple[float, float]     # (lo, hi) elongation [-]
+    length_range_m: tuple[float, float] | None   # None: no length fits
+    mass_kg_per_m: float
+    blocked: str | None = None      # why no length works, with numbers
+    max_energy_per_cord_j: float = 0.0
+    #: max over lengths of (stored energy − the cord's own kinetic energy at the required speed) [J]
+    max_net_energy_per_cord_j: float = 0.0
+    min_energy_per_cord_j: float = 0.0
+    lowest_start_strain: float = 0.0
+
+    @property
+    def feasible(self) -> bool:
+        return self.blocked is None
+
+
+def build_space(cord: Cord, rail: Rail, requirements, fixed_length_m: float | None,
+                temperature_c: float | None, derating: float,
+                required_speed_m_s: float = 0.0, include_cord_mass: bool = True) -> CordSpace:
+    scale = cord.force_scale(temperature_c, derating)
+    curve = cord.launch_curve().scaled(scale)
+    lo, hi = cord.window(requirements.min_elongation, requirements.max_elongation)
+    L, P0, dmax = rail.stroke_m, rail.cord_path_length_m, rail.roller_travel_m
+    mass = cord.mass_kg_per_m or 0.0
+    space = CordSpace(cord, curve, scale, (lo, hi), None, mass)
+    if hi - lo <= 0:
+        space.blocked = (f"cord {cord.id}: empty elongation window [{lo:.0%}, {hi:.0%}] "
+                         "(request window ∩ cord window ∩ curve data)")
+        return space
+    b_window = L / (hi - lo)
+    b_lo = max(b_window, P0 / (1 + hi))
+    b_hi = (P0 + 2 * dmax - L) / (1 + lo)
+    if fixed_length_m is not None:
+        b = fixed_length_m
+        if b < b_window - 1e-12:
+            space.blocked = (f"cord {cord.id}: a {b:g} m cord stretches {L / b:.2%} over the {L:g} m stroke, "
+                             f"more than the {hi - lo:.0%} window [{lo:.0%}, {hi:.0%}] allows; "
+                             f"it needs b ≥ L/(hi − lo) = {b_window:.3f} m")
+            return space
+        if b < P0 / (1 + hi) - 1e-12:
+            space.blocked = (f"cord {cord.id}: a {b:g} m cord starts at {(P0 - b) / b:.2%} with the roller home, "
+                             f"above the {hi:.0%} limit; it needs b ≥ {P0 / (1 + hi):.3f} m")
+            return space
+        if b > b_hi + 1e-12:
+            d_needed = ((1 + lo) * b + L - P0) / 2
+            space.blocked = (f"cord {cord.id}: a {b:g} m cord ends the stroke below {lo:.0%} even with the roller "
+                             f"at its {dmax:g} m travel; it needs {d_needed:.3f} m of roller travel or b ≤ {b_hi:.3f} m")
+            return space
+        space.length_range_m = (b, b)
+    else:
+        if b_lo > b_hi + 1e-12:
+            d_needed = ((1 + lo) * b_lo + L - P0) / 2
+            space.blocked = (f"cord {cord.id}: the window needs b ≥ {b_lo:.3f} m, but the path allows at most "
+                             f"b ≤ {b_hi:.3f} m; it needs {d_needed:.3f} m of roller travel "
+                             f"(has {dmax:g} m) or a cord path of {(1 + lo) * b_lo + L - 2 * dmax:.3f} m")
+            return space
+        space.length_range_m = (b_lo, b_hi)
+    lengths = np.linspace(*space.length_range_m, LENGTH_GRID)
+    top = np.minimum(hi, (P0 + 2 * dmax - lengths) / lengths)
+    bottom_top = top - L / lengths
+    energy_top = np.where(bottom_top >= lo - 1e-12,
+                          lengths * (_phi(curve, top) - _phi(curve, np.maximum(bottom_top, lo))), 0.0)
+    bottom = np.maximum(lo, (P0 - L - lengths) / lengths)
+    energy_bottom = lengths * (_phi(curve, np.minimum(bottom + L / lengths, hi)) - _phi(curve, bottom))
+    space.max_energy_per_cord_j = float(np.max(energy_top)) * (1 + GRID_SLACK)
+    moving_mass = CORD_MASS_FRACTION * lengths * mass if include_cord_mass else 0.0 * lengths
+    net = energy_top * (1 + GRID_SLACK) - 0.5 * moving_mass * required_speed_m_s**2
+    space.max_net_energy_per_cord_j = float(np.max(np.where(energy_top > 0, net, -np.inf)))
+    space.min_energy_per_cord_j = float(np.min(energy_bottom)) * (1 - GRID_SLACK)
+    space.lowest_start_strain = float(np.min(bottom + L / lengths))
+    return space
+
+
+def _phi(curve: ForceCurve, strain):
+    return curve.antiderivative_n(np.clip(strain, curve.strain_min, curve.strain_max))
+
+
+@dataclass(frozen=True)
+class LaunchDemand:
+    """Rigorous and estimated energy the cords must supply [J]."""
+
+    required_speed_m_s: float
+    lower_bound_j: float      # no design with less stored energy can reach the speed
+    estimate_j: float         # a typical design's need (for start points and scales)
+    resist_at_rest_n: float   # gravity + static friction at release [N]
+
+
+def launch_demand(vehicle: Vehicle, rail: Rail, required_speed_m_s: float, max_speed_m_s: float) -> LaunchDemand:
+    """Energy the cords must supply to reach ``required_speed_m_s`` at the rail end.
+
+    Lower bound: kinetic energy + gravity work + the least friction (lift at
+    ``max_speed_m_s`` all along) − the most thrust work (static thrust all along);
+    drag and cord kinetic energy only add to it.
+    """
+    m, L, a = vehicle.mass_kg, rail.stroke_m, rail.elevation_rad
+    v = required_speed_m_s
+    weight = m * G
+    aero = 0.5 * vehicle.air_density_kg_m3 * vehicle.wing_area_m2
+    gravity = weight * L * math.sin(a)
+    min_normal = max(0.0, weight * math.cos(a) - aero * vehicle.lift_coefficient * max_speed_m_s**2)
+    lower = 0.5 * m * v**2 + gravity + vehicle.friction_coefficient * min_normal * L - vehicle.thrust.static_n * L
+    # Typical launch: v² grows about linearly along the stroke (mean v² = v²/2, mean v = 2v/3).
+    mean_v2 = v**2 / 2
+    friction = vehicle.friction_coefficient * max(0.0, weight * math.cos(a) - aero * vehicle.lift_coefficient * mean_v2) * L
+    drag = aero * vehicle.drag_coefficient * mean_v2 * L
+    thrust = (vehicle.thrust.static_n - vehicle.thrust.slope_n_per_m_s * 2 * v / 3) * L
+    estimate = 0.5 * m * v**2 + gravity + friction + drag - thrust
+    resist = weight * (math.sin(a) + vehicle.friction_coefficient * math.cos(a)) - vehicle.thrust.static_n
+    return LaunchDemand(v, lower, max(estimate, lower), resist)
+
+
+def start_acceleration_lower_bound_g(space: CordSpace, count: int, vehicle: Vehicle, rail: Rail,
+                                     demand: LaunchDemand, include_cord_mass: bool,
+                                     energy_needed_j: float | None = None) -> float:
+    """No design with this cord and count releases the cradle more gently [g].
+
+    At release the set pulls at least ``n·F(lowest start strain)``, and at
+    least the cord work divided by the stroke (the force only falls along
+    it), which is at least ``energy_needed_j`` (default: the launch's lower
+    bound; pass 0 for the cords' own force alone).
+    """
+    if energy_needed_j is None:
+        energy_needed_j = demand.lower_bound_j
+    b_max = space.length_range_m[1]
+    cords_mass = count * b_max * space.mass_kg_per_m if include_cord_mass else 0.0
+    m_eff_max = vehicle.mass_kg + CORD_MASS_FRACTION * cords_mass
+    eps = min(max(space.lowest_start_strain, space.curve.strain_min), space.curve.strain_max)
+    pull = max(count * float(space.curve.force_n(eps)), energy_needed_j / rail.stroke_m)
+    return max(pull - demand.resist_at_rest_n, 0.0) / m_eff_max / G
