@@ -42,6 +42,8 @@ class Cord:
     reference_temperature_c: float = 20.0
     builtin: bool = False
     sources: dict[str, dict[str, str]] = field(default_factory=dict)
+    #: Caveats a designer should see with any result using this cord (e.g. hysteresis, derived data).
+    notes: tuple[str, ...] = ()
 
     @property
     def launch_branch(self) -> str:

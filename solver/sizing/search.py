@@ -225,6 +225,28 @@ class SizingRun:
         d = float(np.clip(sol.roller_displacement_m, 0.0, p.rail.roller_travel_m))
         return self.verify(space, n, b, d, objective, speed_required, a_limit, sol.launch_time_s), sol
 
+    def speed_reachable(self, space: CordSpace, n: int) -> bool:
+        """Whether this set can reach the required speed within the limits: a cheap look first.
+
+        The set's strongest setting is simulated; only if it falls short is the
+        question settled by an NLP maximising exit speed. This saves IPOPT's
+        slow proof of infeasibility on the main problem.
+        """
+        a_max = self.problem.requirements.max_acceleration_g
+        launch = self._launch(space, n, space.strongest_length_m, space.strongest_roller_m)
+        try:
+            result = simulate(launch, compare_without_cord_mass=False)
+            if result.exit_speed_m_s >= self.required_speed and result.peak_acceleration_g <= a_max:
+                return True
+        except LaunchError:
+            pass
+        _, sol = self.solve(space, n, Objective.MIN_PEAK_ACCELERATION, speed_required=False)
+        if sol.success and sol.exit_speed_m_s < self.required_speed * (1 - VERIFY_RTOL):
+            self.rejections.append(f"{space.cord.id} × {n}: reaches at most {sol.exit_speed_m_s:.2f} m/s "
+                                   f"within the limits")
+            return False
+        return True
+
     def _launch(self, space: CordSpace, n: int, b: float, d: float) -> Launch:
         p = self.problem
         cords = CordSet(space.curve, n, b, mass_kg_per_m=space.mass_kg_per_m, strain_limit=space.cord.strain_limit)
@@ -347,6 +369,8 @@ def branch_and_bound(run: SizingRun, objective: Objective, keep: int) -> list[De
         if run.out_of_time():
             run.stats.timed_out = True
             break
+        if not run.speed_reachable(cand.space, cand.count):
+            continue
         design, _ = run.solve(cand.space, cand.count, objective)
         if design is not None:
             found.append(design)

@@ -45,6 +45,9 @@ class CordSpace:
     max_net_energy_per_cord_j: float = 0.0
     min_energy_per_cord_j: float = 0.0
     lowest_start_strain: float = 0.0
+    #: the length and roller setting of the most net energy (the strongest setting of one cord) [m]
+    strongest_length_m: float = 0.0
+    strongest_roller_m: float = 0.0
 
     @property
     def feasible(self) -> bool:
@@ -102,7 +105,11 @@ def build_space(cord: Cord, rail: Rail, requirements, fixed_length_m: float | No
     space.max_energy_per_cord_j = float(np.max(energy_top)) * (1 + GRID_SLACK)
     moving_mass = CORD_MASS_FRACTION * lengths * mass if include_cord_mass else 0.0 * lengths
     net = energy_top * (1 + GRID_SLACK) - 0.5 * moving_mass * required_speed_m_s**2
-    space.max_net_energy_per_cord_j = float(np.max(np.where(energy_top > 0, net, -np.inf)))
+    net = np.where(energy_top > 0, net, -np.inf)
+    k = int(np.argmax(net))
+    space.max_net_energy_per_cord_j = float(net[k])
+    space.strongest_length_m = float(lengths[k])
+    space.strongest_roller_m = float(np.clip(((1 + top[k]) * lengths[k] - P0) / 2, 0.0, dmax))
     space.min_energy_per_cord_j = float(np.min(energy_bottom)) * (1 - GRID_SLACK)
     space.lowest_start_strain = float(np.min(bottom + L / lengths))
     return space

@@ -1,0 +1,598 @@
+"""Loading the cord catalogue: built-in entries, a user's file, and HTTP bodies.
+
+- :func:`builtin_catalog` reads ``catalog/data/*.toml`` (package data, one
+  cord per file named ``<id>.toml``) once and returns a shared read-only
+  :class:`Catalog`.
+- :func:`load_user_cords` reads a file of several cords named by the
+  environment variable ``CATAPULT_USER_CORDS`` (TOML ``[[cord]]`` tables or
+  a JSON list, in the file format of :mod:`catalog.schema`).
+- :func:`load_catalog` combines both into a new, mutable :class:`Catalog`.
+- :func:`cord_spec_from_api_dict` / :func:`cord_spec_to_api_dict` convert
+  between the flat body of ``POST /api/v1/cords`` (``elongation``,
+  ``force_n``, ``unloading_force_n`` ...) and a validated :class:`CordSpec`.
+
+No web framework or database is imported here.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tomllib
+from collections.abc import Iterable, Iterator, Mapping
+from functools import cache
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from catalog.cord import Cord
+from catalog.schema import FIGURES, CordSpec, CordSpecError, LinearCurveSpec, PointsCurveSpec
+
+__all__ = [
+    "USER_CORDS_ENV",
+    "API_SOURCE",
+    "API_FIELDS",
+    "CatalogError",
+    "CatalogFileError",
+    "DuplicateCordError",
+    "UnknownCordError",
+    "ReadOnlyCatalogError",
+    "Catalog",
+    "builtin_specs",
+    "builtin_catalog",
+    "read_cord_file",
+    "load_user_cords",
+    "load_catalog",
+    "cord_spec_from_api_dict",
+    "cord_spec_to_api_dict",
+]
+
+#: Environment variable naming a file of extra cords (TOML or JSON).
+USER_CORDS_ENV = "CATAPULT_USER_CORDS"
+#: Source recorded for figures of a cord posted without ``sources``.
+API_SOURCE = "submitted to POST /api/v1/cords without a stated source"
+
+#: The built-in entries' folder, addressed as the (namespace) package
+#: ``catalog.data`` so that it resolves next to this module even if another
+#: folder named ``catalog`` shadows the top-level package on sys.path.
+_DATA_PACKAGE = "catalog.data"
+_DATA_LABEL = "catalog/data"
+
+
+# --------------------------------------------------------------------------
+# Errors
+# --------------------------------------------------------------------------
+class CatalogError(ValueError):
+    """Base class of the catalogue's errors (other than :class:`CordSpecError`)."""
+
+
+class CatalogFileError(CatalogError):
+    """A catalogue file cannot be read or is not laid out as a catalogue file."""
+
+
+class DuplicateCordError(CatalogError):
+    """A cord id is already taken (HTTP: 409 Conflict).
+
+    Attributes
+    ----------
+    cord_id : str
+    existing_origin, new_origin : str
+        Where the catalogued cord and the refused one came from.
+    """
+
+    def __init__(self, cord_id: str, existing_origin: str, new_origin: str | None = None):
+        self.cord_id = cord_id
+        self.existing_origin = existing_origin
+        self.new_origin = new_origin
+        from_new = f" from {new_origin}" if new_origin else ""
+        super().__init__(f"cord id '{cord_id}'{from_new} is already in the catalogue ({existing_origin}): "
+                         "ids must be unique; choose another id")
+
+
+class UnknownCordError(KeyError):
+    """No cord with this id (HTTP: 404). The message lists the known ids.
+
+    Attributes
+    ----------
+    cord_id : str
+    known_ids : tuple of str
+    """
+
+    def __init__(self, cord_id: str, known_ids: Iterable[str]):
+        self.cord_id = cord_id
+        self.known_ids = tuple(known_ids)
+        self.message = (f"no cord with id {cord_id!r} in the catalogue; known ids: "
+                        f"{', '.join(self.known_ids) if self.known_ids else '(none)'}")
+        super().__init__(self.message)
+
+    def __str__(self) -> str:  # KeyError would print the repr of the message
+        return self.message
+
+
+class ReadOnlyCatalogError(TypeError):
+    """The shared built-in catalogue cannot be changed; add to a copy."""
+
+
+# --------------------------------------------------------------------------
+# The catalogue
+# --------------------------------------------------------------------------
+class Catalog:
+    """Cords by id, in the order they were added.
+
+    Parameters
+    ----------
+    cords : iterable of Cord or CordSpec, optional
+        Initial entries (added with :meth:`add`).
+    read_only : bool
+        Refuse :meth:`add` (the shared :func:`builtin_catalog` is read-only).
+
+    Examples
+    --------
+    >>> catalog = load_catalog()                       # built-in + CATAPULT_USER_CORDS
+    >>> cord = catalog.get("sandow-18")
+    >>> cord.loading.force_n(0.5)                      # N, one cord
+    820.0
+    """
+
+    def __init__(self, cords: Iterable[Cord | CordSpec] = (), *, read_only: bool = False):
+        self._cords: dict[str, Cord] = {}
+        self._specs: dict[str, CordSpec | None] = {}
+        self._origins: dict[str, str] = {}
+        self._read_only = False
+        for cord in cords:
+            self.add(cord)
+        self._read_only = read_only
+
+    # -- reading ------------------------------------------------------------
+    def get(self, cord_id: str) -> Cord:
+        """The cord with this id.
+
+        Raises
+        ------
+        UnknownCordError
+            A ``KeyError`` whose message lists the known ids.
+        """
+        try:
+            return self._cords[cord_id]
+        except (KeyError, TypeError):
+            raise UnknownCordError(cord_id, self._cords) from None
+
+    def spec(self, cord_id: str) -> CordSpec:
+        """The validated catalogue entry of a cord (for display and storage).
+
+        Cords added as a runtime :class:`Cord` are converted with
+        :meth:`CordSpec.from_cord`.
+
+        Raises
+        ------
+        UnknownCordError
+        """
+        cord = self.get(cord_id)
+        spec = self._specs[cord_id]
+        if spec is None:
+            spec = CordSpec.from_cord(cord)
+            self._specs[cord_id] = spec
+        return spec
+
+    def origin(self, cord_id: str) -> str:
+        """Where a cord came from (a file, ``"added"``, ...)."""
+        self.get(cord_id)
+        return self._origins[cord_id]
+
+    def all(self) -> list[Cord]:
+        """Every cord, in the order added (built-ins first in a loaded catalogue)."""
+        return list(self._cords.values())
+
+    @property
+    def ids(self) -> tuple[str, ...]:
+        """The cord ids, in the order added."""
+        return tuple(self._cords)
+
+    @property
+    def read_only(self) -> bool:
+        return self._read_only
+
+    def api_dict(self, cord_id: str) -> dict[str, Any]:
+        """A cord as ``GET /api/v1/cords/{id}`` shows it (see :func:`cord_spec_to_api_dict`)."""
+        return cord_spec_to_api_dict(self.spec(cord_id), builtin=self.get(cord_id).builtin)
+
+    def __contains__(self, cord_id: object) -> bool:
+        return cord_id in self._cords
+
+    def __len__(self) -> int:
+        return len(self._cords)
+
+    def __iter__(self) -> Iterator[Cord]:
+        return iter(list(self._cords.values()))
+
+    def __repr__(self) -> str:
+        flag = ", read_only=True" if self._read_only else ""
+        return f"Catalog({len(self)} cords: {', '.join(self._cords)}{flag})"
+
+    # -- changing -----------------------------------------------------------
+    def add(self, cord: Cord | CordSpec, *, origin: str = "added") -> Cord:
+        """Add a cord; a :class:`CordSpec` is converted with :meth:`CordSpec.to_cord`.
+
+        Parameters
+        ----------
+        cord : Cord or CordSpec
+        origin : str
+            Where it came from, shown in conflict messages.
+
+        Returns
+        -------
+        Cord
+            The cord as stored.
+
+        Raises
+        ------
+        DuplicateCordError
+            The id is taken (the catalogue is unchanged).
+        ReadOnlyCatalogError
+            On the shared built-in catalogue: use ``builtin_catalog().copy()``
+            or :func:`load_catalog`.
+        TypeError
+            Neither a Cord nor a CordSpec.
+        """
+        if self._read_only:
+            raise ReadOnlyCatalogError("this catalogue is read-only (the shared built-in catalogue): add "
+                                       "cords to a copy, builtin_catalog().copy(), or use load_catalog()")
+        if isinstance(cord, CordSpec):
+            spec: CordSpec | None = cord
+            runtime = cord.to_cord()
+        elif isinstance(cord, Cord):
+            spec, runtime = None, cord
+        else:
+            raise TypeError(f"Catalog.add takes a Cord or a CordSpec, got {type(cord).__name__}")
+        if runtime.id in self._cords:
+            raise DuplicateCordError(runtime.id, self._origins[runtime.id], origin)
+        self._cords[runtime.id] = runtime
+        self._specs[runtime.id] = spec
+        self._origins[runtime.id] = origin
+        return runtime
+
+    def _add_builtin(self, spec: CordSpec, origin: str) -> None:
+        cord = spec.to_cord(builtin=True)
+        if cord.id in self._cords:
+            raise DuplicateCordError(cord.id, self._origins[cord.id], origin)
+        self._cords[cord.id] = cord
+        self._specs[cord.id] = spec
+        self._origins[cord.id] = origin
+
+    def copy(self) -> "Catalog":
+        """A mutable copy holding the same (immutable) cords."""
+        new = Catalog()
+        new._cords = dict(self._cords)
+        new._specs = dict(self._specs)
+        new._origins = dict(self._origins)
+        return new
+
+
+# --------------------------------------------------------------------------
+# Built-in entries
+# --------------------------------------------------------------------------
+@cache
+def builtin_specs() -> tuple[CordSpec, ...]:
+    """The built-in entries from ``catalog/data/*.toml``, sorted by diameter then id (read once).
+
+    Raises
+    ------
+    CatalogFileError
+        A file is not valid TOML or is not named after its cord's id.
+    CordSpecError
+        An entry breaks the schema (a packaging bug).
+    """
+    folder = resources.files(_DATA_PACKAGE)
+    specs = []
+    for entry in sorted(folder.iterdir(), key=lambda e: e.name):
+        if not entry.name.endswith(".toml"):
+            continue
+        origin = f"built-in {_DATA_LABEL}/{entry.name}"
+        try:
+            data = tomllib.loads(entry.read_text(encoding="utf-8"))
+        except tomllib.TOMLDecodeError as exc:
+            raise CatalogFileError(f"{origin}: not valid TOML: {exc}") from None
+        spec = CordSpec.from_dict(data, origin=origin)
+        if entry.name != f"{spec.id}.toml":
+            raise CatalogFileError(f"{origin}: holds cord '{spec.id}'; a built-in file must be named "
+                                   f"after its id: rename it to {spec.id}.toml")
+        specs.append(spec)
+    return tuple(sorted(specs, key=lambda s: (s.diameter_mm, s.id)))
+
+
+@cache
+def builtin_catalog() -> Catalog:
+    """The built-in catalogue, read once and shared (read-only; ``.copy()`` to add cords)."""
+    catalog = Catalog()
+    for spec in builtin_specs():
+        catalog._add_builtin(spec, f"built-in {_DATA_LABEL}/{spec.id}.toml")
+    catalog._read_only = True
+    return catalog
+
+
+# --------------------------------------------------------------------------
+# User files
+# --------------------------------------------------------------------------
+def read_cord_file(path: str | os.PathLike[str]) -> list[CordSpec]:
+    """Read a file of cords in the catalogue file format.
+
+    TOML (``.toml``): ``[[cord]]`` tables, or one cord at the top level.
+    JSON (``.json``): a list of cord objects, ``{"cord": [...]}``, or one cord object.
+
+    Parameters
+    ----------
+    path : str or path-like
+
+    Returns
+    -------
+    list of CordSpec
+        In file order.
+
+    Raises
+    ------
+    CatalogFileError
+        Missing or unreadable file, unknown suffix, bad syntax or layout.
+    CordSpecError
+        A cord breaks the schema (the message names the file, the cord and the field).
+    DuplicateCordError
+        Two cords in the file share an id.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise CatalogFileError(f"cord file {path} does not exist") from None
+    except OSError as exc:
+        raise CatalogFileError(f"cord file {path} cannot be read: {exc}") from None
+    suffix = path.suffix.lower()
+    if suffix == ".toml":
+        try:
+            data: Any = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise CatalogFileError(f"cord file {path}: not valid TOML: {exc}") from None
+    elif suffix == ".json":
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise CatalogFileError(f"cord file {path}: not valid JSON: {exc}") from None
+    else:
+        raise CatalogFileError(f"cord file {path}: unknown format {suffix or '(no suffix)'}; "
+                               "name it *.toml or *.json")
+
+    if isinstance(data, list):
+        entries = data
+    elif isinstance(data, dict) and "cord" in data:
+        extra = sorted(set(data) - {"cord"})
+        if extra:
+            raise CatalogFileError(f"cord file {path}: unknown top-level key(s) {', '.join(extra)}; "
+                                   "a file of cords holds only [[cord]] tables")
+        entries = data["cord"]
+        if not isinstance(entries, list):
+            raise CatalogFileError(f"cord file {path}: 'cord' must be a list of cords "
+                                   "(TOML [[cord]] tables, JSON a list)")
+    elif isinstance(data, dict) and "id" in data:
+        entries = [data]
+    else:
+        raise CatalogFileError(f"cord file {path}: no cords found; write each cord as a [[cord]] table "
+                               "(TOML) or give a list of cord objects (JSON)")
+
+    specs: list[CordSpec] = []
+    seen: dict[str, int] = {}
+    for number, entry in enumerate(entries, start=1):
+        origin = f"{path}, cord #{number}"
+        spec = CordSpec.from_dict(entry, origin=origin)
+        if spec.id in seen:
+            raise DuplicateCordError(spec.id, f"{path}, cord #{seen[spec.id]}", origin)
+        seen[spec.id] = number
+        specs.append(spec)
+    return specs
+
+
+def load_user_cords(path: str | os.PathLike[str] | None = None) -> list[CordSpec]:
+    """The user's extra cords: from ``path``, else from the file named by ``CATAPULT_USER_CORDS``.
+
+    Returns ``[]`` when neither is set (an empty variable counts as unset).
+
+    Raises
+    ------
+    CatalogFileError, CordSpecError, DuplicateCordError
+        As :func:`read_cord_file`; a missing file names the variable.
+    """
+    if path is None:
+        value = os.environ.get(USER_CORDS_ENV, "").strip()
+        if not value:
+            return []
+        if not Path(value).is_file():
+            raise CatalogFileError(f"{USER_CORDS_ENV}={value}: no such file; point it at a TOML or JSON "
+                                   "file of cords, or unset it")
+        path = value
+    return read_cord_file(path)
+
+
+def load_catalog(user_cords_path: str | os.PathLike[str] | None = None, *, use_env: bool = True) -> Catalog:
+    """A new, mutable catalogue: the built-ins plus the user's cords.
+
+    Parameters
+    ----------
+    user_cords_path : str or path-like, optional
+        A cord file; default: the one ``CATAPULT_USER_CORDS`` names (if ``use_env``).
+    use_env : bool
+        Read ``CATAPULT_USER_CORDS`` when no path is given.
+
+    Raises
+    ------
+    DuplicateCordError
+        A user cord reuses a built-in id (or one earlier in the file).
+    CatalogFileError, CordSpecError
+        As :func:`read_cord_file`.
+    """
+    catalog = builtin_catalog().copy()
+    if user_cords_path is None and not use_env:
+        return catalog
+    path = user_cords_path if user_cords_path is not None else os.environ.get(USER_CORDS_ENV, "").strip()
+    for number, spec in enumerate(load_user_cords(user_cords_path), start=1):
+        catalog.add(spec, origin=f"{path}, cord #{number}")
+    return catalog
+
+
+# --------------------------------------------------------------------------
+# HTTP bodies (POST/GET /api/v1/cords)
+# --------------------------------------------------------------------------
+#: Fields of the flat HTTP form (the contract's plus optional extras).
+API_FIELDS = (
+    "id", "name", "manufacturer", "diameter_mm",
+    "elongation", "force_n", "unloading_elongation", "unloading_force_n",
+    "mass_kg_per_m", "min_elongation", "max_elongation", "strain_limit",
+    "rated_load_n", "breaking_load_n", "test_load_n",
+    "temperature_coefficient_per_k", "reference_temperature_c",
+    "notes", "sources",
+)
+_SCALARS = ("id", "name", "manufacturer", "diameter_mm", "mass_kg_per_m", "min_elongation",
+            "max_elongation", "strain_limit", "rated_load_n", "breaking_load_n", "test_load_n",
+            "temperature_coefficient_per_k", "reference_temperature_c", "notes")
+#: Figure names of the file format that the HTTP form names differently.
+_FIGURE_TO_API = {"loading": "force_n", "unloading": "unloading_force_n"}
+_API_TO_FIGURE = {"force_n": "loading", "elongation": "loading",
+                  "unloading_force_n": "unloading", "unloading_elongation": "unloading"}
+
+
+def _api_location(loc: tuple) -> tuple:
+    """A field path of the file format, renamed to the HTTP form's fields."""
+    if not loc:
+        return loc
+    head, rest = loc[0], loc[1:]
+    if head in ("loading", "unloading"):
+        prefix = "" if head == "loading" else "unloading_"
+        if rest[:1] == ("strain",):
+            return (f"{prefix}elongation",) + rest[1:]
+        if rest[:1] == ("force_n",):
+            return (f"{prefix}force_n",) + rest[1:]
+        return (f"{prefix}force_n",) + rest
+    if head == "sources" and rest and rest[0] in _FIGURE_TO_API:
+        return ("sources", _FIGURE_TO_API[rest[0]]) + rest[1:]
+    return loc
+
+
+def cord_spec_from_api_dict(body: Mapping[str, Any], *, default_source: str = API_SOURCE) -> CordSpec:
+    """Validate a ``POST /api/v1/cords`` body into a :class:`CordSpec`.
+
+    Parameters
+    ----------
+    body : mapping
+        ``id``, ``name``, ``diameter_mm``, ``elongation`` [-] and ``force_n``
+        [N, one cord, loading] are required; optional: ``unloading_force_n``
+        [N] (at ``elongation``, or at its own ``unloading_elongation``),
+        ``mass_kg_per_m``, ``min_elongation``, ``max_elongation``,
+        ``strain_limit``, ``rated_load_n``, ``breaking_load_n``,
+        ``test_load_n``, ``manufacturer``, ``temperature_coefficient_per_k``
+        [1/K], ``reference_temperature_c`` [°C], ``notes`` and ``sources``
+        (``{field: {"status", "source", "note"}}``, keyed by these field
+        names). ``null`` means "not given".
+    default_source : str
+        Recorded, with status ``user-supplied``, for every figure given
+        without a source.
+
+    Returns
+    -------
+    CordSpec
+
+    Raises
+    ------
+    CordSpecError
+        With ``errors[i]["loc"]`` in the body's field names (``elongation``,
+        ``force_n``, ``unloading_force_n`` ...), ready for a 422 problem.
+    """
+    if not isinstance(body, Mapping):
+        raise CordSpecError(None, [((), f"a cord must be a JSON object, got {type(body).__name__}")])
+    raw_id = body.get("id") if isinstance(body.get("id"), str) and body.get("id") else None
+    problems: list[tuple[tuple, str]] = []
+    for key in body:
+        if key == "builtin":
+            problems.append(((key,), "is set by the service, not by a client: remove it"))
+        elif key not in API_FIELDS:
+            problems.append(((key,), f"unknown field: remove it or fix its spelling "
+                                     f"(allowed: {', '.join(API_FIELDS)})"))
+
+    data: dict[str, Any] = {k: body[k] for k in _SCALARS if body.get(k) is not None}
+    loading: dict[str, Any] = {"kind": "points"}
+    if body.get("elongation") is not None:
+        loading["strain"] = body["elongation"]
+    if body.get("force_n") is not None:
+        loading["force_n"] = body["force_n"]
+    data["loading"] = loading
+    if body.get("unloading_force_n") is not None:
+        unloading: dict[str, Any] = {"kind": "points", "force_n": body["unloading_force_n"]}
+        if body.get("unloading_elongation") is not None:
+            unloading["strain"] = body["unloading_elongation"]
+        data["unloading"] = unloading
+    elif body.get("unloading_elongation") is not None:
+        problems.append((("unloading_elongation",), "is given without unloading_force_n: give both or neither"))
+
+    sources_in = body.get("sources")
+    sources: dict[str, Any] = {}
+    if sources_in is not None:
+        if not isinstance(sources_in, Mapping):
+            problems.append((("sources",), "must be an object {field: {status, source, note}}"))
+        else:
+            for key, value in sources_in.items():
+                sources[_API_TO_FIGURE.get(key, key)] = value
+    present = [name for name in FIGURES if name in data]
+    for name in present:
+        sources.setdefault(name, {"status": "user-supplied", "source": default_source})
+    data["sources"] = sources
+
+    if problems:
+        raise CordSpecError(raw_id, problems)
+    try:
+        return CordSpec.from_dict(data)
+    except CordSpecError as exc:
+        raise exc.relabelled(_api_location) from None
+
+
+def cord_spec_to_api_dict(spec: CordSpec, *, builtin: bool | None = None) -> dict[str, Any]:
+    """The HTTP form of an entry, as ``GET /api/v1/cords/{id}`` shows it.
+
+    Every field of :data:`API_FIELDS` is present (``None`` where not given);
+    ``sources`` is keyed by these field names (``force_n`` covers the loading
+    curve, ``unloading_force_n`` the unloading one). A linear curve is given
+    by its two end points, which describe the same line.
+    ``cord_spec_from_api_dict(cord_spec_to_api_dict(spec))`` validates again.
+
+    Parameters
+    ----------
+    spec : CordSpec
+    builtin : bool, optional
+        Adds a ``builtin`` field when given.
+    """
+    elongation, force = _api_points(spec.loading, spec.loading_curve())
+    unloading_elongation = unloading_force = None
+    if spec.unloading is not None:
+        unloading_elongation, unloading_force = _api_points(spec.unloading, spec.unloading_curve())
+        if isinstance(spec.unloading, PointsCurveSpec) and spec.unloading.strain is None:
+            unloading_elongation = None
+    out: dict[str, Any] = {
+        "id": spec.id,
+        "name": spec.name,
+        "manufacturer": spec.manufacturer,
+        "diameter_mm": spec.diameter_mm,
+        "elongation": elongation,
+        "force_n": force,
+        "unloading_elongation": unloading_elongation,
+        "unloading_force_n": unloading_force,
+    }
+    for key in ("mass_kg_per_m", "min_elongation", "max_elongation", "strain_limit", "rated_load_n",
+                "breaking_load_n", "test_load_n", "temperature_coefficient_per_k", "reference_temperature_c"):
+        out[key] = getattr(spec, key)
+    out["notes"] = list(spec.notes)
+    out["sources"] = {_FIGURE_TO_API.get(name, name): src.model_dump() for name, src in spec.sources.items()}
+    if builtin is not None:
+        out["builtin"] = builtin
+    return out
+
+
+def _api_points(curve_spec: PointsCurveSpec | LinearCurveSpec, curve) -> tuple[list[float], list[float]]:
+    if isinstance(curve_spec, LinearCurveSpec):
+        strain = [curve_spec.strain_min, curve_spec.strain_max]
+        return strain, [float(f) for f in curve.force_n(strain)]
+    return [float(x) for x in curve.breakpoints], list(curve_spec.force_n)
+
