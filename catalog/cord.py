@@ -74,6 +74,18 @@ class Cord:
                  curve.strain_max, self.strain_limit)
         return lo, hi
 
+    def assumption_notes(self, temperature_c: float | None = None) -> list[str]:
+        """What a result with this cord assumed where data are missing, plus the entry's own notes."""
+        out = []
+        if self.unloading is None:
+            out.append(f"cord {self.id}: no unloading branch is known; the launch runs on the loading curve "
+                       "(hysteresis neglected)")
+        note = self.temperature_note(temperature_c)
+        if note:
+            out.append(note)
+        out.extend(f"cord {self.id}: {n}" for n in self.notes)
+        return out
+
     def temperature_note(self, temperature_c: float | None) -> str | None:
         """Say when a temperature was given but the cord has no coefficient to apply it."""
         if temperature_c is not None and self.temperature_coefficient_per_k is None:

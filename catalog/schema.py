@@ -506,6 +506,7 @@ class CordSpec(BaseModel):
                                      if self.reference_temperature_c is not None else 20.0),
             builtin=builtin,
             sources={name: src.model_dump() for name, src in self.sources.items()},
+            notes=tuple(self.notes),
         )
 
     def to_dict(self) -> dict[str, Any]:

@@ -75,10 +75,6 @@ class SizingRun:
         self.spaces = [build_space(c, p.rail, p.requirements, p.cord_length_m, p.temperature_c, p.derating,
                                    self.required_speed, p.include_cord_mass)
                        for c in p.cords]
-        for cord in p.cords:
-            note = cord.temperature_note(p.temperature_c)
-            if note:
-                self.notes.append(note)
         top_energy = max([s.max_energy_per_cord_j for s in self.spaces if s.feasible] or [0.0]) * p.max_cords
         max_speed = math.sqrt(2 * (top_energy + p.vehicle.thrust.static_n * p.rail.stroke_m) / p.vehicle.mass_kg)
         self.demand: LaunchDemand = launch_demand(p.vehicle, p.rail, self.required_speed, max_speed)
@@ -332,9 +328,12 @@ def size_catapult(problem: DesignProblem) -> DesignOutcome:
     found = branch_and_bound(run, objective, keep=1 + max(problem.alternatives, 0))
     for design in found:
         run.add_light_exit_speed(design)
-    warnings = list(dict.fromkeys(run.notes))
     if found:
         best, alternatives = found[0], found[1: 1 + problem.alternatives]
+        chosen = next(c for c in problem.cords if c.id == best.design.cord_id)
+        run.notes[:0] = chosen.assumption_notes(problem.temperature_c) + best.performance.warnings
+    warnings = list(dict.fromkeys(run.notes))
+    if found:
         status = "optimal" if not run.stats.timed_out else "feasible"
         message = (f"{best.design.count} × {best.design.cord_id}, b = {best.design.cord_length_m:.3f} m, "
                    f"roller {best.design.roller_displacement_m:.3f} m: "
