@@ -190,18 +190,19 @@ class ForceCurve:
 
     def antiderivative_n(self, strain):
         """∫ F dε [N] from the first break point to ``strain``; raises outside the data."""
-        eps = np.atleast_1d(np.asarray(strain, dtype=float))
-        self.check_range(float(np.min(eps)))
-        self.check_range(float(np.max(eps)))
+        eps = np.asarray(strain, dtype=float)
+        flat = np.atleast_1d(eps).ravel()
+        self.check_range(float(np.min(flat)))
+        self.check_range(float(np.max(flat)))
         c = self.coefficients
         widths = np.diff(self.breakpoints)
         full = c[:, 0] * widths + c[:, 1] * widths**2 / 2 + c[:, 2] * widths**3 / 3 + c[:, 3] * widths**4 / 4
         cumulative = np.concatenate([[0.0], np.cumsum(full)])
-        k, h = self._segments(np.clip(eps, self.strain_min, self.strain_max))
+        k, h = self._segments(np.clip(flat, self.strain_min, self.strain_max))
         ck = c[k]
         part = ck[:, 0] * h + ck[:, 1] * h**2 / 2 + ck[:, 2] * h**3 / 3 + ck[:, 3] * h**4 / 4
-        out = cumulative[k] + part
-        return float(out[0]) if np.ndim(strain) == 0 else out
+        out = (cumulative[k] + part).reshape(eps.shape)
+        return float(out) if np.ndim(strain) == 0 else out
 
     def work_per_unit_length_n(self, strain_low: float, strain_high: float) -> float:
         """∫ F dε [N] between two strains; times the un-stretched length [m] gives joules."""

@@ -25,7 +25,8 @@ from solver.simulate import LaunchResult, linearised_launch_time, simulate
 from solver.sizing.nlp import EXTRA, EXTRA_PARAMETERS, sizing_nlp, segment_slots_for
 from solver.sizing.problem import (ConstraintMargin, DesignCandidate, DesignChoice, DesignOutcome, DesignProblem,
                                    Objective, SolverStats)
-from solver.sizing.space import CordSpace, LaunchDemand, build_space, launch_demand, start_acceleration_lower_bound_g
+from solver.sizing.space import (CordSpace, LaunchDemand, build_space, launch_demand,
+                                 release_acceleration_lower_bound_g, start_acceleration_lower_bound_g)
 
 #: Relative tolerance on speed and acceleration when a design is re-simulated [-].
 VERIFY_RTOL = 1e-4
@@ -124,7 +125,8 @@ class SizingRun:
                 cand.pruned = "rated_load"
                 return cand
         if objective is Objective.MIN_PEAK_ACCELERATION:
-            cand.bound = accel_lb
+            cand.bound = max(accel_lb, release_acceleration_lower_bound_g(space, n, p.vehicle, demand,
+                                                                           p.include_cord_mass))
         elif objective is Objective.MIN_CORD_COUNT:
             cand.bound = float(n)
         elif objective is Objective.MIN_STORED_ENERGY:

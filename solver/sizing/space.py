@@ -48,6 +48,9 @@ class CordSpace:
     #: the length and roller setting of the most net energy (the strongest setting of one cord) [m]
     strongest_length_m: float = 0.0
     strongest_roller_m: float = 0.0
+    #: (lengths [m], start strains [-], stored energy per cord [J], force per cord at the start [N]):
+    #: the window slid along each length, for bounds on the release acceleration
+    start_table: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
 
     @property
     def feasible(self) -> bool:
@@ -110,9 +113,53 @@ def build_space(cord: Cord, rail: Rail, requirements, fixed_length_m: float | No
     space.max_net_energy_per_cord_j = float(net[k])
     space.strongest_length_m = float(lengths[k])
     space.strongest_roller_m = float(np.clip(((1 + top[k]) * lengths[k] - P0) / 2, 0.0, dmax))
+    space.start_table = _start_table(curve, lengths[::6], L, P0, dmax, lo, hi)
     space.min_energy_per_cord_j = float(np.min(energy_bottom)) * (1 - GRID_SLACK)
     space.lowest_start_strain = float(np.min(bottom + L / lengths))
     return space
+
+
+#: Start strains per length in the release-acceleration table.
+START_STRAINS = 41
+
+
+def _start_table(curve: ForceCurve, lengths: np.ndarray, L: float, P0: float, dmax: float, lo: float, hi: float):
+    """Stored energy and start force of one cord for each length and each feasible start strain."""
+    lowest = np.maximum(lo, (P0 - L - lengths) / lengths) + L / lengths   # εL at its floor (d >= 0)
+    highest = np.minimum(hi, (P0 + 2 * dmax - lengths) / lengths)         # ε0 at its ceiling
+    frac = np.linspace(0.0, 1.0, START_STRAINS)
+    start = lowest[:, None] + (highest - lowest)[:, None] * frac[None, :]
+    end = start - (L / lengths)[:, None]
+    stored = lengths[:, None] * (_phi(curve, start) - _phi(curve, end))
+    force = curve.force_n(np.clip(start, curve.strain_min, curve.strain_max))
+    valid = (highest >= lowest)[:, None] & np.ones_like(frac, dtype=bool)[None, :]
+    return lengths, start, np.where(valid, stored, -np.inf), np.where(valid, force, np.inf)
+
+
+def release_acceleration_lower_bound_g(space: CordSpace, count: int, vehicle: Vehicle, demand: "LaunchDemand",
+                                       include_cord_mass: bool) -> float:
+    """The gentlest release any setting of this set can have while storing the energy the launch needs [g].
+
+    For each length, the smallest start strain whose window stores enough
+    (the energy bound plus the cords' own kinetic energy) gives the least
+    force at release; the force at the previous tabulated strain bounds it
+    from below. ``inf`` when no setting stores enough.
+    """
+    lengths, _, stored, force = space.start_table
+    cords_mass = count * lengths * space.mass_kg_per_m if include_cord_mass else 0.0 * lengths
+    m_eff = vehicle.mass_kg + CORD_MASS_FRACTION * cords_mass
+    need = demand.lower_bound_j + 0.5 * CORD_MASS_FRACTION * cords_mass * demand.required_speed_m_s**2
+    enough = count * stored >= need[:, None]
+    first = np.argmax(enough, axis=1)
+    any_enough = enough.any(axis=1)
+    if not np.any(any_enough):
+        return math.inf
+    rows = np.flatnonzero(any_enough)
+    below = np.maximum(first[rows] - 1, 0)
+    pull = count * force[rows, below]
+    accel = (pull - demand.resist_at_rest_n) / m_eff[rows] / G
+    # Between tabulated lengths the bound may dip slightly: keep a margin.
+    return float(np.min(accel)) * (1 - GRID_SLACK)
 
 
 def _phi(curve: ForceCurve, strain):
