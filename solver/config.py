@@ -31,6 +31,14 @@ class LaunchError(ValueError):
         self.message = message
         self.details = details
 
+    def __reduce__(self):
+        # Picklable with its details, so it crosses process-pool boundaries intact.
+        return (_rebuild_launch_error, (self.reason, self.message, self.details))
+
+
+def _rebuild_launch_error(reason: str, message: str, details: dict) -> "LaunchError":
+    return LaunchError(reason, message, **details)
+
 
 def _require(condition: bool, field_name: str, message: str, value=None) -> None:
     if not condition:

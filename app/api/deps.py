@@ -1,0 +1,42 @@
+"""What routes get injected: a database session (``yield`` dependency), the settings, the solver pool, the catalogue."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import Annotated
+
+from catalog.loader import Catalog
+from fastapi import Depends, Request
+from sqlalchemy.orm import Session
+
+from app.core.config import Settings
+from app.services.dispatcher import BatchDispatcher
+from app.services.solver_pool import SolverPool
+
+
+def get_session(request: Request) -> Iterator[Session]:
+    with request.app.state.sessions() as session:
+        yield session
+
+
+def get_settings(request: Request) -> Settings:
+    return request.app.state.settings
+
+
+def get_pool(request: Request) -> SolverPool:
+    return request.app.state.pool
+
+
+def get_base_catalog(request: Request) -> Catalog:
+    return request.app.state.base_catalog
+
+
+def get_dispatcher(request: Request) -> BatchDispatcher:
+    return request.app.state.dispatcher
+
+
+SessionDep = Annotated[Session, Depends(get_session)]
+SettingsDep = Annotated[Settings, Depends(get_settings)]
+PoolDep = Annotated[SolverPool, Depends(get_pool)]
+BaseCatalogDep = Annotated[Catalog, Depends(get_base_catalog)]
+DispatcherDep = Annotated[BatchDispatcher, Depends(get_dispatcher)]

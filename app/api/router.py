@@ -1,0 +1,11 @@
+from __future__ import annotations
+
+from fastapi import APIRouter
+
+from app.api.routes import batches, cords, designs, health, simulations
+
+api_router = APIRouter(prefix="/api/v1")
+for module in (cords, simulations, designs, batches):
+    api_router.include_router(module.router)
+
+__all__ = ["api_router", "health"]

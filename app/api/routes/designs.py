@@ -1,0 +1,74 @@
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from fastapi import APIRouter, Query, Response
+from fastapi.responses import PlainTextResponse
+from starlette.concurrency import run_in_threadpool
+
+from app.api.deps import BaseCatalogDep, PoolDep, SessionDep, SettingsDep
+from app.core.strict_json import StrictJSONRoute
+from app.schemas.designs import DesignPage, DesignRequest, DesignResponse, Trajectory
+from app.schemas.problem import problem_responses
+from app.services import designs, exports
+from app.services.cords import catalog_for
+
+router = APIRouter(prefix="/designs", tags=["designs"], route_class=StrictJSONRoute)
+
+MAX_PAGE = 200
+
+
+@router.post("", status_code=201, response_model=DesignResponse, responses=problem_responses(413, 422, 503, 504),
+             summary="Size a catapult (stored; Location names the case)",
+             description="Chooses cord, count, roller setting and (unless fixed) cord length. An infeasible "
+                         "request is an answer, not an error: 201 with `status: infeasible` and a `diagnosis`.")
+async def create_design(body: DesignRequest, response: Response, session: SessionDep, base: BaseCatalogDep,
+                        pool: PoolDep, settings: SettingsDep) -> dict[str, Any]:
+    catalog = await run_in_threadpool(catalog_for, session, base)
+    prepared = designs.prepare(body, catalog, settings.solver_time_limit_s)
+    solved = await designs.solve(pool, prepared, settings.solver_deadline_s)
+    stored = await run_in_threadpool(designs.store, session, designs.new_case(prepared.request, solved))
+    response.headers["Location"] = stored["links"]["self"]
+    return stored
+
+
+@router.get("", response_model=DesignPage, summary="Stored design cases, newest first")
+def list_designs(session: SessionDep, limit: int = Query(20, ge=1, le=MAX_PAGE, description="Page size"),
+                 offset: int = Query(0, ge=0, description="Cases to skip")) -> dict[str, Any]:
+    return designs.list_cases(session, limit, offset)
+
+
+@router.get("/{design_id}", response_model=DesignResponse, responses=problem_responses(404),
+            summary="One stored design case")
+def get_design(design_id: str, session: SessionDep) -> dict[str, Any]:
+    return designs.get_case(session, design_id).response
+
+
+@router.delete("/{design_id}", status_code=204, responses=problem_responses(404), summary="Delete a design case")
+def delete_design(design_id: str, session: SessionDep) -> Response:
+    designs.delete_case(session, design_id)
+    return Response(status_code=204)
+
+
+@router.get("/{design_id}/trajectory", response_model=Trajectory, responses={
+    **problem_responses(404), 200: {"content": {"text/csv": {}}, "description": "JSON, or CSV with ?format=csv"}},
+    summary="Time histories of the best design")
+def get_trajectory(design_id: str, session: SessionDep,
+                   format: Literal["json", "csv"] = Query("json", description="json or csv")) -> Any:
+    trajectory = designs.trajectory_of(designs.get_case(session, design_id))
+    if format == "csv":
+        return PlainTextResponse(exports.trajectory_csv(trajectory), media_type="text/csv", headers={
+            "Content-Disposition": f'attachment; filename="design-{design_id}-trajectory.csv"'})
+    return trajectory
+
+
+@router.get("/{design_id}/plot.svg", response_class=Response, responses={
+    **problem_responses(404), 200: {"content": {"image/svg+xml": {}}, "description": "SVG"}},
+    summary="Speed and acceleration against time, with the required speed and the acceleration limit")
+def get_plot(design_id: str, session: SessionDep) -> Response:
+    case = designs.get_case(session, design_id)
+    trajectory = designs.trajectory_of(case)
+    design = case.response["design"]
+    title = f"{case.name or 'design ' + case.id[:8]}: {design['count']} × {design['cord_id']}, " \
+            f"b = {design['cord_length_m']:.2f} m"
+    return Response(exports.trajectory_svg(trajectory, title), media_type="image/svg+xml")

@@ -1,0 +1,37 @@
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import APIRouter, Response
+from starlette.concurrency import run_in_threadpool
+
+from app.api.deps import BaseCatalogDep, PoolDep, SessionDep, SettingsDep
+from app.core.strict_json import StrictJSONRoute
+from app.schemas.problem import problem_responses
+from app.schemas.simulations import SimulationRequest, SimulationResponse
+from app.services import simulations
+from app.services.cords import catalog_for
+
+router = APIRouter(prefix="/simulations", tags=["simulations"], route_class=StrictJSONRoute)
+
+
+@router.post("", status_code=201, response_model=SimulationResponse,
+             responses=problem_responses(413, 422, 503, 504),
+             summary="Analyse one configuration (stored)",
+             description="Integrates one launch. A configuration that cannot launch (the cords cannot start the "
+                         "cradle, it stops on the rail, the elongation leaves the cord's data or limit) is a 422 "
+                         "problem whose `reason` says which and whose `details` say by how much.")
+async def create_simulation(body: SimulationRequest, response: Response, session: SessionDep,
+                            base: BaseCatalogDep, pool: PoolDep, settings: SettingsDep) -> dict[str, Any]:
+    catalog = await run_in_threadpool(catalog_for, session, base)
+    cord, launch = simulations.prepare(body, catalog)
+    solved = await simulations.simulate(pool, cord, launch, settings.solver_deadline_s)
+    stored = await run_in_threadpool(simulations.store, session, body, cord, solved)
+    response.headers["Location"] = f"/api/v1/simulations/{stored['id']}"
+    return stored
+
+
+@router.get("/{simulation_id}", response_model=SimulationResponse, responses=problem_responses(404),
+            summary="One stored simulation")
+def get_simulation(simulation_id: str, session: SessionDep) -> dict[str, Any]:
+    return simulations.get(session, simulation_id)

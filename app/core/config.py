@@ -1,0 +1,68 @@
+"""The service's settings: one class, read from the environment.
+
+``DATABASE_URL``, ``HOST`` and ``PORT`` are read unprefixed (what hosting
+platforms set); every other setting also reads ``CATAPULT_<NAME>``, e.g.
+``CATAPULT_WORKER_PROCESSES=4``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pydantic import AliasChoices, Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+
+def checkout_root() -> Path:
+    """The source checkout holding this package, or the working directory when installed elsewhere."""
+    candidate = Path(__file__).resolve().parents[2]
+    return candidate if (candidate / "pyproject.toml").is_file() else Path.cwd()
+
+
+def default_database_url() -> str:
+    return f"sqlite:///{checkout_root() / 'var' / 'catapult.sqlite3'}"
+
+
+def _unprefixed(name: str) -> AliasChoices:
+    """Read ``NAME`` or ``CATAPULT_NAME`` from the environment."""
+    return AliasChoices(name, f"CATAPULT_{name}")
+
+
+class Settings(BaseSettings):
+    """Everything the service can be told at start-up."""
+
+    model_config = SettingsConfigDict(env_prefix="CATAPULT_", populate_by_name=True, extra="ignore")
+
+    database_url: str = Field(
+        default_factory=default_database_url, validation_alias=_unprefixed("DATABASE_URL"),
+        description="SQLAlchemy URL; default an SQLite file var/catapult.sqlite3 in the checkout. "
+                    "PostgreSQL: postgresql+psycopg://user:password@host/db")
+    host: str = Field("127.0.0.1", validation_alias=_unprefixed("HOST"))
+    port: int = Field(8000, ge=0, le=65535, validation_alias=_unprefixed("PORT"))
+    worker_processes: int = Field(
+        2, ge=0, le=64,
+        description="Solver processes; 0 solves in-process on one thread (tests, debugging)")
+    warm_up_solver: bool = Field(True, description="Build the solver's CasADi functions in each worker at start")
+    solver_time_limit_s: float = Field(
+        30.0, gt=0, le=3600, description="Time the sizing search may take per design [s]")
+    solver_grace_s: float = Field(
+        30.0, ge=0, le=3600,
+        description="Extra time past the limit before a request is answered 504 [s]")
+    max_body_bytes: int = Field(1_048_576, ge=1024, description="Largest request body accepted [bytes]; more is 413")
+    max_batch_cases: int = Field(200, ge=1, le=100_000, description="Most design cases one batch may hold")
+    batch_poll_interval_s: float = Field(
+        1.0, gt=0, le=60, description="How often the batch dispatcher looks for queued items [s]")
+    batch_lease_s: float = Field(
+        60.0, gt=0, le=86_400,
+        description="A running batch item whose server stopped renewing it for this long is re-queued [s]")
+    batch_max_attempts: int = Field(3, ge=1, le=100, description="Runs of one batch item before it is failed")
+    run_migrations: bool = Field(True, description="Upgrade the database schema to head on start")
+    user_cords: str | None = Field(
+        None,
+        description="Path of a user cord file (CATAPULT_USER_CORDS), passed through to the catalogue")
+    log_level: str = Field("info", description="Log level of the service and uvicorn")
+
+    @property
+    def solver_deadline_s(self) -> float:
+        """How long a request waits for the solver before it is answered 504 [s]."""
+        return self.solver_time_limit_s + self.solver_grace_s

@@ -1,0 +1,82 @@
+"""Database engine and transactions.
+
+SQLite gets WAL, a busy timeout and foreign keys, and every transaction is
+begun by us: ``BEGIN IMMEDIATE`` for writes, so a writer takes the lock up
+front instead of upgrading a read lock later (which can deadlock two
+writers), ``BEGIN`` for reads. PostgreSQL needs none of this.
+
+Sessions never begin by themselves (``autobegin=False``): code says whether
+it reads or writes with :func:`read_transaction` / :func:`write_transaction`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+from sqlalchemy import Engine, create_engine, event
+from sqlalchemy.engine import make_url
+from sqlalchemy.orm import Session, sessionmaker
+
+SQLITE_BUSY_TIMEOUT_MS = 10_000
+_BEGIN_MODE = "catapult_sqlite_begin"
+#: Execution options of a connection or session that is about to write.
+WRITE_OPTIONS = {_BEGIN_MODE: "IMMEDIATE"}
+
+
+def is_sqlite(url: str) -> bool:
+    return make_url(url).get_backend_name() == "sqlite"
+
+
+def ensure_sqlite_directory(url: str) -> None:
+    """Create the directory an SQLite file database lives in."""
+    database = make_url(url).database
+    if is_sqlite(url) and database and database != ":memory:" and not database.startswith("file:"):
+        Path(database).expanduser().resolve().parent.mkdir(parents=True, exist_ok=True)
+
+
+def _configure_sqlite(engine: Engine) -> None:
+    @event.listens_for(engine, "connect")
+    def _on_connect(dbapi_connection, _record) -> None:
+        dbapi_connection.isolation_level = None      # we emit BEGIN ourselves
+        cursor = dbapi_connection.cursor()
+        cursor.execute("PRAGMA journal_mode=WAL")
+        cursor.execute(f"PRAGMA busy_timeout={SQLITE_BUSY_TIMEOUT_MS}")
+        cursor.execute("PRAGMA foreign_keys=ON")
+        cursor.execute("PRAGMA synchronous=NORMAL")
+        cursor.close()
+
+    @event.listens_for(engine, "begin")
+    def _on_begin(connection) -> None:
+        mode = connection.get_execution_options().get(_BEGIN_MODE, "DEFERRED")
+        connection.exec_driver_sql(f"BEGIN {mode}")
+
+
+def create_db_engine(url: str) -> Engine:
+    """An engine for ``url``; SQLite files get their directory and the settings above."""
+    if is_sqlite(url):
+        ensure_sqlite_directory(url)
+        engine = create_engine(url, connect_args={"check_same_thread": False, "timeout": SQLITE_BUSY_TIMEOUT_MS / 1000})
+        _configure_sqlite(engine)
+        return engine
+    return create_engine(url, pool_pre_ping=True)
+
+
+def session_factory(engine: Engine) -> sessionmaker[Session]:
+    return sessionmaker(engine, autobegin=False, expire_on_commit=False)
+
+
+@contextmanager
+def read_transaction(session: Session) -> Iterator[Session]:
+    """A read-only unit of work (committed, so nothing is held open afterwards)."""
+    with session.begin():
+        yield session
+
+
+@contextmanager
+def write_transaction(session: Session) -> Iterator[Session]:
+    """A unit of work that writes: all of it is committed, or none of it (``BEGIN IMMEDIATE`` on SQLite)."""
+    with session.begin():
+        session.connection(execution_options=WRITE_OPTIONS)
+        yield session

@@ -1,0 +1,84 @@
+"""The FastAPI application: ``create_app(settings)``.
+
+Start-up (lifespan): upgrade the schema, start the solver pool (warming
+each worker in the background; /health says when it is ready), start the
+batch dispatcher. Shutdown: the dispatcher returns its running items to the
+queue, then the pool and the database close.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+
+from fastapi import FastAPI
+from starlette.concurrency import run_in_threadpool
+
+from app.api.router import api_router
+from app.api.routes import health
+from app.core import migrate
+from app.core.body_limit import BodySizeLimit
+from app.core.config import Settings
+from app.core.db import create_db_engine, session_factory
+from app.core.errors import install_problem_handlers
+from app.services.cords import base_catalog
+from app.services.dispatcher import BatchDispatcher
+from app.services.solver_pool import SolverPool
+from solver.config import G
+
+log = logging.getLogger("app")
+
+API_VERSION = "1.0.0"
+
+
+def description(settings: Settings) -> str:
+    return f"""Sizing of UAV bungee-cord catapults (Novaković & Medar 2013, with its errata corrected).
+
+* **Units**: SI, with the unit in every field name; angles in **degrees**; accelerations in **g, with
+  g = {G} m/s²** (the value the reference paper's figures use).
+* **Errors**: `application/problem+json` (RFC 9457): `type`, `title`, `status`, `detail`, `instance`; validation
+  errors list each bad field in `errors` (`location`, `field`, `reason`, `limit`); a configuration that cannot
+  launch is a 422 with the solver's `reason` and `details`. JSON must be strict: `NaN` and `Infinity` are refused.
+* **Limits of this server**: request bodies up to **{settings.max_body_bytes} bytes** (larger: 413); batches of
+  up to **{settings.max_batch_cases} cases** (more: 422); the sizing search stops after
+  **{settings.solver_time_limit_s:g} s** with the best design found, and a request is answered 504 after
+  {settings.solver_deadline_s:g} s.
+* **Infeasible is an answer**: a design request no design can meet is stored and answered 201 with
+  `status: infeasible` and a diagnosis.
+"""
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    settings = settings or Settings()
+    engine = create_db_engine(settings.database_url)
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        if settings.run_migrations:
+            await run_in_threadpool(migrate.upgrade, settings.database_url, "head", engine)
+        pool = SolverPool(settings.worker_processes, warm_up=settings.warm_up_solver)
+        await pool.start()
+        dispatcher = BatchDispatcher(app.state.sessions, pool, app.state.base_catalog, settings)
+        await dispatcher.start()
+        app.state.pool, app.state.dispatcher = pool, dispatcher
+        log.info("serving with %s solver (%d workers), database %s", pool.mode, settings.worker_processes,
+                 engine.url.render_as_string(hide_password=True))
+        try:
+            yield
+        finally:
+            await dispatcher.stop()
+            await pool.close()
+            engine.dispose()
+
+    app = FastAPI(title="Bungee catapult sizing service", version=API_VERSION, description=description(settings),
+                  lifespan=lifespan)
+    app.add_middleware(BodySizeLimit, max_body_bytes=settings.max_body_bytes)
+    app.state.settings = settings
+    app.state.engine = engine
+    app.state.sessions = session_factory(engine)
+    app.state.base_catalog = base_catalog(settings.user_cords)
+    install_problem_handlers(app)
+    app.include_router(health.router)
+    app.include_router(api_router)
+    return app

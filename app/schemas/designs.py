@@ -1,0 +1,169 @@
+"""POST/GET /api/v1/designs: size a catapult, and the stored cases."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import ConfigDict, Field, ValidationInfo, field_validator
+
+from app.schemas.base import RequestModel, ResponseModel, StoredResource, above_field, quantity
+from app.schemas.examples import DESIGN_EXAMPLE
+from app.schemas.inputs import CORD_ID_PATTERN, Cradle, DesignUav, Environment, RailGeometry
+from app.schemas.performance import DesignPerformance
+from solver.sizing.problem import Objective
+
+
+DesignStatus = Literal["optimal", "feasible", "infeasible", "time_limit"]
+
+
+class Requirements(RequestModel):
+    """What the launch must achieve; the defaults are the paper's design task."""
+
+    speed_margin: float = quantity(0.15, description="Exit speed must be at least (1 + speed_margin) × stall "
+                                                     "speed", unit="-", ge=0, le=2)
+    max_acceleration_g: float = quantity(10.0, description="Peak acceleration limit (g = 9.81 m/s²)", unit="g",
+                                         gt=0, le=100)
+    min_elongation: float = quantity(0.20, description="Cord strain at the rail end must be at least this (the "
+                                                       "cord's own window if tighter)", unit="-", ge=0, lt=1)
+    max_elongation: float = quantity(0.80, description="Cord strain at the locked start must be at most this "
+                                                       "(the cord's own window if tighter)", unit="-", gt=0, le=1)
+
+    @field_validator("max_elongation")
+    @classmethod
+    def _window_not_empty(cls, value: float, info: ValidationInfo) -> float:
+        return above_field(value, info, "min_elongation")
+
+
+class Search(RequestModel):
+    """What the optimiser may choose from, and what it optimises."""
+
+    cord_ids: list[Annotated[str, Field(pattern=CORD_ID_PATTERN)]] | None = Field(
+        None, min_length=1, max_length=100,
+        description="Catalogue cords to choose from; omitted = the whole catalogue (filled in the stored request)")
+
+    max_cords: int = quantity(16, description="Most cords the design may use", unit="-", ge=1, le=64)
+    cord_length_m: float | None = quantity(None, description="Fixed un-stretched cord length; omitted = chosen "
+                                                             "by the optimiser", unit="m", gt=0, le=1000)
+    objective: Objective = Field(Objective.MIN_PEAK_ACCELERATION, description="What the best design minimises")
+    alternatives: int = quantity(5, description="How many runner-up designs to return", unit="-", ge=0, le=20)
+    include_cord_mass: bool = Field(True, description="Accelerate a third of the cords' mass with the cradle")
+    derating: float = quantity(1.0, description="Factor on every cord's force for ageing (1 = as catalogued)",
+                               unit="-", gt=0, le=1.5)
+
+    @field_validator("cord_ids")
+    @classmethod
+    def _each_once(cls, value: list[str] | None) -> list[str] | None:
+        if value is not None and len(set(value)) != len(value):
+            repeated = sorted({cord_id for cord_id in value if value.count(cord_id) > 1})
+            raise ValueError(f"lists {', '.join(repeated)} more than once: name each cord once")
+        return value
+
+
+class DesignRequest(RequestModel):
+    model_config = ConfigDict(json_schema_extra={"examples": [DESIGN_EXAMPLE]})
+
+    name: str | None = Field(None, max_length=200, description="A label for the case")
+    uav: DesignUav
+    cradle: Cradle
+    rail: RailGeometry
+    environment: Environment = Field(default_factory=Environment)
+    requirements: Requirements = Field(default_factory=Requirements)
+    search: Search = Field(default_factory=Search)
+
+
+class DesignChoice(ResponseModel):
+    cord_id: str
+    diameter_mm: float | None = quantity(None, description="Nominal cord diameter", unit="mm")
+    count: int = quantity(description="Number of cords", unit="-")
+    cord_length_m: float = quantity(description="Un-stretched length of each cord", unit="m")
+    roller_displacement_m: float = quantity(description="Rear-roller setting back from home", unit="m")
+    preload_force_n: float = quantity(description="Force of the whole set at the rail end (the pre-tension "
+                                                  "the roller setting leaves)", unit="N")
+
+
+class ConstraintMargin(ResponseModel):
+    name: str
+    value: float = Field(description="The design's figure, in `unit`")
+    limit: float = Field(description="The requirement, in `unit`")
+    unit: str
+    margin: float = Field(description="Positive when satisfied, in `unit`")
+    relative_margin: float = quantity(description="margin / |limit|", unit="-")
+    binding: bool
+
+
+class Candidate(ResponseModel):
+    design: DesignChoice
+    performance: DesignPerformance
+    objective_value: float
+    margins: list[ConstraintMargin]
+
+
+class Diagnosis(ResponseModel):
+    binding: list[str] = Field(description="The requirements no design can meet together")
+    message: str
+    suggestions: list[str] = Field(description="Changes that would make a design feasible, with figures")
+    quantities: dict[str, float] = Field(default_factory=dict, description="The figures behind the diagnosis")
+
+
+class SolverStats(ResponseModel):
+    candidates: int = Field(description="Cord × count pairs considered")
+    pruned: int = Field(description="Of those, excluded by the analytic bounds")
+    nlp_solves: int
+    wall_time_ms: float = quantity(description="Solver wall time", unit="ms")
+    timed_out: bool = Field(description="The search stopped at the time limit; the answer is the best found")
+
+
+class DesignLinks(ResponseModel):
+    self: str
+    trajectory: str
+    plot: str
+
+
+class DesignResponse(StoredResource):
+    """A stored design case: the request, the best design, alternatives, or why none works."""
+
+    kind: Literal["design"] = "design"
+    name: str | None
+    status: DesignStatus = Field(description="optimal; feasible (the time limit stopped the search: best found, "
+                                             "not proven optimal); infeasible (no design meets every requirement: "
+                                             "see diagnosis); time_limit (stopped before any design was found)")
+    success: bool = Field(description="A design meeting every requirement was found")
+    message: str
+    request: dict[str, Any] = Field(description="The request as understood, defaults filled")
+    required_speed_m_s: float = quantity(description="(1 + speed_margin) × stall speed", unit="m/s")
+    objective: str
+    objective_value: float | None
+    design: DesignChoice | None
+    performance: DesignPerformance | None
+    margins: list[ConstraintMargin]
+    alternatives: list[Candidate]
+    diagnosis: Diagnosis | None = Field(description="Present when infeasible")
+    free_length_alternative: Candidate | None = Field(
+        None, description="When a fixed search.cord_length_m made the request infeasible: the best design with the "
+                          "length left free")
+    solver: SolverStats
+    warnings: list[str]
+    links: DesignLinks
+
+
+class DesignPage(ResponseModel):
+    items: list[DesignResponse] = Field(description="Newest first")
+    total: int
+    limit: int
+    offset: int
+    next: str | None = Field(description="URL of the next page, null on the last")
+
+
+class Trajectory(ResponseModel):
+    """The best design's time histories (also as CSV with ?format=csv)."""
+
+    design_id: str
+    required_speed_m_s: float = quantity(description="(1 + speed_margin) × stall speed", unit="m/s")
+    max_acceleration_g: float = quantity(description="The request's acceleration limit", unit="g")
+    time_s: list[float] = quantity(description="Time since release", unit="s")
+    travel_m: list[float] = quantity(description="Cradle travel from the locked start", unit="m")
+    speed_m_s: list[float] = quantity(description="Cradle speed", unit="m/s")
+    acceleration_g: list[float] = quantity(description="Cradle acceleration", unit="g")
+    cord_force_per_cord_n: list[float] = quantity(description="Force of one cord", unit="N")
+    normal_force_n: list[float] = quantity(description="Normal force of the cradle on the rail", unit="N")
+    strain: list[float] = quantity(description="Cord strain", unit="-")

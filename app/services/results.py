@@ -1,0 +1,66 @@
+"""Solver results → the JSON the API answers and stores (every figure straight from the model)."""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+from typing import Any
+
+from app.core.json_values import json_safe
+from solver.simulate import LaunchResult
+from solver.sizing.problem import DesignCandidate, DesignOutcome
+
+TRAJECTORY_SERIES = ("time_s", "travel_m", "speed_m_s", "acceleration_g", "cord_force_per_cord_n",
+                     "normal_force_n", "strain")
+_SCALARS = ("exit_speed_m_s", "launch_time_s", "initial_acceleration_g", "final_acceleration_g",
+            "peak_acceleration_g", "start_elongation", "end_elongation", "max_cord_force_n", "stored_energy_j",
+            "lift_off_before_rail_end", "lift_off_travel_m", "effective_mass_kg", "cords_mass_kg",
+            "cord_mass_included", "exit_speed_without_cord_mass_m_s")
+
+
+def performance(result: LaunchResult, required_speed_m_s: float | None = None) -> dict[str, Any]:
+    block: dict[str, Any] = {name: json_safe(getattr(result, name)) for name in _SCALARS}
+    energy = result.energy
+    block["energy"] = json_safe({**asdict(energy), "relative_residual": energy.relative_residual})
+    block["warnings"] = list(result.warnings)
+    if required_speed_m_s is not None:
+        block["required_speed_m_s"] = float(required_speed_m_s)
+    return block
+
+
+def trajectory(result: LaunchResult) -> dict[str, list[float]]:
+    series = result.trajectory
+    return {name: [float(x) for x in getattr(series, name)] for name in TRAJECTORY_SERIES}
+
+
+def candidate(found: DesignCandidate, required_speed_m_s: float) -> dict[str, Any]:
+    return {
+        "design": json_safe(asdict(found.design)),
+        "performance": performance(found.performance, required_speed_m_s),
+        "objective_value": float(found.objective_value),
+        "margins": [json_safe(asdict(m)) for m in found.margins],
+    }
+
+
+def outcome(answer: DesignOutcome, objective: str) -> dict[str, Any]:
+    """The design response without what the service adds (id, times, request, links)."""
+    best = candidate(answer.best, answer.required_speed_m_s) if answer.best is not None else None
+    diagnosis = None
+    if answer.diagnosis is not None:
+        diagnosis = json_safe(asdict(answer.diagnosis))
+    free_length = getattr(answer, "free_length_alternative", None)
+    return {
+        "status": answer.status,
+        "success": bool(answer.success),
+        "message": answer.message,
+        "required_speed_m_s": float(answer.required_speed_m_s),
+        "objective": objective,
+        "objective_value": best["objective_value"] if best else None,
+        "design": best["design"] if best else None,
+        "performance": best["performance"] if best else None,
+        "margins": best["margins"] if best else [],
+        "alternatives": [candidate(c, answer.required_speed_m_s) for c in answer.alternatives],
+        "diagnosis": diagnosis,
+        "free_length_alternative": candidate(free_length, answer.required_speed_m_s) if free_length else None,
+        "solver": json_safe(asdict(answer.stats)),
+        "warnings": list(answer.warnings),
+    }

@@ -1,0 +1,965 @@
+"""Robust sizing: one cord set for every scenario of a set, a roller setting per scenario.
+
+A customer buys one catapult and flies it with many payloads, in winter and
+summer, and perhaps with the engine failing at launch. The scenarios are the
+product of a set of UAV masses, a set of cord temperatures and, optionally,
+thrust on/lost. The answer is one cord type, count and length, with the
+gentlest roller setting for each scenario, chosen so that the *worst*
+scenario is as good as possible (by default: the least worst-case peak g).
+
+Method
+------
+1. Bounds. For every cord and count, each scenario's rigorous bounds of
+   :mod:`solver.sizing.space` (energy the cords can store at that
+   temperature against the energy that scenario needs; the least release
+   acceleration) prune pairs; the robust peak is at least the largest
+   scenario bound, which orders the rest best-bound first.
+2. One multi-scenario NLP per pair (:class:`RobustNLP`), built once per
+   process, thread and structure (scenario count, curve segments, steps)
+   from the very :func:`solver.integrator.trajectory_expressions` and force
+   model the simulator uses. Decision ``x = [b, d_1…d_K, t_F,1…t_F,K, z, e]``:
+   the shared cord length, per-scenario roller setting and launch time, and
+   epigraph variables for the worst peak acceleration ``z ≥ a_k,i`` (every
+   grid point of every scenario) and the worst stored energy. Each scenario
+   meets ``s_k(t_F,k) = L``, its required speed, the window and the
+   rated load.
+3. Verification. For the NLP's length, every scenario's gentlest setting is
+   found on the fine grid by :func:`solver.field.setting_chart.roller_setting`
+   and re-simulated by :func:`solver.simulate.simulate`; a design is returned
+   only if every scenario meets every requirement (to
+   :data:`solver.sizing.search.VERIFY_RTOL`). A chart over a finer
+   mass × temperature grid then checks the scenarios' interior.
+4. Where nothing works, each scenario is sized alone with
+   :func:`solver.sizing.size_catapult`: those impossible even alone are
+   named with its diagnosis; otherwise the pair of scenarios that conflict
+   (the one needing the most energy against the one most prone to high g)
+   is named.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import casadi as ca
+import numpy as np
+
+from catalog.cord import Cord
+from catalog.curves import piecewise_cubic_antiderivative_symbolic, piecewise_cubic_symbolic
+from solver.config import G, Rail, Thrust, Vehicle
+from solver.field.design import FieldDesign, invalid
+from solver.field.setting_chart import SettingChart, roller_setting, setting_chart
+from solver.forces import CORD_MASS_FRACTION, INDEX, SCALAR_PARAMETERS, pack_parameters, parameter_count, strain_at
+from solver.integrator import trajectory_expressions
+from solver.simulate import LaunchResult, linearised_launch_time, simulate
+from solver.sizing.nlp import MIN_START_ACCELERATION_G, NLP_STEPS, SUCCESS_STATUSES, segment_slots_for
+from solver.sizing.problem import ConstraintMargin, Objective, Requirements, SolverStats
+from solver.sizing.search import BACKOFF, BINDING_RTOL, STRAIN_BACKOFF, VERIFY_RTOL, VERIFY_STRAIN_TOL
+from solver.sizing.space import CordSpace, build_space, launch_demand, start_acceleration_lower_bound_g
+
+#: Most scenarios one request may have (masses × temperatures × thrust cases).
+MAX_SCENARIOS = 32
+
+#: Global parameters of the robust NLP, after the scenarios' launch parameters and required speeds.
+GLOBAL_PARAMETERS = (
+    "rated_load_n",          # per cord; unused when unknown
+    "weight_peak_acceleration",
+    "weight_stored_energy",
+    "weight_cord_mass",
+    "weight_roller",         # a small pull towards the least preload in every scenario
+    "energy_scale_j",
+    "mass_scale_kg",
+    "roller_scale_m",
+)
+GLOBAL = {name: i for i, name in enumerate(GLOBAL_PARAMETERS)}
+
+#: Weight of the least-preload term (relative to the objective's own, which is ~1).
+ROLLER_WEIGHT = 1e-4
+
+
+# -- the request -------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Scenario:
+    """One case the catapult must launch.
+
+    Attributes
+    ----------
+    uav_mass_kg : float
+        UAV mass [kg] (the cradle's is added).
+    temperature_c : float or None
+        Cord temperature [°C]; None: the catalogue force.
+    thrust_lost : bool
+        Launched with zero thrust (engine out at launch).
+    """
+
+    uav_mass_kg: float
+    temperature_c: float | None
+    thrust_lost: bool = False
+
+    @property
+    def label(self) -> str:
+        """Short name, e.g. ``"m = 75 kg, T = -20 °C, thrust lost"``."""
+        t = "catalogue force" if self.temperature_c is None else f"T = {self.temperature_c:g} °C"
+        return f"m = {self.uav_mass_kg:g} kg, {t}" + (", thrust lost" if self.thrust_lost else "")
+
+    def to_dict(self) -> dict:
+        return {"uav_mass_kg": self.uav_mass_kg, "temperature_c": self.temperature_c,
+                "thrust_lost": self.thrust_lost, "label": self.label}
+
+
+@dataclass(frozen=True)
+class RobustProblem:
+    """A robust sizing request: one cord set for every (mass, temperature, thrust) scenario.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The UAV and cradle; ``uav_mass_kg`` is replaced by each scenario's.
+    rail : Rail
+        Stroke, elevation, cord path [m], roller travel [m].
+    stall_speed_m_s : float
+        Stall speed [m/s] (at ``stall_speed_reference_mass_kg`` when given).
+    cords : tuple of Cord
+        The cord types to choose from.
+    uav_masses_kg : tuple of float
+        UAV masses [kg]; the range's ends are enough where the response is
+        monotone, interior points may be added.
+    temperatures_c : tuple of float
+        Cord temperatures [°C] (ends of the range, or more points).
+    include_thrust_lost : bool, default False
+        Add every (mass, temperature) again with zero thrust.
+    requirements : Requirements
+        Speed margin, acceleration limit [g], elongation window: the same for every scenario.
+    objective : Objective
+        Over the worst case: ``min_peak_acceleration`` (worst peak), ``min_cord_count`` (ties by
+        worst peak), ``min_cord_mass``, ``min_stored_energy`` (worst stored energy).
+    max_cords : int, default 16
+    cord_length_m : float or None
+        Fixed un-stretched length [m]; None: chosen by the optimiser (shared by all scenarios).
+    alternatives : int, default 3
+    derating : float, default 1
+        Ageing factor on the cord force [-].
+    include_cord_mass : bool, default True
+    stall_speed_reference_mass_kg : float or None
+        If given, each scenario's stall speed is ``stall_speed_m_s·√(m_UAV / this)``.
+    check_grid : tuple of int or None, default (5, 3)
+        Masses × temperatures of the interior check chart of the best design (None: no check).
+    time_limit_s : float or None
+    """
+
+    vehicle: Vehicle
+    rail: Rail
+    stall_speed_m_s: float
+    cords: tuple[Cord, ...]
+    uav_masses_kg: tuple[float, ...]
+    temperatures_c: tuple[float, ...]
+    include_thrust_lost: bool = False
+    requirements: Requirements = field(default_factory=Requirements)
+    objective: Objective = Objective.MIN_PEAK_ACCELERATION
+    max_cords: int = 16
+    cord_length_m: float | None = None
+    alternatives: int = 3
+    derating: float = 1.0
+    include_cord_mass: bool = True
+    stall_speed_reference_mass_kg: float | None = None
+    check_grid: tuple[int, int] | None = (5, 3)
+    time_limit_s: float | None = None
+
+    def __post_init__(self) -> None:
+        masses = _values(self.uav_masses_kg, "robust.uav_masses_kg", "kg", positive=True)
+        temps = _values(self.temperatures_c, "robust.temperatures_c", "°C", positive=False)
+        object.__setattr__(self, "uav_masses_kg", masses)
+        object.__setattr__(self, "temperatures_c", temps)
+        object.__setattr__(self, "cords", tuple(self.cords))
+        count = len(masses) * len(temps) * (2 if self.include_thrust_lost else 1)
+        if count > MAX_SCENARIOS:
+            raise invalid("robust.uav_masses_kg", f"{count} scenarios exceed the {MAX_SCENARIOS} allowed: "
+                                                  "give fewer masses or temperatures (the range's ends suffice)")
+        if not (math.isfinite(self.stall_speed_m_s) and self.stall_speed_m_s > 0):
+            raise invalid("uav.stall_speed_m_s", "must be finite and > 0 m/s")
+        if not self.cords:
+            raise invalid("search.cord_ids", "needs at least one cord to choose from")
+        if not 1 <= self.max_cords <= 64:
+            raise invalid("search.max_cords", "must lie in [1, 64]")
+        if self.cord_length_m is not None and not (math.isfinite(self.cord_length_m) and self.cord_length_m > 0):
+            raise invalid("search.cord_length_m", "must be finite and > 0 m, or omitted")
+        if not 0 <= self.alternatives <= 20:
+            raise invalid("search.alternatives", "must lie in [0, 20]")
+        if self.include_thrust_lost and self.vehicle.thrust.static_n == 0:
+            raise invalid("robust.include_thrust_lost", "the vehicle has no thrust to lose: leave it False")
+        if self.check_grid is not None and (len(self.check_grid) != 2 or min(self.check_grid) < 1
+                                            or self.check_grid[0] * self.check_grid[1] > 400):
+            raise invalid("robust.check_grid", "must be (masses, temperatures), each >= 1, at most 400 cells, "
+                                               "or None")
+        ref = self.stall_speed_reference_mass_kg
+        if ref is not None and not (math.isfinite(ref) and ref > 0):
+            raise invalid("uav.stall_speed_reference_mass_kg", "must be finite and > 0 kg, or omitted")
+        for cord in self.cords:
+            for t in temps:
+                try:
+                    cord.force_scale(t, self.derating)
+                except ValueError as exc:
+                    raise invalid("robust.temperatures_c", f"{exc}: narrow the temperature range") from None
+
+    @property
+    def scenarios(self) -> tuple[Scenario, ...]:
+        """Every (mass, temperature[, thrust lost]) combination, masses fastest."""
+        thrust = (False, True) if self.include_thrust_lost else (False,)
+        return tuple(Scenario(m, t, lost) for lost in thrust for t in self.temperatures_c for m in self.uav_masses_kg)
+
+    def stall_speed_at(self, uav_mass_kg: float) -> float:
+        ref = self.stall_speed_reference_mass_kg
+        return self.stall_speed_m_s if ref is None else self.stall_speed_m_s * math.sqrt(uav_mass_kg / ref)
+
+    def required_speed_m_s(self, uav_mass_kg: float) -> float:
+        return (1.0 + self.requirements.speed_margin) * self.stall_speed_at(uav_mass_kg)
+
+    def vehicle_for(self, scenario: Scenario) -> Vehicle:
+        thrust = Thrust() if scenario.thrust_lost else self.vehicle.thrust
+        return dataclasses.replace(self.vehicle, uav_mass_kg=scenario.uav_mass_kg, thrust=thrust)
+
+    def field_design(self, cord: Cord, count: int, cord_length_m: float, scenario: Scenario | None = None,
+                     roller_displacement_m: float = 0.0) -> FieldDesign:
+        """The design as a :class:`FieldDesign` (for charts, sensitivities, engine-out), at ``scenario``."""
+        vehicle = self.vehicle if scenario is None else self.vehicle_for(scenario)
+        return FieldDesign(vehicle, self.rail, cord, count, cord_length_m, self.stall_speed_m_s,
+                           roller_displacement_m, self.requirements,
+                           None if scenario is None else scenario.temperature_c, self.derating,
+                           self.include_cord_mass, self.stall_speed_reference_mass_kg)
+
+    def field_design_for(self, design: "RobustDesign", scenario: Scenario | None = None) -> FieldDesign:
+        """A robust answer as a :class:`FieldDesign` at ``scenario`` (its own roller setting), or at the
+        request's vehicle with the roller at home (None): for charts, sensitivities and engine-out."""
+        cord = next(c for c in self.cords if c.id == design.cord_id)
+        roller = 0.0 if scenario is None else design.setting_for(scenario).roller_displacement_m
+        return self.field_design(cord, design.count, design.cord_length_m, scenario, roller)
+
+
+def _values(values, name: str, unit: str, positive: bool) -> tuple[float, ...]:
+    try:
+        items = list(values)
+    except TypeError:
+        raise invalid(name, f"must be a list of values in {unit}") from None
+    if not items:
+        raise invalid(name, f"needs at least one value in {unit}")
+    for x in items:
+        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) or (positive and x <= 0):
+            raise invalid(name, f"every value must be a finite number{' > 0' if positive else ''} in {unit} "
+                                f"(got {x!r})")
+    return tuple(sorted(set(float(x) for x in items)))
+
+
+# -- the answer --------------------------------------------------------------------------------------
+
+@dataclass
+class ScenarioSetting:
+    """One scenario of a robust design: its gentlest roller setting, verified by re-simulation.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    force_scale : float
+        Cord force factor at the scenario's temperature [-].
+    required_speed_m_s : float
+    roller_displacement_m : float
+        Gentlest setting meeting the scenario's speed [m].
+    set_by : str
+        ``exit_speed``, ``end_elongation`` (window floor), ``roller_home``, or ``nlp`` where the
+        fine grid put the gentlest setting a hair past a limit and the NLP's own setting was
+        verified instead.
+    performance : LaunchResult
+        The re-simulation at that setting (accelerations in g = 9.81 m/s²).
+    margins : list of ConstraintMargin
+        Every requirement, positive when met.
+    """
+
+    scenario: Scenario
+    force_scale: float
+    required_speed_m_s: float
+    roller_displacement_m: float
+    set_by: str
+    performance: LaunchResult
+    margins: list[ConstraintMargin]
+
+    def to_dict(self) -> dict:
+        p = self.performance
+        return {"scenario": self.scenario.to_dict(), "force_scale": self.force_scale,
+                "required_speed_m_s": self.required_speed_m_s, "roller_displacement_m": self.roller_displacement_m,
+                "set_by": self.set_by, "exit_speed_m_s": p.exit_speed_m_s,
+                "peak_acceleration_g": p.peak_acceleration_g, "launch_time_s": p.launch_time_s,
+                "start_elongation": p.start_elongation, "end_elongation": p.end_elongation,
+                "max_cord_force_n": p.max_cord_force_n, "stored_energy_j": p.stored_energy_j,
+                "margins": [dataclasses.asdict(m) for m in self.margins], "warnings": list(p.warnings)}
+
+
+@dataclass
+class RobustDesign:
+    """One cord set that meets every scenario, with each scenario's setting.
+
+    Attributes
+    ----------
+    cord_id : str
+    diameter_mm : float or None
+    count : int
+    cord_length_m : float
+        Shared un-stretched length [m].
+    worst_peak_acceleration_g : float
+        Largest re-simulated peak over the scenarios [g].
+    worst_scenario : Scenario
+        The scenario with that peak.
+    least_speed_margin_m_s : float
+        Smallest ``v_F − v_req`` over the scenarios [m/s].
+    objective_value : float
+        What the design is ranked by (the worst peak [g], the count, cord mass [kg] or the
+        worst stored energy [J]).
+    settings : list of ScenarioSetting
+        One per scenario, in the problem's order.
+    nlp_worst_peak_g : float
+        The NLP's own worst peak (its coarse grid) [g].
+    interior_check : SettingChart or None
+        The design charted over ``check_grid`` masses × temperatures (thrust on).
+    interior_feasible : bool or None
+        Every cell of that chart is feasible (None: not checked).
+    """
+
+    cord_id: str
+    diameter_mm: float | None
+    count: int
+    cord_length_m: float
+    worst_peak_acceleration_g: float
+    worst_scenario: Scenario
+    least_speed_margin_m_s: float
+    objective_value: float
+    settings: list[ScenarioSetting]
+    nlp_worst_peak_g: float
+    interior_check: SettingChart | None = None
+    interior_feasible: bool | None = None
+
+    def setting_for(self, scenario: Scenario) -> ScenarioSetting:
+        for s in self.settings:
+            if s.scenario == scenario:
+                return s
+        raise KeyError(f"scenario {scenario.label} is not one of this design's")
+
+    def to_dict(self) -> dict:
+        return {"cord_id": self.cord_id, "diameter_mm": self.diameter_mm, "count": self.count,
+                "cord_length_m": self.cord_length_m, "worst_peak_acceleration_g": self.worst_peak_acceleration_g,
+                "worst_scenario": self.worst_scenario.to_dict(),
+                "least_speed_margin_m_s": self.least_speed_margin_m_s, "objective_value": self.objective_value,
+                "settings": [s.to_dict() for s in self.settings], "nlp_worst_peak_g": self.nlp_worst_peak_g,
+                "interior_feasible": self.interior_feasible,
+                "interior_check": None if self.interior_check is None else self.interior_check.to_dict()}
+
+
+@dataclass(frozen=True)
+class ScenarioVerdict:
+    """A scenario that makes the request impossible.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    reason : str
+        ``impossible_alone`` (no cord set of the request launches it even by itself) or
+        ``conflict`` (it can be met alone, but not with the other scenario named in the message).
+    message : str
+    binding : tuple of str
+        The limits the diagnosis found binding (``exit_speed``, ``peak_acceleration``, ...).
+    """
+
+    scenario: Scenario
+    reason: str
+    message: str
+    binding: tuple[str, ...] = ()
+
+    def to_dict(self) -> dict:
+        return {"scenario": self.scenario.to_dict(), "reason": self.reason, "message": self.message,
+                "binding": list(self.binding)}
+
+
+@dataclass
+class RobustOutcome:
+    """The answer to a :class:`RobustProblem` (like SciPy's ``OptimizeResult``: always ``success``, ``status``,
+    ``message``).
+
+    Attributes
+    ----------
+    success : bool
+    status : str
+        ``optimal``, ``feasible`` (time limit hit with a design), ``infeasible`` or ``time_limit``.
+    message : str
+        The design, or which scenario makes the request impossible and why.
+    scenarios : tuple of Scenario
+    best : RobustDesign or None
+    alternatives : list of RobustDesign
+    impossible_scenarios : list of ScenarioVerdict
+        Where infeasible: the scenarios to blame.
+    stats : SolverStats
+    warnings : list of str
+    """
+
+    success: bool
+    status: str
+    message: str
+    scenarios: tuple[Scenario, ...]
+    best: RobustDesign | None
+    alternatives: list[RobustDesign]
+    impossible_scenarios: list[ScenarioVerdict]
+    stats: SolverStats
+    warnings: list[str] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        return {"success": self.success, "status": self.status, "message": self.message,
+                "scenarios": [s.to_dict() for s in self.scenarios],
+                "best": None if self.best is None else self.best.to_dict(),
+                "alternatives": [a.to_dict() for a in self.alternatives],
+                "impossible_scenarios": [v.to_dict() for v in self.impossible_scenarios],
+                "solver": dataclasses.asdict(self.stats), "warnings": list(self.warnings)}
+
+
+# -- the multi-scenario NLP --------------------------------------------------------------------------
+
+@dataclass
+class RobustNlpSolution:
+    success: bool
+    return_status: str
+    cord_length_m: float
+    roller_displacement_m: np.ndarray
+    launch_time_s: np.ndarray
+    worst_peak_g: float
+    objective: float
+    iterations: int
+
+
+class RobustNLP:
+    """IPOPT on the launches of K scenarios sharing one cord set; one per thread (see :func:`robust_nlp`).
+
+    Parameters
+    ----------
+    scenario_count : int
+        K.
+    segment_slots : int
+        Curve segments the parameter vectors carry.
+    n_steps : int
+        RK4 steps of each scenario's launch.
+    """
+
+    def __init__(self, scenario_count: int, segment_slots: int, n_steps: int = NLP_STEPS):
+        K, S = scenario_count, segment_slots
+        self.scenario_count, self.segment_slots, self.n_steps = K, S, n_steps
+        n_launch = parameter_count(S)
+        x = ca.SX.sym("x", 2 * K + 3)
+        b, d, tf, z, e = x[0], x[1:K + 1], x[K + 1:2 * K + 1], x[2 * K + 1], x[2 * K + 2]
+        p_launch = ca.SX.sym("p_launch", n_launch, K)
+        p_speed = ca.SX.sym("p_speed", K)
+        p_global = ca.SX.sym("p_global", len(GLOBAL_PARAMETERS))
+        W = {name: p_global[i] for i, name in enumerate(GLOBAL_PARAMETERS)}
+        ib, idd = INDEX["cord_length_m"], INDEX["roller_displacement_m"]
+        assert idd == ib + 1
+        groups: list[list] = [[] for _ in range(8)]
+        cords_mass = None
+        for k in range(K):
+            pk = ca.vertcat(p_launch[:ib, k], b, d[k], p_launch[idd + 1:, k])
+            P = {name: pk[i] for i, name in enumerate(SCALAR_PARAMETERS)}
+            curve_p = pk[len(SCALAR_PARAMETERS):]
+            traj = trajectory_expressions(tf[k], pk, n_steps, S)
+            stroke = P["stroke_m"]
+            eps_start, eps_end = strain_at(0.0, pk), strain_at(stroke, pk)
+            scale = P["force_scale"]
+            start_force = scale * piecewise_cubic_symbolic(eps_start, curve_p, S)
+            stored = P["cord_count"] * b * scale * (piecewise_cubic_antiderivative_symbolic(eps_start, curve_p, S)
+                                                    - piecewise_cubic_antiderivative_symbolic(eps_end, curve_p, S))
+            accel_g = ca.vertcat(*traj["acceleration_m_s2"]) / G
+            if cords_mass is None:
+                cords_mass = P["cord_count"] * b * P["cord_mass_kg_per_m"]
+            groups[0].append((traj["travel_m"][-1] - stroke) / stroke)   # = 0
+            groups[1].append(traj["speed_m_s"][-1] - p_speed[k])          # >= 0
+            groups[2].append(eps_start)                                   # <= hi
+            groups[3].append(eps_end)                                     # >= lo
+            groups[4].append(start_force - W["rated_load_n"])             # <= 0 (if known)
+            groups[5].append(accel_g[0])                                  # >= start threshold
+            groups[6].append(accel_g - z)                                 # <= 0
+            groups[7].append(stored / W["energy_scale_j"] - e)            # <= 0
+        self.accel_points = n_steps + 1
+        constraints = ca.vertcat(*[ca.vertcat(*g) for g in groups])
+        objective = (W["weight_peak_acceleration"] * z + W["weight_stored_energy"] * e
+                     + W["weight_cord_mass"] * cords_mass / W["mass_scale_kg"]
+                     + W["weight_roller"] * ca.sum1(d) / (K * W["roller_scale_m"]))
+        p = ca.vertcat(ca.vec(p_launch), p_speed, p_global)
+        nlp = {"x": x, "p": p, "f": objective, "g": constraints}
+        options = {
+            "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+            "ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-6, "ipopt.max_iter": 300,
+            "ipopt.mu_init": 1e-2, "ipopt.honor_original_bounds": "yes",
+            "ipopt.max_wall_time": 10.0, "error_on_fail": False,
+        }
+        self._solver = ca.nlpsol(f"robust_{K}_{S}_{n_steps}", "ipopt", nlp, options)
+        self._peaks = ca.Function("robust_peaks", [x, p], [ca.mmax(ca.vertcat(*groups[6]) + z)])
+
+    def solve(self, x0, lbx, ubx, p_launch: np.ndarray, required_speeds: np.ndarray, p_global: np.ndarray,
+              window: tuple[float, float], rated_known: bool) -> RobustNlpSolution:
+        K, A = self.scenario_count, self.accel_points
+        lo, hi = window
+        inf = np.inf
+        lbg = np.concatenate([np.zeros(K), np.zeros(K), np.full(K, -inf), np.full(K, lo), np.full(K, -inf),
+                              np.full(K, MIN_START_ACCELERATION_G), np.full(K * A, -inf), np.full(K, -inf)])
+        ubg = np.concatenate([np.zeros(K), np.full(K, inf), np.full(K, hi), np.full(K, inf),
+                              np.zeros(K) if rated_known else np.full(K, inf), np.full(K, inf),
+                              np.zeros(K * A), np.zeros(K)])
+        p = np.concatenate([np.asarray(p_launch, dtype=float).T.ravel(), required_speeds, p_global])
+        sol = self._solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
+        stats = self._solver.stats()
+        status = stats.get("return_status", "unknown")
+        x = np.asarray(sol["x"]).ravel()
+        return RobustNlpSolution(
+            success=bool(stats.get("success", False)) and status in SUCCESS_STATUSES,
+            return_status=status, cord_length_m=float(x[0]), roller_displacement_m=x[1:K + 1].copy(),
+            launch_time_s=x[K + 1:2 * K + 1].copy(), worst_peak_g=float(self._peaks(x, p)),
+            objective=float(sol["f"]), iterations=int(stats.get("iter_count", -1)))
+
+
+_local = threading.local()
+
+
+def robust_nlp(scenario_count: int, segment_slots: int, n_steps: int = NLP_STEPS) -> RobustNLP:
+    """The thread's robust NLP for this structure (built on first use, then reused)."""
+    cache = getattr(_local, "nlps", None)
+    if cache is None:
+        cache = _local.nlps = {}
+    key = (scenario_count, segment_slots, n_steps)
+    if key not in cache:
+        cache[key] = RobustNLP(scenario_count, segment_slots, n_steps)
+    return cache[key]
+
+
+# -- the search --------------------------------------------------------------------------------------
+
+@dataclass
+class _Case:
+    """What one scenario contributes for one cord type."""
+
+    scenario: Scenario
+    vehicle: Vehicle
+    force_scale: float
+    required_speed_m_s: float
+    space: CordSpace
+    demand: object
+
+
+@dataclass
+class _Candidate:
+    cord: Cord
+    cases: list[_Case]
+    count: int
+    bound: float
+    pruned: str | None = None             # "energy", "acceleration" or "rated_load"
+    blame: Scenario | None = None         # the scenario whose bound pruned it
+
+
+class RobustRun:
+    """One call of :func:`size_robust`."""
+
+    def __init__(self, problem: RobustProblem, scenarios: Sequence[Scenario] | None = None):
+        self.problem = problem
+        self.scenarios = tuple(problem.scenarios if scenarios is None else scenarios)
+        self.started = time.perf_counter()
+        self.stats = SolverStats()
+        self.notes: list[str] = []
+        self.rejections: list[str] = []
+        self.cases: dict[str, list[_Case]] = {}
+        self.blocked: dict[str, str] = {}
+        self.considered: list[_Candidate] = []
+        p = problem
+        for cord in p.cords:
+            cases = []
+            for sc in self.scenarios:
+                v_req = p.required_speed_m_s(sc.uav_mass_kg)
+                space = build_space(cord, p.rail, p.requirements, p.cord_length_m, sc.temperature_c, p.derating,
+                                    v_req, p.include_cord_mass)
+                cases.append(_Case(sc, p.vehicle_for(sc), space.force_scale, v_req, space, None))
+            if not cases[0].space.feasible:
+                self.blocked[cord.id] = cases[0].space.blocked
+                continue
+            self.cases[cord.id] = cases
+        for i, sc in enumerate(self.scenarios):
+            top = max([self.cases[c][i].space.max_energy_per_cord_j for c in self.cases] or [0.0]) * p.max_cords
+            veh = p.vehicle_for(sc)
+            v_max = math.sqrt(2 * (top + veh.thrust.static_n * p.rail.stroke_m) / veh.mass_kg)
+            for cases in self.cases.values():
+                case = cases[i]
+                case.demand = launch_demand(veh, p.rail, case.required_speed_m_s, v_max)
+
+    def out_of_time(self) -> bool:
+        limit = self.problem.time_limit_s
+        return limit is not None and time.perf_counter() - self.started > limit
+
+    # -- candidates and bounds -------------------------------------------------------------------------
+    def candidates(self) -> list[_Candidate]:
+        p = self.problem
+        out = []
+        for cord in p.cords:
+            cases = self.cases.get(cord.id)
+            if cases is None:
+                continue
+            if p.objective is Objective.MIN_CORD_MASS and not cord.mass_kg_per_m:
+                self.notes.append(f"cord {cord.id}: no mass per metre known, left out of the lightest-set search")
+                continue
+            for n in range(1, p.max_cords + 1):
+                out.append(self._bounded(cord, cases, n))
+        return out
+
+    def _bounded(self, cord: Cord, cases: list[_Case], n: int) -> _Candidate:
+        p = self.problem
+        a_max = p.requirements.max_acceleration_g
+        cand = _Candidate(cord, cases, n, 0.0)
+        peak_lb = 0.0
+        need_lb = 0.0
+        for case in cases:
+            space, demand = case.space, case.demand
+            if n * space.max_net_energy_per_cord_j < demand.lower_bound_j:
+                cand.pruned, cand.blame = "energy", case.scenario
+                return cand
+            lb = start_acceleration_lower_bound_g(space, n, case.vehicle, p.rail, demand, p.include_cord_mass)
+            if lb > a_max * (1 + VERIFY_RTOL):
+                cand.pruned, cand.blame = "acceleration", case.scenario
+                return cand
+            if cord.rated_load_n is not None:
+                lowest = float(space.curve.force_n(min(space.lowest_start_strain, space.curve.strain_max)))
+                if lowest > cord.rated_load_n:
+                    cand.pruned, cand.blame = "rated_load", case.scenario
+                    return cand
+            peak_lb = max(peak_lb, lb)
+            need_lb = max(need_lb, demand.lower_bound_j, n * space.min_energy_per_cord_j)
+        b_lo = cases[0].space.length_range_m[0]
+        cand.bound = {Objective.MIN_PEAK_ACCELERATION: peak_lb, Objective.MIN_CORD_COUNT: float(n),
+                      Objective.MIN_STORED_ENERGY: need_lb,
+                      Objective.MIN_CORD_MASS: n * b_lo * (cord.mass_kg_per_m or 0.0)}[p.objective]
+        return cand
+
+    # -- one candidate ------------------------------------------------------------------------------------
+    def start_point(self, cand: _Candidate) -> np.ndarray:
+        """A start for IPOPT from energy estimates: the length whose worst estimated peak is least."""
+        p = self.problem
+        rail, n, cases = p.rail, cand.count, cand.cases
+        L, P0, dmax = rail.stroke_m, rail.cord_path_length_m, rail.roller_travel_m
+        lo, hi = cases[0].space.window
+        b_lo, b_hi = cases[0].space.length_range_m
+        curve = cand.cord.launch_curve()
+        mu = cand.cord.mass_kg_per_m or 0.0
+        lengths = np.linspace(b_lo, b_hi, 1 if b_hi - b_lo < 1e-9 else 15)
+        best, best_score, fallback, fallback_score = None, math.inf, None, -math.inf
+        for b in lengths:
+            d_floor = max(0.0, ((1 + lo) * b + L - P0) / 2)
+            d_ceil = min(dmax, ((1 + hi) * b - P0) / 2)
+            if d_ceil < d_floor:
+                continue
+            D = np.linspace(d_floor, d_ceil, 40)
+            eps0 = np.clip((P0 + 2 * D - b) / b, curve.strain_min, curve.strain_max)
+            epsL = np.clip(eps0 - L / b, curve.strain_min, curve.strain_max)
+            stored_unit = n * b * (curve.antiderivative_n(eps0) - curve.antiderivative_n(epsL))
+            cord_ke_mass = CORD_MASS_FRACTION * n * b * mu if p.include_cord_mass else 0.0
+            settings, peaks, worst_ratio = [], [], math.inf
+            for case in cases:
+                need = case.demand.estimate_j + 0.5 * cord_ke_mass * case.required_speed_m_s**2
+                stored = case.force_scale * stored_unit
+                worst_ratio = min(worst_ratio, stored[-1] / max(need, 1e-9))
+                ok = np.flatnonzero(stored >= need)
+                i = int(ok[0]) if ok.size else len(D) - 1
+                m_eff = case.vehicle.mass_kg + cord_ke_mass
+                start = n * case.force_scale * float(curve.force_n(eps0[i]))
+                end = n * case.force_scale * float(curve.force_n(epsL[i]))
+                net0 = start - case.demand.resist_at_rest_n
+                t0 = linearised_launch_time(max(net0, 1e-3), end - case.demand.resist_at_rest_n, L, m_eff)
+                settings.append((float(D[i]), t0))
+                peaks.append(max(net0, 0.0) / m_eff / G)
+            point = (b, settings, max(peaks))
+            if worst_ratio >= 1.0:
+                score = {Objective.MIN_CORD_MASS: b}.get(p.objective, max(peaks))
+                if score < best_score:
+                    best, best_score = point, score
+            elif worst_ratio > fallback_score:
+                fallback, fallback_score = point, worst_ratio
+        b0, settings, peak0 = best or fallback or (b_lo, [(0.0, 0.5)] * len(cases), 1.0)
+        K = len(cases)
+        x0 = np.zeros(2 * K + 3)
+        x0[0] = b0
+        x0[1:K + 1] = [s[0] for s in settings]
+        x0[K + 1:2 * K + 1] = [s[1] for s in settings]
+        x0[2 * K + 1] = max(peak0, 0.1)
+        x0[2 * K + 2] = 1.0
+        return x0
+
+    def solve(self, cand: _Candidate) -> tuple[RobustDesign | None, RobustNlpSolution]:
+        """The robust NLP for one (cord, count), then every scenario verified by simulation."""
+        p = self.problem
+        req = p.requirements
+        cases, n, K = cand.cases, cand.count, len(cand.cases)
+        slots = segment_slots_for(cand.cord.launch_curve().segment_count)
+        nlp = robust_nlp(K, slots)
+        x0 = self.start_point(cand)
+        b_lo, b_hi = cases[0].space.length_range_m
+        p_launch = np.column_stack([
+            pack_parameters(p.field_design(cand.cord, n, float(x0[0]), c.scenario).launch(), slots) for c in cases])
+        speeds = np.array([c.required_speed_m_s for c in cases]) * (1 + BACKOFF)
+        rated = cand.cord.rated_load_n
+        demand_scale = max(max(c.demand.estimate_j for c in cases), 1.0)
+        w = np.zeros(len(GLOBAL_PARAMETERS))
+        w[GLOBAL["rated_load_n"]] = rated if rated is not None else 0.0
+        w[GLOBAL["energy_scale_j"]] = demand_scale
+        w[GLOBAL["mass_scale_kg"]] = max(n * b_lo * (cand.cord.mass_kg_per_m or 0.0), 1e-3)
+        w[GLOBAL["roller_scale_m"]] = max(p.rail.roller_travel_m, 0.1)
+        w[GLOBAL["weight_roller"]] = ROLLER_WEIGHT
+        if p.objective is Objective.MIN_STORED_ENERGY:
+            w[GLOBAL["weight_stored_energy"]] = 1.0
+            w[GLOBAL["weight_peak_acceleration"]] = 1e-4
+        elif p.objective is Objective.MIN_CORD_MASS:
+            w[GLOBAL["weight_cord_mass"]] = 1.0
+            w[GLOBAL["weight_peak_acceleration"]] = 1e-4
+        else:
+            w[GLOBAL["weight_peak_acceleration"]] = 1.0
+        t_hi = max(20.0 * float(np.max(x0[K + 1:2 * K + 1])), 5.0)
+        lbx = np.concatenate([[b_lo], np.zeros(K), np.full(K, 1e-4), [0.0, 0.0]])
+        ubx = np.concatenate([[b_hi], np.full(K, p.rail.roller_travel_m), np.full(K, t_hi),
+                              [req.max_acceleration_g * (1 - BACKOFF), 1e3]])
+        x0 = np.clip(x0, lbx, ubx)
+        lo, hi = cases[0].space.window
+        sol = nlp.solve(x0, lbx, ubx, p_launch, speeds, w, (lo + STRAIN_BACKOFF, hi - STRAIN_BACKOFF),
+                        rated is not None)
+        self.stats.nlp_solves += 1
+        if not sol.success:
+            self.rejections.append(f"{cand.cord.id} × {n}: IPOPT {sol.return_status}")
+            return None, sol
+        b = float(np.clip(sol.cord_length_m, b_lo, b_hi))
+        return self.verify(cand, b, sol), sol
+
+    def verify(self, cand: _Candidate, b: float, sol: RobustNlpSolution) -> RobustDesign | None:
+        """Every scenario's gentlest setting at length ``b``, re-simulated; None if any breaks a requirement."""
+        p = self.problem
+        settings = []
+        for k, case in enumerate(cand.cases):
+            design = p.field_design(cand.cord, cand.count, b, case.scenario)
+            cell = roller_setting(design)
+            d = cell.roller_displacement_m
+            if d is None:
+                # The fine grid puts this scenario just past a limit at its gentlest setting: try the NLP's own.
+                d = float(np.clip(sol.roller_displacement_m[k], 0.0, p.rail.roller_travel_m))
+                set_by = "nlp"
+            else:
+                set_by = cell.set_by
+            try:
+                launch = design.launch(roller_displacement_m=d)
+                result = simulate(launch, working_window=case.space.window, compare_without_cord_mass=False)
+            except ValueError as err:  # LaunchError (a ValueError): cannot start, stops, leaves the curve
+                self.rejections.append(f"{cand.cord.id} × {cand.count}: {case.scenario.label}: "
+                                       f"re-simulation failed: {err}")
+                return None
+            margins = _margins(p, case, launch, result)
+            broken = [m for m in margins if m.relative_margin < -(VERIFY_STRAIN_TOL if m.unit == "-" else VERIFY_RTOL)]
+            if broken:
+                self.rejections.append(f"{cand.cord.id} × {cand.count}: {case.scenario.label}: re-simulation breaks "
+                                       + ", ".join(f"{m.name} ({m.value:.6g} vs {m.limit:.6g} {m.unit})"
+                                                   for m in broken))
+                return None
+            settings.append(ScenarioSetting(case.scenario, case.force_scale, case.required_speed_m_s, d, set_by,
+                                            result, margins))
+        peaks = [s.performance.peak_acceleration_g for s in settings]
+        worst = int(np.argmax(peaks))
+        mass = cand.count * b * (cand.cord.mass_kg_per_m or 0.0)
+        value = {Objective.MIN_PEAK_ACCELERATION: peaks[worst], Objective.MIN_CORD_COUNT: float(cand.count),
+                 Objective.MIN_CORD_MASS: mass,
+                 Objective.MIN_STORED_ENERGY: max(s.performance.stored_energy_j for s in settings)}[p.objective]
+        return RobustDesign(
+            cord_id=cand.cord.id, diameter_mm=cand.cord.diameter_mm, count=cand.count, cord_length_m=b,
+            worst_peak_acceleration_g=peaks[worst], worst_scenario=settings[worst].scenario,
+            least_speed_margin_m_s=min(s.performance.exit_speed_m_s - s.required_speed_m_s for s in settings),
+            objective_value=value, settings=settings, nlp_worst_peak_g=sol.worst_peak_g)
+
+    def interior_check(self, design: RobustDesign) -> None:
+        p = self.problem
+        if p.check_grid is None:
+            return
+        cord = next(c for c in p.cords if c.id == design.cord_id)
+        nm, nt = p.check_grid
+        masses = np.linspace(min(p.uav_masses_kg), max(p.uav_masses_kg), nm) if nm > 1 else [p.uav_masses_kg[0]]
+        temps = np.linspace(min(p.temperatures_c), max(p.temperatures_c), nt) if nt > 1 else [p.temperatures_c[0]]
+        chart = setting_chart(p.field_design(cord, design.count, design.cord_length_m),
+                              [float(m) for m in masses], [float(t) for t in temps])
+        design.interior_check = chart
+        design.interior_feasible = chart.all_feasible
+        for cell in chart.impossible:
+            self.notes.append(f"between the scenarios, m = {cell.uav_mass_kg:g} kg at {cell.temperature_c:g} °C is "
+                              f"impossible with this design: {cell.message}; add it as a scenario")
+
+
+def _margins(p: RobustProblem, case: _Case, launch, result: LaunchResult) -> list[ConstraintMargin]:
+    lo, hi = case.space.window
+    rows = [
+        ("exit_speed", result.exit_speed_m_s, case.required_speed_m_s, "m/s", +1),
+        ("peak_acceleration", result.peak_acceleration_g, p.requirements.max_acceleration_g, "g", -1),
+        ("end_elongation", result.end_elongation, lo, "-", +1),
+        ("start_elongation", result.start_elongation, hi, "-", -1),
+        ("roller_travel", launch.roller_displacement_m, p.rail.roller_travel_m, "m", -1),
+    ]
+    rated = case.space.cord.rated_load_n
+    if rated is not None:
+        rows.append(("rated_load", result.max_cord_force_n, rated, "N", -1))
+    out = []
+    for name, value, limit, unit, sense in rows:
+        margin = sense * (value - limit)
+        relative = margin / (abs(limit) if limit else 1.0)
+        out.append(ConstraintMargin(name, float(value), float(limit), unit, float(margin), float(relative),
+                                    binding=abs(relative) < BINDING_RTOL))
+    return out
+
+
+def _rank(objective: Objective, design: RobustDesign) -> tuple[float, float]:
+    return (design.objective_value, design.worst_peak_acceleration_g)
+
+
+def _cannot_enter(objective: Objective, bound: float, threshold: float) -> bool:
+    if objective is Objective.MIN_CORD_COUNT:
+        return bound > threshold
+    return bound >= threshold * (1 - 1e-9)
+
+
+def _search(run: RobustRun, keep: int) -> list[RobustDesign]:
+    objective = run.problem.objective
+    candidates = run.candidates()
+    run.considered = candidates
+    run.stats.candidates += len(candidates)
+    live = [c for c in candidates if c.pruned is None]
+    run.stats.pruned += len(candidates) - len(live)
+    live.sort(key=lambda c: (c.bound, c.count, c.cord.id))
+    found: list[RobustDesign] = []
+    for cand in live:
+        if len(found) >= keep and _cannot_enter(objective, cand.bound, found[keep - 1].objective_value):
+            run.stats.pruned += 1
+            continue
+        if run.out_of_time():
+            run.stats.timed_out = True
+            break
+        design, _ = run.solve(cand)
+        if design is not None:
+            found.append(design)
+            found.sort(key=lambda d: _rank(objective, d))
+    return found[:keep]
+
+
+def size_robust(problem: RobustProblem) -> RobustOutcome:
+    """One cord set (type, count, length) for every scenario of ``problem``, or the scenario that forbids it.
+
+    Parameters
+    ----------
+    problem : RobustProblem
+
+    Returns
+    -------
+    RobustOutcome
+        ``best`` carries every scenario's gentlest roller setting, each
+        re-simulated and meeting every requirement (to ``VERIFY_RTOL``
+        relative, ``VERIFY_STRAIN_TOL`` on elongations); where infeasible,
+        ``impossible_scenarios`` names the scenarios to blame.
+    """
+    run = RobustRun(problem)
+    found = _search(run, keep=1 + problem.alternatives)
+    scenarios = run.scenarios
+    if found:
+        best = found[0]
+        run.interior_check(best)
+        cord = next(c for c in problem.cords if c.id == best.cord_id)
+        notes = list(cord.assumption_notes(problem.temperatures_c[0]))
+        for s in best.settings:
+            notes.extend(s.performance.warnings)
+        status = "feasible" if run.stats.timed_out else "optimal"
+        message = (f"{best.count} × {best.cord_id}, b = {best.cord_length_m:.3f} m for all {len(scenarios)} "
+                   f"scenarios: worst peak {best.worst_peak_acceleration_g:.2f} g ({best.worst_scenario.label}); "
+                   f"roller " + ", ".join(f"{s.roller_displacement_m:.3f} m" for s in best.settings))
+        if run.stats.timed_out:
+            message += " (time limit reached: best found, not proven optimal)"
+        outcome = RobustOutcome(True, status, message, scenarios, best, found[1:], [], run.stats,
+                                list(dict.fromkeys(notes + run.notes)))
+    else:
+        verdicts, message = _blame(run)
+        status = "time_limit" if run.stats.timed_out else "infeasible"
+        outcome = RobustOutcome(False, status, message, scenarios, None, [], verdicts, run.stats,
+                                list(dict.fromkeys(run.notes)))
+    run.stats.wall_time_ms = (time.perf_counter() - run.started) * 1e3
+    return outcome
+
+
+def _blame(run: RobustRun) -> tuple[list[ScenarioVerdict], str]:
+    """Which scenarios make the request impossible: alone, or as a conflicting pair."""
+    from solver.sizing import DesignProblem, size_catapult
+
+    p = run.problem
+    if run.blocked and not run.cases:
+        text = "; ".join(run.blocked.values())
+        return ([ScenarioVerdict(s, "impossible_alone", text, ("elongation_window",)) for s in run.scenarios],
+                f"No cord of the request fits the rail: {text}.")
+    verdicts = []
+    for sc in run.scenarios:
+        single = DesignProblem(p.vehicle_for(sc), p.rail, p.stall_speed_at(sc.uav_mass_kg), p.cords, p.requirements,
+                               Objective.MIN_PEAK_ACCELERATION, p.max_cords, p.cord_length_m, alternatives=0,
+                               include_cord_mass=p.include_cord_mass, temperature_c=sc.temperature_c,
+                               derating=p.derating, time_limit_s=p.time_limit_s)
+        outcome = size_catapult(single)
+        run.stats.nlp_solves += outcome.stats.nlp_solves
+        if not outcome.success:
+            binding = tuple(outcome.diagnosis.binding) if outcome.diagnosis is not None else ()
+            verdicts.append(ScenarioVerdict(sc, "impossible_alone", outcome.message, binding))
+    if verdicts:
+        names = "; ".join(f"scenario {v.scenario.label} is impossible even alone: {v.message.rstrip('.')}"
+                          for v in verdicts)
+        return verdicts, f"No single cord set works for every scenario: {names}"
+    # Every scenario alone is possible: find the pair that conflicts.
+    cases = next(iter(run.cases.values()))
+    hungry = max(range(len(cases)), key=lambda i: cases[i].demand.lower_bound_j / cases[i].force_scale)
+    lively = min(range(len(cases)), key=lambda i: (cases[i].vehicle.mass_kg / cases[i].force_scale,
+                                                   -cases[i].vehicle.thrust.static_n))
+    pair = [run.scenarios[hungry], run.scenarios[lively]] if hungry != lively else [run.scenarios[hungry]]
+    sub = RobustRun(dataclasses.replace(p, check_grid=None), pair)
+    if len(pair) == 2 and not _search(sub, keep=1):
+        a, b = pair
+        why = _prune_summary(sub, p.requirements.max_acceleration_g)
+        text = (f"scenarios {a.label} (it needs the most cord energy) and {b.label} (it is the most prone to high "
+                f"acceleration) cannot be met by one cord set" + (f" ({why})" if why else "")
+                + ": narrow the mass or temperature range, allow more acceleration, or a longer stroke")
+        return [ScenarioVerdict(a, "conflict", text, ("exit_speed",)),
+                ScenarioVerdict(b, "conflict", text, ("peak_acceleration",))], f"No single cord set works: {text}"
+    text = ("each scenario can be met alone, and the two extreme ones together, but no cord set meets all "
+            f"{len(run.scenarios)} together within max_cords = {p.max_cords}")
+    if run.rejections:
+        text += "; " + "; ".join(run.rejections[:3])
+    return [], f"No single cord set works: {text}"
+
+
+def _prune_summary(run: RobustRun, a_max: float) -> str:
+    """Per cord, which counts each scenario's bound excluded, e.g. ``sandow-18: 1–4 cords store too little
+    for m = 90 kg, …; 5–16 cords exceed 10 g for m = 20 kg, …``."""
+    words = {"energy": "store too little energy for", "acceleration": f"exceed {a_max:g} g at release for",
+             "rated_load": "exceed the rated load for"}
+    parts = []
+    by_cord: dict[str, list[_Candidate]] = {}
+    for cand in run.considered:
+        by_cord.setdefault(cand.cord.id, []).append(cand)
+    for cord_id, cands in by_cord.items():
+        runs: list[list] = []
+        for cand in sorted(cands, key=lambda c: c.count):
+            key = (cand.pruned, cand.blame)
+            if runs and runs[-1][0] == key and runs[-1][2] == cand.count - 1:
+                runs[-1][2] = cand.count
+            else:
+                runs.append([key, cand.count, cand.count])
+        text = []
+        for (reason, blame), first, last in runs:
+            counts = f"{first}" if first == last else f"{first}–{last}"
+            if reason is None:
+                text.append(f"{counts} cords failed in the NLP or its verification")
+            else:
+                text.append(f"{counts} cords {words.get(reason, reason)} {blame.label}")
+        parts.append(f"{cord_id}: " + ", ".join(text))
+    return "; ".join(parts)

@@ -1,0 +1,673 @@
+"""Setting chart: the rear-roller setting for each UAV mass and temperature of a built catapult.
+
+A crew launches many payloads, in winter and summer, with one set of cords:
+they move the rear roller. For each (UAV mass, temperature) the chart gives
+the gentlest setting that still reaches the required exit speed, with the
+exit speed, peak acceleration and elongations it gives, or, where no setting
+works, the limit that forbids it (window, acceleration, roller travel, speed)
+and by how much.
+
+Method
+------
+With the cords fixed, more roller setting ``d`` raises the cord force at
+every point of the stroke (``ε(s) = (P0 + 2d − s − b)/b`` and the curve is
+monotone), so by the comparison theorem for ``d(v²/2)/ds = a(s, v)`` the
+speed at every point rises with ``d``, and so does the pull at release. The
+gentlest setting meeting the speed is therefore the root of
+``v_F(d) = v_req`` on ``[floor, ceiling]`` (:class:`~solver.field.design.RollerRange`),
+or the floor itself where the floor already exceeds the speed.
+
+The root is found by a bracketed Illinois regula falsi on ``d`` in which
+every evaluation is a full :func:`solver.simulate.simulate` on its fine grid,
+rather than by the sizing NLP with the length fixed: the setting is then
+exact for the very model that reports and verifies it (no coarse NLP grid,
+no back-off to absorb the difference), a bracketed one-dimensional search
+cannot fail to converge, and settings at which the cords cannot start the
+cradle simply count as "too weak". It costs about ten simulations (~1 ms
+each) per cell.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import io
+import math
+from dataclasses import dataclass
+from typing import Iterable, Sequence
+
+from solver.config import G, Launch, LaunchError, Thrust
+from solver.field.design import FieldDesign, RollerRange, invalid
+from solver.simulate import LaunchResult, simulate
+
+#: Absolute tolerance on a roller setting [m] (0.1 µm: far below anything a crew can set).
+ROLLER_XTOL_M = 1e-7
+#: The root-find stops once the exit speed exceeds the required speed by less than this (relative) [-].
+SPEED_RTOL = 1e-10
+#: Relative slack on the acceleration and rated-load limits when a setting is checked [-].
+LIMIT_RTOL = 1e-9
+#: Most cells one chart may have.
+MAX_CELLS = 2000
+
+#: Short marks for the printed chart.
+LIMIT_MARKS = {"exit_speed": "v", "peak_acceleration": "g", "roller_travel": "d", "start_elongation": "ε0",
+               "end_elongation": "εL", "elongation_window": "ε", "rated_load": "F", "cannot_start": "v"}
+
+
+@dataclass(frozen=True)
+class LimitViolation:
+    """A limit that makes a case impossible, and by how much.
+
+    Attributes
+    ----------
+    name : str
+        ``exit_speed``, ``peak_acceleration``, ``roller_travel``, ``start_elongation``,
+        ``end_elongation``, ``elongation_window`` or ``rated_load``.
+    value : float
+        What the case would need or reach [unit].
+    limit : float
+        The limit [unit].
+    unit : str
+        ``m/s``, ``g``, ``m``, ``-`` (elongation) or ``N``.
+    excess : float
+        How far beyond the limit, always > 0 [unit].
+    message : str
+        A sentence a crew or designer can act on.
+    """
+
+    name: str
+    value: float
+    limit: float
+    unit: str
+    excess: float
+    message: str
+
+
+@dataclass(frozen=True)
+class RollerSetting:
+    """The rear-roller setting for one UAV mass and temperature (one cell of the chart).
+
+    Attributes
+    ----------
+    uav_mass_kg : float
+        UAV mass [kg] (the cradle's is added from the design).
+    temperature_c : float or None
+        Cord temperature [°C]; None: the catalogue force (only the design's derating).
+    force_scale : float
+        Factor on the catalogue cord force at that temperature [-].
+    required_speed_m_s : float
+        ``(1 + margin)·v_stall`` at this mass [m/s].
+    thrust_lost : bool
+        The case was computed with zero thrust.
+    feasible : bool
+        A setting meets every limit.
+    roller_displacement_m : float or None
+        The setting to use [m]; None where the case is impossible.
+    set_by : str or None
+        ``exit_speed`` (least preload reaching the required speed), ``end_elongation``
+        (the window's floor, which already exceeds the speed) or ``roller_home`` (d = 0 exceeds it).
+    evaluated_roller_displacement_m : float or None
+        The setting the figures below belong to [m]: ``roller_displacement_m`` where
+        feasible; where impossible, the setting that was tried (the gentlest reaching the
+        speed, or the strongest allowed).
+    exit_speed_m_s, peak_acceleration_g, launch_time_s : float or None
+        From a simulation at the evaluated setting [m/s, g (9.81 m/s²), s]; None if it cannot launch.
+    start_elongation, end_elongation : float or None
+        Cord strain at release and at the rail end [-].
+    max_cord_force_n, preload_force_n : float or None
+        Peak force of one cord [N]; force of the whole set at the rail end [N].
+    needed_roller_displacement_m : float or None
+        Where the speed needs more than the allowed settings: the setting that would reach
+        it (within the cord's data), else None [m].
+    violations : tuple of LimitViolation
+        Why the case is impossible, the limit to change first (empty where feasible).
+    warnings : tuple of str
+    """
+
+    uav_mass_kg: float
+    temperature_c: float | None
+    force_scale: float
+    required_speed_m_s: float
+    thrust_lost: bool
+    feasible: bool
+    roller_displacement_m: float | None
+    set_by: str | None
+    evaluated_roller_displacement_m: float | None
+    exit_speed_m_s: float | None
+    peak_acceleration_g: float | None
+    launch_time_s: float | None
+    start_elongation: float | None
+    end_elongation: float | None
+    max_cord_force_n: float | None
+    preload_force_n: float | None
+    needed_roller_displacement_m: float | None
+    violations: tuple[LimitViolation, ...] = ()
+    warnings: tuple[str, ...] = ()
+
+    @property
+    def limit(self) -> str | None:
+        """Name of the first limit violated (None where feasible)."""
+        return self.violations[0].name if self.violations else None
+
+    @property
+    def message(self) -> str:
+        if self.feasible:
+            return (f"roller {self.roller_displacement_m:.4f} m: {self.exit_speed_m_s:.2f} m/s at "
+                    f"{self.peak_acceleration_g:.2f} g peak")
+        return "; ".join(v.message for v in self.violations)
+
+    def to_dict(self) -> dict:
+        out = dataclasses.asdict(self)
+        out["limit"] = self.limit
+        out["message"] = self.message
+        return out
+
+
+class _Evaluator:
+    """Simulations of one case at trial roller settings (remembering each, and the last launch time)."""
+
+    def __init__(self, design: FieldDesign, uav_mass_kg: float, temperature_c: float | None, thrust: Thrust | None):
+        self.design = design
+        self.uav_mass_kg = uav_mass_kg
+        self.temperature_c = temperature_c
+        self.thrust = thrust
+        self.guess: float | None = None
+        self.results: dict[float, LaunchResult | LaunchError] = {}
+
+    def launch(self, d: float) -> Launch:
+        rail = self.design.rail
+        if d > rail.roller_travel_m:   # beyond the travel: only to say how much more would be needed
+            rail = dataclasses.replace(rail, roller_travel_m=d)
+        return self.design.launch(self.uav_mass_kg, self.temperature_c, d, self.thrust, rail)
+
+    def __call__(self, d: float) -> LaunchResult | LaunchError:
+        if d not in self.results:
+            try:
+                result = simulate(self.launch(d), compare_without_cord_mass=False, launch_time_guess_s=self.guess)
+                self.guess = result.launch_time_s
+            except LaunchError as err:
+                result = err
+            self.results[d] = result
+        return self.results[d]
+
+    def speed(self, d: float) -> float:
+        """Exit speed [m/s] at ``d`` [m]; 0 where the cradle does not reach the rail end."""
+        r = self(d)
+        return r.exit_speed_m_s if isinstance(r, LaunchResult) else 0.0
+
+
+def least_setting(speed, lo: float, hi: float, speed_lo: float, speed_hi: float, required: float,
+                  xtol: float = ROLLER_XTOL_M, rtol: float = SPEED_RTOL) -> float:
+    """Smallest ``d`` in ``(lo, hi]`` with ``speed(d) ≥ required``, for a non-decreasing ``speed``.
+
+    Illinois regula falsi on a bracket with ``speed_lo < required ≤ speed_hi``;
+    returns the bracket's upper end, so the answer always meets the speed.
+    """
+    f_lo, f_hi = speed_lo - required, speed_hi - required
+    if not (f_lo < 0 <= f_hi):
+        raise ValueError("least_setting needs speed(lo) < required <= speed(hi)")
+    g_lo, g_hi = f_lo, f_hi     # Illinois-weighted copies
+    side = 0
+    for _ in range(200):
+        if hi - lo <= xtol or f_hi <= rtol * required:
+            break
+        c = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
+        if not lo < c < hi or not math.isfinite(c):
+            c = 0.5 * (lo + hi)
+        f_c = speed(c) - required
+        if f_c >= 0:
+            hi, f_hi, g_hi = c, f_c, f_c
+            if side == 1:
+                g_lo *= 0.5
+            side = 1
+        else:
+            lo, f_lo, g_lo = c, f_c, f_c
+            if side == -1:
+                g_hi *= 0.5
+            side = -1
+    return hi
+
+
+def _geometry_violation(design: FieldDesign, rng: RollerRange) -> LimitViolation:
+    lo, hi = rng.window
+    b, L, P0, dmax = design.cord_length_m, design.rail.stroke_m, design.rail.cord_path_length_m, \
+        design.rail.roller_travel_m
+    if L / b > hi - lo:
+        return LimitViolation("elongation_window", L / b, hi - lo, "-", L / b - (hi - lo),
+                              f"a {b:.3f} m cord stretches {L / b:.1%} over the {L:g} m stroke, more than the "
+                              f"{hi - lo:.0%} the window [{lo:.0%}, {hi:.0%}] allows: use cords of at least "
+                              f"{L / (hi - lo):.3f} m")
+    eps_home = (P0 - b) / b
+    if eps_home > hi:
+        return LimitViolation("start_elongation", eps_home, hi, "-", eps_home - hi,
+                              f"with the roller at home the {b:.3f} m cords already start at {eps_home:.1%}, "
+                              f"{eps_home - hi:.1%} above the {hi:.0%} window top: use cords of at least "
+                              f"{P0 / (1 + hi):.3f} m")
+    need = rng.floor_m
+    return LimitViolation("roller_travel", need, dmax, "m", need - dmax,
+                          f"the cords reach the {lo:.0%} end elongation only with the roller {need:.3f} m back; "
+                          f"the rail's travel is {dmax:.3f} m ({need - dmax:.3f} m short)")
+
+
+def roller_setting(design: FieldDesign, uav_mass_kg: float | None = None, temperature_c: float | None = None,
+                   *, thrust: Thrust | None = None) -> RollerSetting:
+    """The gentlest rear-roller setting for one UAV mass and temperature, or why there is none.
+
+    Parameters
+    ----------
+    design : FieldDesign
+        The built catapult (cords fixed).
+    uav_mass_kg : float, optional
+        UAV mass [kg]; default the design's.
+    temperature_c : float, optional
+        Cord temperature [°C]; default the design's.
+    thrust : Thrust, optional
+        Thrust to launch with; default the design's (``Thrust()`` for engine out).
+
+    Returns
+    -------
+    RollerSetting
+        The setting with its simulated performance, or the limits that forbid every setting.
+    """
+    m = design.uav_mass_kg if uav_mass_kg is None else float(uav_mass_kg)
+    t = design.temperature_c if temperature_c is None else float(temperature_c)
+    vehicle = design.vehicle_at(m, thrust)
+    scale = design.force_scale(t)
+    v_req = design.required_speed_m_s(m)
+    a_max = design.requirements.max_acceleration_g
+    rng = design.roller_range()
+    lo = rng.window[0]
+    thrust_lost = vehicle.thrust.static_n == 0.0 and design.vehicle.thrust.static_n > 0.0
+    base = dict(uav_mass_kg=m, temperature_c=t, force_scale=scale, required_speed_m_s=v_req, thrust_lost=thrust_lost)
+
+    if rng.empty:
+        return _cell(base, False, None, None, None, None, None, (_geometry_violation(design, rng),))
+
+    ev = _Evaluator(design, m, t, thrust)
+    floor, ceiling = rng.floor_m, rng.ceiling_m
+    v_floor = ev.speed(floor)
+    if v_floor >= v_req:
+        d, set_by = floor, ("end_elongation" if floor > 0 else "roller_home")
+    else:
+        v_ceiling = ev.speed(ceiling) if ceiling > floor else v_floor
+        if v_ceiling >= v_req:
+            d = least_setting(ev.speed, floor, ceiling, v_floor, v_ceiling, v_req)
+            set_by = "exit_speed"
+        else:
+            return _short_of_speed(design, ev, base, rng, v_ceiling, v_req)
+
+    result = ev(d)
+    violations = []
+    if result.peak_acceleration_g > a_max * (1 + LIMIT_RTOL):
+        excess = result.peak_acceleration_g - a_max
+        where = (f"the gentlest setting reaching {v_req:.2f} m/s ({d:.4f} m)" if set_by == "exit_speed" else
+                 f"the least setting the {lo:.0%} window floor allows ({d:.4f} m)" if set_by == "end_elongation"
+                 else "the roller at home")
+        violations.append(LimitViolation(
+            "peak_acceleration", result.peak_acceleration_g, a_max, "g", excess,
+            f"{where} peaks at {result.peak_acceleration_g:.2f} g, {excess:.2f} g over the {a_max:g} g limit: "
+            "these cords are too strong for this payload (fewer or longer cords, or a higher limit)"))
+    rated = design.cord.rated_load_n
+    if rated is not None and result.max_cord_force_n > rated * (1 + LIMIT_RTOL):
+        excess = result.max_cord_force_n - rated
+        violations.append(LimitViolation(
+            "rated_load", result.max_cord_force_n, rated, "N", excess,
+            f"each cord pulls {result.max_cord_force_n:.0f} N at release, {excess:.0f} N over its rated "
+            f"{rated:.0f} N: more or stronger cords"))
+    return _cell(base, not violations, d, set_by, result, ev.launch(d), None, tuple(violations))
+
+
+def _short_of_speed(design: FieldDesign, ev: _Evaluator, base: dict, rng: RollerRange,
+                    v_ceiling: float, v_req: float) -> RollerSetting:
+    """The speed needs more preload than the window and travel allow: say which limit, and by how much."""
+    lo, hi = rng.window
+    ceiling, dmax = rng.ceiling_m, design.rail.roller_travel_m
+    b, P0 = design.cord_length_m, design.rail.cord_path_length_m
+    needed = None
+    top = rng.data_ceiling_m
+    if top > ceiling + ROLLER_XTOL_M:
+        v_top = ev.speed(top)
+        if v_top >= v_req:
+            needed = least_setting(ev.speed, ceiling, top, v_ceiling, v_top, v_req)
+    violations = []
+    if needed is not None:
+        if needed > dmax:
+            violations.append(LimitViolation(
+                "roller_travel", needed, dmax, "m", needed - dmax,
+                f"{v_req:.2f} m/s needs the rear roller {needed:.3f} m back; the rail's travel is {dmax:.3f} m "
+                f"({needed - dmax:.3f} m short)"))
+        eps0 = (P0 + 2 * needed - b) / b
+        if eps0 > hi:
+            violations.append(LimitViolation(
+                "start_elongation", eps0, hi, "-", eps0 - hi,
+                f"the setting that reaches {v_req:.2f} m/s ({needed:.3f} m) starts the cords at {eps0:.1%}, "
+                f"{eps0 - hi:.1%} above the {hi:.0%} window top"))
+        if rng.ceiling_limit == "start_elongation":   # the window binds first: name it first
+            violations.sort(key=lambda v: v.name != "start_elongation")
+    capped_by = "the roller travel" if rng.ceiling_limit == "roller_travel" else f"the {hi:.0%} window top"
+    outcome = ev(ceiling)
+    reached = (f"the exit speed is {v_ceiling:.2f} m/s, {v_req - v_ceiling:.2f} m/s short of the required "
+               f"{v_req:.2f} m/s" if isinstance(outcome, LaunchResult) else
+               f"the cradle does not reach the rail end ({outcome.message})")
+    violations.append(LimitViolation(
+        "exit_speed", v_ceiling, v_req, "m/s", v_req - v_ceiling,
+        f"at the strongest allowed setting ({ceiling:.3f} m, limited by {capped_by}) {reached}"
+        + ("" if needed is not None else ": no setting within the cord's data reaches it; more or stronger cords")))
+    result = outcome if isinstance(outcome, LaunchResult) else None
+    return _cell(base, False, ceiling, None, result, ev.launch(ceiling) if result else None, needed,
+                 tuple(violations))
+
+
+def _cell(base: dict, feasible: bool, d: float | None, set_by: str | None, result: LaunchResult | None,
+          launch: Launch | None, needed: float | None, violations: tuple[LimitViolation, ...]) -> RollerSetting:
+    warnings: list[str] = []
+    preload = None
+    if result is not None:
+        # simulate's "decelerating ... more preload would add speed" is no advice here: the speed is met
+        warnings.extend(w for w in result.warnings if "decelerating" not in w)
+        c = launch.cords
+        preload = c.count * c.force_scale * float(c.curve.force_n(launch.end_strain))
+    return RollerSetting(
+        **base, feasible=feasible,
+        roller_displacement_m=d if feasible else None,
+        set_by=set_by if feasible else None,
+        evaluated_roller_displacement_m=d,
+        exit_speed_m_s=None if result is None else result.exit_speed_m_s,
+        peak_acceleration_g=None if result is None else result.peak_acceleration_g,
+        launch_time_s=None if result is None else result.launch_time_s,
+        start_elongation=None if result is None else result.start_elongation,
+        end_elongation=None if result is None else result.end_elongation,
+        max_cord_force_n=None if result is None else result.max_cord_force_n,
+        preload_force_n=preload,
+        needed_roller_displacement_m=needed,
+        violations=violations,
+        warnings=tuple(warnings),
+    )
+
+
+@dataclass(frozen=True)
+class SettingChart:
+    """Rear-roller settings of one design over UAV masses × temperatures.
+
+    Attributes
+    ----------
+    design : FieldDesign
+        The design charted.
+    uav_masses_kg : tuple of float
+        Masses [kg], increasing.
+    temperatures_c : tuple of float or None
+        Temperatures [°C], increasing (``(None,)`` for a chart at the catalogue force).
+    cells : tuple of tuple of RollerSetting
+        ``cells[i][j]`` is temperature ``i``, mass ``j``.
+    roller_range : RollerRange
+        The settings the window and the travel allow [m].
+    thrust_lost : bool
+        The chart was computed with zero thrust.
+    notes : tuple of str
+        Assumptions (missing temperature coefficient, hysteresis neglected, ...).
+    """
+
+    design: FieldDesign
+    uav_masses_kg: tuple[float, ...]
+    temperatures_c: tuple[float | None, ...]
+    cells: tuple[tuple[RollerSetting, ...], ...]
+    roller_range: RollerRange
+    thrust_lost: bool = False
+    notes: tuple[str, ...] = ()
+
+    def cell(self, uav_mass_kg: float, temperature_c: float | None) -> RollerSetting:
+        """The cell at exactly this mass [kg] and temperature [°C] (values of the chart's grid)."""
+        for row, t in zip(self.cells, self.temperatures_c):
+            if t == temperature_c or (t is not None and temperature_c is not None and
+                                      math.isclose(t, temperature_c, rel_tol=0, abs_tol=1e-9)):
+                for c, m in zip(row, self.uav_masses_kg):
+                    if math.isclose(m, uav_mass_kg, rel_tol=1e-12, abs_tol=1e-12):
+                        return c
+        raise KeyError(f"no cell at {uav_mass_kg} kg, {temperature_c} °C: the chart has masses "
+                       f"{list(self.uav_masses_kg)} kg and temperatures {list(self.temperatures_c)} °C")
+
+    def rows(self) -> list[RollerSetting]:
+        """Every cell, temperature by temperature, mass increasing."""
+        return [c for row in self.cells for c in row]
+
+    @property
+    def impossible(self) -> list[RollerSetting]:
+        return [c for c in self.rows() if not c.feasible]
+
+    @property
+    def all_feasible(self) -> bool:
+        return not self.impossible
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary and cells (no NaN; None where a figure does not exist)."""
+        d, r = self.design, self.roller_range
+        return {
+            "cord_id": d.cord.id, "count": d.count, "cord_length_m": d.cord_length_m,
+            "max_acceleration_g": d.requirements.max_acceleration_g, "gravity_m_s2": G,
+            "elongation_window": list(r.window),
+            "roller_range_m": {"floor_m": r.floor_m, "ceiling_m": r.ceiling_m, "ceiling_limit": r.ceiling_limit,
+                               "roller_travel_m": d.rail.roller_travel_m},
+            "uav_masses_kg": list(self.uav_masses_kg), "temperatures_c": list(self.temperatures_c),
+            "thrust_lost": self.thrust_lost,
+            "cells": [c.to_dict() for c in self.rows()],
+            "notes": list(self.notes),
+        }
+
+    def to_csv(self) -> str:
+        return chart_csv(self)
+
+    def to_svg(self, title: str | None = None) -> str:
+        return chart_svg(self, title)
+
+
+def _grid(values: Iterable, name: str, unit: str, positive: bool, allow_none: bool = False) -> tuple:
+    try:
+        items = list(values)
+    except TypeError:
+        raise invalid(name, f"must be a list of values in {unit}") from None
+    if not items:
+        raise invalid(name, f"needs at least one value in {unit}")
+    if allow_none and items == [None]:
+        return (None,)
+    out = []
+    for x in items:
+        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) or (positive and x <= 0):
+            raise invalid(name, f"every value must be a finite number{' > 0' if positive else ''} in {unit} "
+                                f"(got {x!r})")
+        out.append(float(x))
+    return tuple(sorted(set(out)))
+
+
+def setting_chart(design: FieldDesign, uav_masses_kg: Sequence[float],
+                  temperatures_c: Sequence[float] | None = None, *, thrust: Thrust | None = None) -> SettingChart:
+    """The rear-roller setting chart of a design over UAV masses × temperatures.
+
+    Parameters
+    ----------
+    design : FieldDesign
+        The built catapult; its cord, count and cord length stay fixed.
+    uav_masses_kg : sequence of float
+        UAV masses [kg] (sorted, duplicates dropped).
+    temperatures_c : sequence of float, optional
+        Cord temperatures [°C]; default the design's own (None: catalogue force).
+    thrust : Thrust, optional
+        Thrust for every cell (``Thrust()``: the engine-out chart); default the design's.
+
+    Returns
+    -------
+    SettingChart
+        With :meth:`SettingChart.to_csv` and :meth:`SettingChart.to_svg` for printing.
+    """
+    masses = _grid(uav_masses_kg, "chart.uav_masses_kg", "kg", positive=True)
+    temps = (design.temperature_c,) if temperatures_c is None else _grid(
+        temperatures_c, "chart.temperatures_c", "°C", positive=False, allow_none=True)
+    if len(masses) * len(temps) > MAX_CELLS:
+        raise invalid("chart.uav_masses_kg", f"{len(masses)} masses × {len(temps)} temperatures is more than "
+                                             f"{MAX_CELLS} cells: use coarser steps")
+    for t in temps:
+        design.force_scale(t)          # a temperature that makes the force non-positive fails here, by name
+    cells = tuple(tuple(roller_setting(design, m, t, thrust=thrust) for m in masses) for t in temps)
+    notes: list[str] = []
+    for t in temps:
+        notes.extend(design.cord.assumption_notes(t))
+    lost = thrust is not None and thrust.static_n == 0 and design.vehicle.thrust.static_n > 0
+    return SettingChart(design, masses, temps, cells, design.roller_range(), lost, tuple(dict.fromkeys(notes)))
+
+
+# -- printing ----------------------------------------------------------------------------------------
+
+CSV_COLUMNS = (
+    ("uav_mass_kg", "{:.3f}"), ("temperature_c", "{:.1f}"), ("force_scale", "{:.4f}"),
+    ("required_speed_m_s", "{:.3f}"), ("feasible", None), ("roller_displacement_m", "{:.4f}"), ("set_by", None),
+    ("exit_speed_m_s", "{:.3f}"), ("peak_acceleration_g", "{:.3f}"), ("start_elongation", "{:.4f}"),
+    ("end_elongation", "{:.4f}"), ("launch_time_s", "{:.4f}"), ("max_cord_force_n", "{:.1f}"),
+    ("preload_force_n", "{:.1f}"), ("evaluated_roller_displacement_m", "{:.4f}"),
+    ("needed_roller_displacement_m", "{:.4f}"),
+)
+
+
+def chart_csv(chart: SettingChart) -> str:
+    """The chart as CSV text: one row per (temperature, mass), SI units in the column names.
+
+    Impossible rows have an empty ``roller_displacement_m`` and name the limit
+    (``limit``, ``limit_value``, ``limit_threshold``, ``limit_unit``, ``limit_excess``) and a message.
+    """
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow([name for name, _ in CSV_COLUMNS] +
+                    ["limit", "limit_value", "limit_threshold", "limit_unit", "limit_excess", "message"])
+    for c in chart.rows():
+        row = []
+        for name, fmt in CSV_COLUMNS:
+            value = getattr(c, name)
+            if value is None:
+                row.append("")
+            elif fmt is None:
+                row.append(str(value).lower() if isinstance(value, bool) else str(value))
+            else:
+                row.append(fmt.format(value))
+        v = c.violations[0] if c.violations else None
+        row += ["", "", "", "", ""] if v is None else [v.name, f"{v.value:.6g}", f"{v.limit:.6g}", v.unit,
+                                                        f"{v.excess:.6g}"]
+        row.append(c.message)
+        writer.writerow(row)
+    return buf.getvalue()
+
+
+def chart_svg(chart: SettingChart, title: str | None = None) -> str:
+    """The chart as a printable SVG (A5 landscape): roller setting against UAV mass, one line per temperature.
+
+    Settings the window or the travel forbid are shaded bands; masses where a
+    case is impossible are shaded (darker where impossible at every
+    temperature) and each impossible case is marked × with its limit
+    (v speed, g acceleration, d roller travel, ε0/εL window, F rated load).
+    """
+    return render_chart(chart, title, "svg").decode("utf-8")
+
+
+def render_chart(chart: SettingChart, title: str | None = None, fmt: str = "svg") -> bytes:
+    """The chart drawn by matplotlib in ``fmt`` (``svg``, ``png``, ``pdf``), as bytes.
+
+    Uses :class:`matplotlib.figure.Figure` directly (no pyplot, no global
+    backend switch), so it is safe in worker threads and processes.
+    """
+    import matplotlib
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    d, rng = chart.design, chart.roller_range
+    lo, hi = rng.window
+    masses = list(chart.uav_masses_kg)
+    with matplotlib.rc_context({"svg.hashsalt": "setting-chart", "svg.fonttype": "none", "font.size": 8.5}):
+        fig = Figure(figsize=(8.27, 5.83))
+        ax = fig.add_subplot()
+        shown = [c.needed_roller_displacement_m or c.evaluated_roller_displacement_m or 0.0 for c in chart.rows()]
+        y_top = max([rng.ceiling_m, d.rail.roller_travel_m, *shown]) * 1.08 + 0.02
+        y_bottom = 0.0
+        handles = []
+        if rng.ceiling_m < y_top and not rng.empty:
+            label = (f"beyond the roller travel ({d.rail.roller_travel_m:.3f} m)" if rng.ceiling_limit == "roller_travel"
+                     else f"start elongation above {hi:.0%}")
+            ax.axhspan(rng.ceiling_m, y_top, facecolor="0.85", edgecolor="0.6", hatch="//", linewidth=0)
+            handles.append(Patch(facecolor="0.85", edgecolor="0.6", hatch="//", label=label))
+        if rng.floor_m > 0 and not rng.empty:
+            ax.axhspan(y_bottom, rng.floor_m, facecolor="0.85", edgecolor="0.6", hatch="\\\\", linewidth=0)
+            handles.append(Patch(facecolor="0.85", edgecolor="0.6", hatch="\\\\",
+                                 label=f"end elongation below {lo:.0%}"))
+        # Masses where every temperature is impossible.
+        edges = _cell_edges(masses)
+        every = False
+        for j, _ in enumerate(masses):
+            if all(not row[j].feasible for row in chart.cells):
+                ax.axvspan(edges[j], edges[j + 1], color="tab:red", alpha=0.22, linewidth=0)
+                every = True
+        if every:
+            handles.append(Patch(color="tab:red", alpha=0.22, label="impossible at every temperature"))
+        cmap = matplotlib.colormaps["coolwarm"]
+        known = [t for t in chart.temperatures_c if t is not None]
+        t_lo, t_hi = (min(known), max(known)) if known else (0.0, 0.0)
+        any_bad = False
+        for i, (row, t) in enumerate(zip(chart.cells, chart.temperatures_c)):
+            rgba = cmap(0.5 if t is None or t_hi == t_lo else (t - t_lo) / (t_hi - t_lo))
+            color = tuple(0.8 * x for x in rgba[:3])      # darkened: pale mid-range colours vanish in print
+            label = "catalogue force" if t is None else f"{t:g} °C"
+            trend = [c.roller_displacement_m if c.feasible else
+                     (c.needed_roller_displacement_m or c.evaluated_roller_displacement_m) for c in row]
+            ax.plot(masses, [math.nan if y is None else y for y in trend], ":", color=color, linewidth=0.9)
+            ys = [c.roller_displacement_m if c.feasible else math.nan for c in row]
+            line, = ax.plot(masses, ys, "-o", color=color, markersize=3.5, linewidth=1.6, label=label)
+            handles.append(line)
+            for c, y in zip(row, trend):
+                if c.feasible or y is None:
+                    continue
+                any_bad = True
+                ax.plot([c.uav_mass_kg], [y], "x", color=color, markersize=6, markeredgewidth=1.6)
+                v = c.violations[0]
+                text = LIMIT_MARKS.get(v.name, "?") + (f" −{v.excess:.2f}" if v.unit == "m/s" else
+                                                       f" +{v.excess:.2f}" if v.unit in ("g", "m") else
+                                                       f" +{v.excess:.1%}" if v.unit == "-" else "")
+                ax.annotate(text, (c.uav_mass_kg, y), textcoords="offset points", xytext=(4, 3 + 8 * i),
+                            fontsize=6.5, color=color)
+        if any_bad:
+            handles.append(Line2D([], [], linestyle="none", marker="x", color="0.3",
+                                  label="impossible at that temperature"))
+        if rng.empty:
+            ax.text(0.5, 0.5, "no setting works: " + chart.rows()[0].message, transform=ax.transAxes,
+                    ha="center", va="center", wrap=True, fontsize=9)
+        ax.set_xlim(edges[0], edges[-1])
+        ax.set_ylim(y_bottom, y_top)
+        ax.set_xlabel("UAV mass [kg]")
+        ax.set_ylabel("rear-roller setting d [m] (back from home)")
+        req = d.requirements
+        margin = f"(1 + {req.speed_margin:g}) × stall"
+        speeds = sorted({round(c.required_speed_m_s, 2) for c in chart.rows()})
+        speed_text = f"{speeds[0]:.2f} m/s" if len(speeds) == 1 else f"{speeds[0]:.2f}–{speeds[-1]:.2f} m/s"
+        ax.set_title(title or (f"Rear-roller setting: {d.summary()}"
+                               + (", engine out" if chart.thrust_lost else "")
+                               + f"\nleast preload reaching {speed_text} ({margin}); peak ≤ "
+                               f"{req.max_acceleration_g:g} g (g = {G} m/s²); elongation {lo:.0%}–{hi:.0%}"),
+                     fontsize=9)
+        ax.grid(True, linewidth=0.4, alpha=0.6)
+        ax.legend(handles=handles, fontsize=7, loc="best", framealpha=0.9)
+        footer = ("× impossible, marked with the limit and by how much: v speed short [m/s], g acceleration "
+                  "over [g], d roller travel short [m], ε0/εL elongation outside the window, F rated load.\n"
+                  "Dotted: the trend into impossible cases. Where a line is flat, the window's floor already "
+                  "exceeds the required speed.")
+        caveats = [n for n in chart.notes if "temperature coefficient" in n][:1]
+        if caveats:
+            footer += "\nNote: " + caveats[0]
+        fig.text(0.01, 0.01, footer, fontsize=6.5)
+        fig.tight_layout(rect=(0, 0.045 + 0.02 * len(caveats), 1, 1))
+        buf = io.BytesIO()
+        fig.savefig(buf, format=fmt, metadata={"Date": None} if fmt in ("svg", "pdf") else None,
+                    dpi=150)
+    return buf.getvalue()
+
+
+def _cell_edges(values: list[float]) -> list[float]:
+    if len(values) == 1:
+        half = max(0.05 * values[0], 0.5)
+        return [values[0] - half, values[0] + half]
+    mids = [(a + b) / 2 for a, b in zip(values, values[1:])]
+    return [values[0] - (mids[0] - values[0]), *mids, values[-1] + (values[-1] - mids[-1])]

@@ -1,0 +1,143 @@
+"""POST/GET/DELETE /api/v1/designs, the trajectory (JSON, CSV) and the plot."""
+
+from __future__ import annotations
+
+import csv
+import io
+import xml.etree.ElementTree as ET
+
+import pytest
+
+from tests.app.helpers import assert_problem, error_fields
+
+URL = "/api/v1/designs"
+
+
+@pytest.fixture(scope="module")
+def paper_design(client):
+    """The paper's rail sized with sandow-18 (the default requirements: 15 % margin, 10 g)."""
+    from app.schemas.examples import DESIGN_EXAMPLE
+
+    response = client.post(URL, json=DESIGN_EXAMPLE)
+    assert response.status_code == 201, response.text
+    return response
+
+
+def test_paper_rail_is_sized_with_sandow_18(paper_design):
+    body = paper_design.json()
+    assert body["status"] == "optimal" and body["success"] is True
+    assert body["design"]["cord_id"] == "sandow-18"
+    performance = body["performance"]
+    assert performance["exit_speed_m_s"] >= 1.15 * 18.7 * (1 - 1e-9)
+    assert performance["peak_acceleration_g"] <= 10.0
+    assert performance["required_speed_m_s"] == pytest.approx(1.15 * 18.7)
+    assert 0.2 - 1e-6 <= performance["end_elongation"] and performance["start_elongation"] <= 0.8 + 1e-6
+    assert {m["name"] for m in body["margins"]} >= {"exit_speed", "peak_acceleration"}
+    assert body["solver"]["nlp_solves"] >= 1
+    assert body["request"]["search"]["cord_ids"] == ["sandow-18"]
+    assert body["request"]["requirements"] == {"speed_margin": 0.15, "max_acceleration_g": 10.0,
+                                               "min_elongation": 0.2, "max_elongation": 0.8}
+
+
+def test_location_names_the_stored_case(client, paper_design):
+    location = paper_design.headers["location"]
+    assert location == f"{URL}/{paper_design.json()['id']}"
+    assert client.get(location).json() == paper_design.json()
+
+
+def test_impossible_requirement_is_an_answer_not_an_error(client, design_body):
+    design_body["uav"]["stall_speed_m_s"] = 60
+    response = client.post(URL, json=design_body)
+    assert response.status_code == 201, response.text
+    body = response.json()
+    assert body["status"] == "infeasible" and body["success"] is False
+    assert body["design"] is None and body["performance"] is None
+    diagnosis = body["diagnosis"]
+    assert diagnosis["binding"] and diagnosis["message"] and diagnosis["suggestions"]
+    assert client.get(response.headers["location"]).json()["status"] == "infeasible"
+    # No design, so no trajectory and no plot: 404 problems that say why.
+    assert "infeasible" in assert_problem(client.get(f"{response.headers['location']}/trajectory"), 404)["detail"]
+    assert_problem(client.get(f"{response.headers['location']}/plot.svg"), 404)
+
+
+def test_whole_catalogue_when_no_cords_are_named(client, design_body):
+    del design_body["search"]["cord_ids"]
+    body = client.post(URL, json=design_body).json()
+    assert body["status"] == "optimal"
+    assert "sandow-18" in body["request"]["search"]["cord_ids"]        # the default, filled in
+
+
+def test_trajectory_json_and_csv(client, paper_design):
+    location = paper_design.headers["location"]
+    trajectory = client.get(f"{location}/trajectory").json()
+    n = len(trajectory["time_s"])
+    assert n > 10 and all(len(trajectory[k]) == n for k in ("speed_m_s", "acceleration_g", "strain"))
+    assert trajectory["speed_m_s"][-1] == pytest.approx(paper_design.json()["performance"]["exit_speed_m_s"])
+    assert trajectory["max_acceleration_g"] == 10.0
+
+    response = client.get(f"{location}/trajectory", params={"format": "csv"})
+    assert response.status_code == 200
+    assert response.headers["content-type"].startswith("text/csv")
+    rows = list(csv.reader(io.StringIO(response.text)))
+    assert rows[0][:4] == ["time_s", "travel_m", "speed_m_s", "acceleration_g"]
+    assert len(rows) == n + 1
+    assert float(rows[-1][2]) == pytest.approx(trajectory["speed_m_s"][-1])
+
+    assert error_fields(assert_problem(client.get(f"{location}/trajectory", params={"format": "xls"}), 422)) \
+        == {"format"}
+
+
+def test_plot_is_an_svg_with_labelled_axes(client, paper_design):
+    response = client.get(f"{paper_design.headers['location']}/plot.svg")
+    assert response.status_code == 200
+    assert response.headers["content-type"].startswith("image/svg+xml")
+    ET.fromstring(response.content)                                  # well-formed XML
+    text = response.text
+    for label in ("time [s]", "speed [m/s]", "required speed", "acceleration limit"):
+        assert label in text
+
+
+def test_listing_is_newest_first_and_paginated(client, design_body):
+    ids = []
+    for margin in (0.10, 0.12, 0.14):
+        design_body["requirements"]["speed_margin"] = margin
+        ids.append(client.post(URL, json=design_body).json()["id"])
+    page = client.get(URL, params={"limit": 2, "offset": 0}).json()
+    assert [item["id"] for item in page["items"]] == ids[::-1][:2]
+    assert page["total"] >= 3 and page["next"] == f"{URL}?limit=2&offset=2"
+    second = client.get(page["next"]).json()
+    assert second["items"][0]["id"] == ids[0]
+    assert_problem(client.get(URL, params={"limit": 0}), 422)
+    assert_problem(client.get(URL, params={"limit": 10_000}), 422)
+
+
+def test_delete(client, design_body):
+    location = client.post(URL, json=design_body).headers["location"]
+    assert client.delete(location).status_code == 204
+    assert_problem(client.get(location), 404)
+    assert_problem(client.delete(location), 404)
+
+
+def test_validation_of_design_requests(client, design_body):
+    design_body["requirements"].update(min_elongation=0.7, max_elongation=0.5)
+    design_body["search"].update(max_cords=0, objective="fastest")
+    del design_body["uav"]["stall_speed_m_s"]
+    document = assert_problem(client.post(URL, json=design_body), 422)
+    assert error_fields(document) == {"requirements.max_elongation", "search.max_cords", "search.objective",
+                                      "uav.stall_speed_m_s"}
+
+
+def test_a_cord_named_twice_is_refused(client, design_body):
+    design_body["search"]["cord_ids"] = ["sandow-18", "sandow-18"]
+    assert error_fields(assert_problem(client.post(URL, json=design_body), 422)) == {"search.cord_ids"}
+
+
+def test_unknown_cord_id_names_its_position(client, design_body):
+    design_body["search"]["cord_ids"] = ["sandow-18", "unobtainium-99"]
+    document = assert_problem(client.post(URL, json=design_body), 422)
+    assert error_fields(document) == {"search.cord_ids.1"}
+
+
+def test_unknown_design_is_404(client):
+    for suffix in ("", "/trajectory", "/plot.svg"):
+        assert_problem(client.get(f"{URL}/nope{suffix}"), 404)

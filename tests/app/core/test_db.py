@@ -1,0 +1,73 @@
+"""Transactions: writers take the SQLite write lock up front; a unit of work is written whole or not at all."""
+
+from __future__ import annotations
+
+import sqlite3
+
+import pytest
+from sqlalchemy import func, select
+
+from app.core import migrate
+from app.core.db import create_db_engine, read_transaction, session_factory, write_transaction
+from app.models import Batch, BatchItem
+from tests.app.helpers import sqlite_url
+
+
+@pytest.fixture
+def database(tmp_path):
+    path = tmp_path / "db.sqlite3"
+    migrate.upgrade(sqlite_url(path))
+    engine = create_db_engine(sqlite_url(path))
+    yield path, session_factory(engine)
+    engine.dispose()
+
+
+def test_sqlite_pragmas(database):
+    _, sessions = database
+    with sessions() as session, read_transaction(session):
+        connection = session.connection()
+        assert connection.exec_driver_sql("PRAGMA journal_mode").scalar() == "wal"
+        assert connection.exec_driver_sql("PRAGMA foreign_keys").scalar() == 1
+        assert connection.exec_driver_sql("PRAGMA busy_timeout").scalar() >= 1000
+
+
+def test_write_transaction_holds_the_write_lock_from_its_start(database):
+    path, sessions = database
+    other = sqlite3.connect(path, timeout=0, isolation_level=None)
+    with sessions() as session, write_transaction(session):
+        session.connection()                       # nothing written yet: BEGIN IMMEDIATE already has the lock
+        with pytest.raises(sqlite3.OperationalError, match="locked"):
+            other.execute("BEGIN IMMEDIATE")
+    other.execute("BEGIN IMMEDIATE")
+    other.execute("ROLLBACK")
+    other.close()
+
+
+def test_reads_do_not_take_the_write_lock(database):
+    path, sessions = database
+    other = sqlite3.connect(path, timeout=0, isolation_level=None)
+    with sessions() as session, read_transaction(session):
+        session.scalar(select(func.count()).select_from(Batch))
+        other.execute("BEGIN IMMEDIATE")
+        other.execute("ROLLBACK")
+    other.close()
+
+
+def test_a_failed_unit_of_work_leaves_nothing(database):
+    _, sessions = database
+    with sessions() as session:
+        with pytest.raises(RuntimeError), write_transaction(session):
+            batch = Batch(total=1)
+            batch.items = [BatchItem(position=0, status="queued", request={}, attempts=0)]
+            session.add(batch)
+            session.flush()
+            raise RuntimeError("the server failed half-way")
+        with read_transaction(session):
+            assert session.scalar(select(func.count()).select_from(Batch)) == 0
+            assert session.scalar(select(func.count()).select_from(BatchItem)) == 0
+
+
+def test_sessions_never_begin_by_themselves(database):
+    _, sessions = database
+    with sessions() as session, pytest.raises(Exception, match="[Aa]utobegin"):
+        session.scalar(select(func.count()).select_from(Batch))

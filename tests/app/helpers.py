@@ -1,0 +1,95 @@
+"""Helpers of the API tests: settings, problem assertions, and the real server process."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import httpx
+
+from app.core.config import Settings
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def sqlite_url(path: Path) -> str:
+    return f"sqlite:///{path}"
+
+
+def make_settings(database_url: str, **overrides: Any) -> Settings:
+    values = dict(database_url=database_url, worker_processes=0, warm_up_solver=True, batch_poll_interval_s=0.05,
+                  solver_time_limit_s=30.0)
+    values.update(overrides)
+    return Settings(**values)
+
+
+def assert_problem(response: httpx.Response, status: int) -> dict[str, Any]:
+    """The response is an RFC 9457 problem with this status; returns the document."""
+    assert response.status_code == status, response.text
+    assert response.headers["content-type"].startswith("application/problem+json")
+    document = response.json()
+    assert document["status"] == status
+    for member in ("type", "title", "detail"):
+        assert isinstance(document[member], str) and document[member]
+    return document
+
+
+def error_fields(document: dict[str, Any]) -> set[str]:
+    return {error["field"] for error in document["errors"]}
+
+
+# -- the real server ------------------------------------------------------------
+def free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def wait_healthy(base_url: str, process: subprocess.Popen, log: Path, timeout_s: float = 90.0) -> dict[str, Any]:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if process.poll() is not None:
+            raise RuntimeError(f"server exited with {process.returncode}:\n{log.read_text()}")
+        try:
+            response = httpx.get(f"{base_url}/health", timeout=2.0)
+            if response.status_code == 200:
+                return response.json()
+        except httpx.TransportError:
+            pass
+        time.sleep(0.2)
+    raise TimeoutError(f"server at {base_url} not healthy within {timeout_s} s")
+
+
+@contextmanager
+def live_server(database_url: str, log: Path, workers: int = 2,
+                **env: str) -> Iterator[tuple[str, subprocess.Popen]]:
+    """``python -m app`` on a free loopback port (output appended to ``log``); stopped with SIGINT (graceful)
+    unless the test killed it."""
+    port = free_port()
+    environment = {**os.environ, "DATABASE_URL": database_url, "CATAPULT_BATCH_POLL_INTERVAL_S": "0.1", **env}
+    output = log.open("a")
+    process = subprocess.Popen(
+        [sys.executable, "-m", "app", "--host", "127.0.0.1", "--port", str(port), "--workers", str(workers),
+         "--log-level", "warning"],
+        cwd=ROOT, env=environment, stdout=output, stderr=subprocess.STDOUT, text=True)
+    base_url = f"http://127.0.0.1:{port}"
+    try:
+        wait_healthy(base_url, process, log)
+        yield base_url, process
+    finally:
+        if process.poll() is None:
+            process.send_signal(signal.SIGINT)
+            try:
+                process.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
+        output.close()

@@ -1,0 +1,94 @@
+"""The batch dispatcher's database steps: atomic claims, recovery of abandoned items, release on shutdown."""
+
+from __future__ import annotations
+
+import socket
+from datetime import timedelta
+
+import pytest
+from sqlalchemy import select
+
+from app.core import migrate
+from app.core.db import create_db_engine, read_transaction, session_factory, write_transaction
+from app.core.errors import Problem
+from app.models import Batch, BatchItem, utc_now
+from app.services.cords import base_catalog
+from app.services.dispatcher import BatchDispatcher
+from app.services.solver_pool import SolverPool
+from tests.app.helpers import make_settings, sqlite_url
+
+
+@pytest.fixture
+def sessions(tmp_path):
+    url = sqlite_url(tmp_path / "dispatch.sqlite3")
+    migrate.upgrade(url)
+    engine = create_db_engine(url)
+    yield session_factory(engine)
+    engine.dispose()
+
+
+def dispatcher(sessions, **settings) -> BatchDispatcher:
+    config = make_settings("sqlite://", batch_lease_s=60, batch_max_attempts=2, **settings)
+    return BatchDispatcher(sessions, SolverPool(0, warm_up=False), base_catalog(None), config)
+
+
+def add_batch(sessions, *items: dict) -> list[str]:
+    with sessions() as session, write_transaction(session):
+        batch = Batch(total=len(items))
+        batch.items = [BatchItem(position=i, request={}, **{"attempts": 0, **item}) for i, item in enumerate(items)]
+        session.add(batch)
+    return [item.id for item in batch.items]
+
+
+def items(sessions) -> dict[str, BatchItem]:
+    with sessions() as session, read_transaction(session):
+        return {item.id: item for item in session.scalars(select(BatchItem))}
+
+
+def test_each_item_is_claimed_once(sessions):
+    ids = add_batch(sessions, {"status": "queued"}, {"status": "queued"}, {"status": "queued"})
+    first, second = dispatcher(sessions), dispatcher(sessions)
+    claims = [first.claim_next(), second.claim_next(), first.claim_next(), second.claim_next()]
+    claimed = [c.id for c in claims if c is not None]
+    assert sorted(claimed) == sorted(ids) and claims[-1] is None
+    state = items(sessions)
+    assert {state[i].status for i in ids} == {"running"}
+    assert all(state[i].attempts == 1 and state[i].lease_expires_at > utc_now() for i in ids)
+
+
+def test_items_of_a_dead_server_are_requeued_or_failed(sessions):
+    now = utc_now()
+    dead_here = f"{socket.gethostname()}/999999999/abcd1234"          # no such process on this host
+    alive_elsewhere = "another-host/1234/abcd1234"
+    ids = add_batch(
+        sessions,
+        {"status": "running", "claimed_by": dead_here, "attempts": 1, "lease_expires_at": now + timedelta(hours=1)},
+        {"status": "running", "claimed_by": alive_elsewhere, "attempts": 1,
+         "lease_expires_at": now - timedelta(seconds=1)},                 # its lease ran out
+        {"status": "running", "claimed_by": alive_elsewhere, "attempts": 1,
+         "lease_expires_at": now + timedelta(hours=1)},                   # still leased: left alone
+        {"status": "running", "claimed_by": dead_here, "attempts": 2, "lease_expires_at": now},
+    )
+    dispatcher(sessions).recover()
+    state = items(sessions)
+    assert [state[i].status for i in ids] == ["queued", "queued", "running", "failed"]
+    assert state[ids[3]].error["status"] == 500 and "2 times" in state[ids[3]].error["detail"]
+
+
+def test_shutdown_returns_running_items_to_the_queue(sessions):
+    add_batch(sessions, {"status": "queued"})
+    own = dispatcher(sessions)
+    claimed = own.claim_next()
+    own.release_own()
+    item = items(sessions)[claimed.id]
+    assert (item.status, item.claimed_by, item.attempts) == ("queued", None, 0)
+
+
+def test_a_result_for_an_item_no_longer_ours_is_dropped(sessions):
+    add_batch(sessions, {"status": "queued"})
+    own = dispatcher(sessions)
+    claimed = own.claim_next()
+    with sessions() as session, write_transaction(session):        # another server re-queued it meanwhile
+        session.get(BatchItem, claimed.id).claimed_by = "someone-else/1/x"
+    own.fail(claimed, Problem(500, "late"), retry=False)
+    assert items(sessions)[claimed.id].status == "running"
