@@ -1,0 +1,122 @@
+"""Engine-out check (issue 7) against independent simulations with Thrust(0).
+
+The references build their launches from solver.config directly; the cord is
+the built-in Sandow Ø18 line with +0.0034 per K (cord-data.md: ideal rubber,
+about +3.4 % per +10 °C; the catalogue publishes no coefficient).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+
+import pytest
+
+from catalog import builtin_catalog
+from solver.config import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
+from solver.field import FieldDesign, engine_out
+from solver.simulate import simulate
+from solver.sizing import Requirements
+
+COEFFICIENT_PER_K = 0.0034
+STALL_M_S = 18.7
+RAIL = Rail(stroke_m=5.0, elevation_rad=math.radians(15.0), cord_path_length_m=16.0, roller_travel_m=2.0)
+
+
+def cord():
+    return dataclasses.replace(builtin_catalog().get("sandow-18"), temperature_coefficient_per_k=COEFFICIENT_PER_K)
+
+
+def design(thrust: Thrust, roller_m: float, count: int = 4, temperature_c: float = 20.0) -> FieldDesign:
+    return FieldDesign(Vehicle(65.0, 5.0, 0.1, thrust), RAIL, cord(), count, 11.0, STALL_M_S, roller_m,
+                       temperature_c=temperature_c)
+
+
+def reference(thrust: Thrust, roller_m: float, count: int = 4, temperature_c: float = 20.0,
+              uav_mass_kg: float = 65.0):
+    scale = 1.0 + COEFFICIENT_PER_K * (temperature_c - 20.0)
+    cords = CordSet(cord().loading, count, 11.0, mass_kg_per_m=0.29, force_scale=scale)
+    return simulate(Launch(Vehicle(uav_mass_kg, 5.0, 0.1, thrust), RAIL, cords, roller_m),
+                    compare_without_cord_mass=False)
+
+
+@pytest.mark.parametrize("thrust, roller_m, temperature_c", [
+    (Thrust(250.0), 1.9, 20.0),                 # constant thrust, plenty of preload
+    (Thrust(400.0, 40.0), 1.5, -10.0),          # linear thrust, cold cords
+])
+def test_exit_speed_equals_an_independent_zero_thrust_simulation(thrust, roller_m, temperature_c):
+    check = engine_out(design(thrust, roller_m, temperature_c=temperature_c))
+    ref = reference(Thrust(0.0), roller_m, temperature_c=temperature_c)
+    assert check.exit_speed_m_s == pytest.approx(ref.exit_speed_m_s, rel=1e-12)
+    assert check.peak_acceleration_g == pytest.approx(ref.peak_acceleration_g, rel=1e-12)
+    assert ref.energy.thrust_work_j == 0.0
+    nominal = reference(thrust, roller_m, temperature_c=temperature_c).exit_speed_m_s
+    assert check.nominal_exit_speed_m_s == pytest.approx(nominal, rel=1e-12)
+    assert check.speed_loss_m_s == pytest.approx(nominal - ref.exit_speed_m_s, rel=1e-9)
+    assert check.speed_loss_m_s > 0
+    assert check.below_stall == (ref.exit_speed_m_s < STALL_M_S)
+    assert check.below_required == (ref.exit_speed_m_s < 1.15 * STALL_M_S)
+
+
+def test_flagged_below_stall_when_thrust_carried_the_launch():
+    """85 kg on 4 cords at the window top with 900 N of thrust: fine with the engine, below stall without it."""
+    requirements = Requirements(speed_margin=0.10)
+    d = FieldDesign(Vehicle(85.0, 5.0, 0.1, Thrust(900.0)), RAIL, cord(), 4, 11.0, STALL_M_S, 1.9,
+                    requirements=requirements, temperature_c=20.0)
+    required = 1.10 * STALL_M_S
+    assert reference(Thrust(900.0), 1.9, uav_mass_kg=85.0).exit_speed_m_s > required   # the design itself is fine
+    check = engine_out(d)
+    ref = reference(Thrust(0.0), 1.9, uav_mass_kg=85.0)
+    assert check.exit_speed_m_s == pytest.approx(ref.exit_speed_m_s, rel=1e-12)
+    assert ref.exit_speed_m_s < STALL_M_S
+    assert check.below_stall and check.below_required
+    assert f"{STALL_M_S - ref.exit_speed_m_s:.2f} m/s below its 18.70 m/s stall speed" in check.message
+    # No roller setting rescues it: the strongest the window allows is where it already is.
+    fix = check.setting_for_required_speed
+    assert not fix.feasible and fix.limit == "exit_speed"
+    assert fix.violations[0].excess == pytest.approx(required - ref.exit_speed_m_s, rel=1e-9)
+    assert "no roller setting reaches it without thrust" in check.message
+
+
+def test_suggests_the_setting_that_restores_the_speed_without_thrust():
+    """55 kg at the window floor: 21.7 m/s with 250 N of thrust, short of 21.5 m/s without; more preload fixes it."""
+    d = FieldDesign(Vehicle(55.0, 5.0, 0.1, Thrust(250.0)), RAIL, cord(), 4, 11.0, STALL_M_S, 1.1,
+                    temperature_c=20.0)
+    check = engine_out(d)
+    assert check.nominal_exit_speed_m_s > 1.15 * STALL_M_S
+    assert check.below_required and not check.below_stall
+    fix = check.setting_for_required_speed
+    assert fix.feasible and fix.roller_displacement_m > 1.1
+    speed = lambda roller: reference(Thrust(0.0), roller, uav_mass_kg=55.0).exit_speed_m_s  # noqa: E731
+    assert speed(fix.roller_displacement_m) >= 1.15 * STALL_M_S * (1 - 1e-12)
+    assert speed(fix.roller_displacement_m - 1e-5) < 1.15 * STALL_M_S
+    assert f"roller {fix.roller_displacement_m:.3f} m would reach it" in check.message
+
+
+def test_cords_that_cannot_start_without_thrust():
+    """300 kg on one cord: gravity and friction exceed the cord's pull at release; 900 N of thrust makes up for it."""
+    d = FieldDesign(Vehicle(300.0, 5.0, 0.1, Thrust(900.0)), RAIL, cord(), 1, 11.0, STALL_M_S, 1.1)
+    with pytest.raises(LaunchError) as info:
+        simulate(Launch(Vehicle(300.0, 5.0, 0.1), RAIL, CordSet(cord().loading, 1, 11.0, 0.29), 1.1))
+    check = engine_out(d)
+    assert check.launch_error == info.value.reason == "cannot_start"
+    assert check.nominal_exit_speed_m_s > 0            # with thrust it does launch (slowly)
+    assert check.exit_speed_m_s == 0.0 and check.below_stall and check.performance is None
+    assert "do not launch" in check.message
+    assert not check.setting_for_required_speed.feasible
+
+
+def test_from_a_sizing_answer_and_json_ready():
+    from solver.sizing import DesignProblem, size_catapult
+
+    problem = DesignProblem(Vehicle(65.0, 5.0, 0.1, Thrust(250.0)), RAIL, STALL_M_S, (cord(),), alternatives=0,
+                            cord_length_m=11.0, temperature_c=20.0)
+    outcome = size_catapult(problem)
+    field_design = FieldDesign.from_sizing(problem, outcome.best.design)
+    check = engine_out(field_design)
+    ref = reference(Thrust(0.0), outcome.best.design.roller_displacement_m, count=outcome.best.design.count)
+    assert check.exit_speed_m_s == pytest.approx(ref.exit_speed_m_s, rel=1e-12)
+    # The design meets the required speed with 250 N of thrust; 1250 J less without it.
+    assert check.below_required
+    json.dumps(check.to_dict(), allow_nan=False)
