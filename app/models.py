@@ -78,11 +78,8 @@ class SimulationRecord(Base):
     trajectory: Mapped[dict[str, Any]]
 
 
-class DesignCase(Base):
-    """One sizing run: the request with defaults filled, the answer, and the best design's time histories."""
-
-    __tablename__ = "designs"
-    __table_args__ = (Index("ix_designs_created_at_id", "created_at", "id"),)
+class StoredCase:
+    """The columns of a stored case: the request with defaults filled and the answer, as answered."""
 
     id: Mapped[str] = mapped_column(String(36), primary_key=True, default=new_id)
     created_at: Mapped[datetime] = mapped_column(default=utc_now)
@@ -90,6 +87,14 @@ class DesignCase(Base):
     status: Mapped[str] = mapped_column(String(16))
     request: Mapped[dict[str, Any]]
     response: Mapped[dict[str, Any]]
+
+
+class DesignCase(StoredCase, Base):
+    """One sizing run: the request with defaults filled, the answer, and the best design's time histories."""
+
+    __tablename__ = "designs"
+    __table_args__ = (Index("ix_designs_created_at_id", "created_at", "id"),)
+
     trajectory: Mapped[dict[str, Any] | None]
 
 
@@ -134,3 +139,29 @@ class BatchItem(Base):
     started_at: Mapped[datetime | None]
     finished_at: Mapped[datetime | None]
     batch: Mapped[Batch] = relationship(back_populates="items")
+
+
+class FieldResult(Base):
+    """A field tool computed for a stored design (setting chart, its SVG, sensitivities, engine-out).
+
+    One row per (design, tool, parameters): written whole once, then read back
+    as computed; deleted with its design.
+    """
+
+    __tablename__ = "field_results"
+    __table_args__ = (UniqueConstraint("design_id", "kind", "params_key"),)
+
+    id: Mapped[str] = mapped_column(String(36), primary_key=True, default=new_id)
+    design_id: Mapped[str] = mapped_column(ForeignKey("designs.id", ondelete="CASCADE"))
+    kind: Mapped[str] = mapped_column(String(32))
+    params_key: Mapped[str] = mapped_column(String(64))
+    created_at: Mapped[datetime] = mapped_column(default=utc_now)
+    params: Mapped[dict[str, Any]]
+    result: Mapped[dict[str, Any]]
+
+
+class RobustDesignCase(StoredCase, Base):
+    """One robust sizing run (POST /api/v1/designs/robust): request with defaults filled, and the answer."""
+
+    __tablename__ = "robust_designs"
+    __table_args__ = (Index("ix_robust_designs_created_at_id", "created_at", "id"),)

@@ -8,6 +8,7 @@ from pydantic import ConfigDict, Field, ValidationInfo, field_validator
 
 from app.schemas.base import RequestModel, ResponseModel, StoredResource, above_field, quantity
 from app.schemas.examples import DESIGN_EXAMPLE
+from app.schemas.field import EngineOutCheck, SensitivityReport
 from app.schemas.inputs import CORD_ID_PATTERN, Cradle, DesignUav, Environment, RailGeometry
 from app.schemas.performance import DesignPerformance
 from solver.sizing.problem import Objective
@@ -117,6 +118,9 @@ class DesignLinks(ResponseModel):
     self: str
     trajectory: str
     plot: str
+    setting_chart: str | None = None
+    sensitivities: str | None = None
+    engine_out: str | None = None
 
 
 class DesignResponse(StoredResource):
@@ -141,6 +145,13 @@ class DesignResponse(StoredResource):
     free_length_alternative: Candidate | None = Field(
         None, description="When a fixed search.cord_length_m made the request infeasible: the best design with the "
                           "length left free")
+    engine_out: EngineOutCheck | None = Field(
+        None, description="The best design launched with zero thrust (engine dead at launch): exit speed, and "
+                          "below_stall when the UAV could not fly. Null when there is no design (cases stored "
+                          "before this check: see links.engine_out)")
+    sensitivities: SensitivityReport | None = Field(
+        None, description="Derivatives of the best design's exit speed and peak acceleration with respect to each "
+                          "physical input. Null when there is no design")
     solver: SolverStats
     warnings: list[str]
     links: DesignLinks

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Callable
 
 from catalog.loader import Catalog
 from sqlalchemy import func, select
@@ -42,17 +42,24 @@ def prepare(request: DesignRequest, catalog: Catalog, time_limit_s: float,
     return PreparedDesign(problem, filled)
 
 
-async def solve(pool: SolverPool, prepared: PreparedDesign, timeout_s: float) -> dict[str, Any]:
-    """Run the sizing in the pool: ``{"outcome": ..., "trajectory": ...}``."""
+async def run_job(pool: SolverPool, job: Callable[..., Any], *args: Any, timeout_s: float) -> Any:
+    """A :mod:`~app.services.jobs` function in the pool; the solver's rejection becomes a 422 problem."""
     try:
-        return await pool.run(jobs.run_design, prepared.problem, timeout_s=timeout_s)
+        return await pool.run(job, *args, timeout_s=timeout_s)
     except jobs.SolverRejected as exc:
         raise launch_problem(exc.reason, exc.message, exc.details) from None
 
 
+async def solve(pool: SolverPool, prepared: PreparedDesign, timeout_s: float) -> dict[str, Any]:
+    """Run the sizing in the pool: ``{"outcome": ..., "trajectory": ...}``."""
+    return await run_job(pool, jobs.run_design, prepared.problem, timeout_s=timeout_s)
+
+
 def links(design_id: str) -> dict[str, str]:
-    return {"self": f"{API_PREFIX}/{design_id}", "trajectory": f"{API_PREFIX}/{design_id}/trajectory",
-            "plot": f"{API_PREFIX}/{design_id}/plot.svg"}
+    base = f"{API_PREFIX}/{design_id}"
+    return {"self": base, "trajectory": f"{base}/trajectory", "plot": f"{base}/plot.svg",
+            "setting_chart": f"{base}/setting-chart", "sensitivities": f"{base}/sensitivities",
+            "engine_out": f"{base}/engine-out"}
 
 
 def new_case(request: dict[str, Any], solved: dict[str, Any]) -> DesignCase:

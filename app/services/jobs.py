@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import os
 import time
-from typing import Any
+from contextlib import contextmanager
+from typing import Any, Iterator, Sequence
 
+from app.core.json_values import json_safe
 from app.services import results
 from catalog.cord import Cord
 from catalog.curves import ForceCurve
@@ -37,24 +39,94 @@ def _size_catapult():
     return size_catapult
 
 
-def run_simulation(launch: Launch, working_window: tuple[float, float]) -> dict[str, Any]:
+@contextmanager
+def _rejecting() -> Iterator[None]:
+    """The solver's :class:`~solver.config.LaunchError` as a picklable :class:`SolverRejected`."""
     try:
-        result = simulate(launch, working_window=working_window)
+        yield
     except LaunchError as exc:
         raise SolverRejected.from_launch_error(exc) from None
+
+
+def run_simulation(launch: Launch, working_window: tuple[float, float]) -> dict[str, Any]:
+    with _rejecting():
+        result = simulate(launch, working_window=working_window)
     return {"performance": results.performance(result), "trajectory": results.trajectory(result)}
 
 
 def run_design(problem) -> dict[str, Any]:
-    try:
+    with _rejecting():
         answer = _size_catapult()(problem)
-    except LaunchError as exc:
-        raise SolverRejected.from_launch_error(exc) from None
     best = answer.best
+    outcome = results.outcome(answer, problem.objective.value)
+    if best is not None:
+        from solver.field import FieldDesign
+
+        outcome.update(design_checks(FieldDesign.from_sizing(problem, best.design)))
     return {
-        "outcome": results.outcome(answer, problem.objective.value),
+        "outcome": outcome,
         "trajectory": results.trajectory(best.performance) if best is not None else None,
     }
+
+
+# -- field tools (issue 7) ---------------------------------------------------------------------------
+def design_checks(design) -> dict[str, Any]:
+    """The engine-out check and the sensitivities every solved design reports (None where one fails)."""
+    checks: dict[str, Any] = {}
+    for name, job in (("engine_out", run_engine_out), ("sensitivities", run_sensitivities)):
+        try:
+            checks[name] = job(design)
+        except SolverRejected:
+            checks[name] = None
+    return checks
+
+
+def run_engine_out(design, uav_mass_kg: float | None = None, temperature_c: float | None = None) -> dict[str, Any]:
+    from solver.field import engine_out
+
+    with _rejecting():
+        return json_safe(engine_out(design, uav_mass_kg, temperature_c).to_dict())
+
+
+def run_sensitivities(design, uav_mass_kg: float | None = None,
+                      temperature_c: float | None = None) -> dict[str, Any]:
+    from solver.field import sensitivities
+
+    with _rejecting():
+        return json_safe(sensitivities(design, uav_mass_kg, temperature_c).to_dict())
+
+
+def _chart(design, uav_masses_kg: Sequence[float], temperatures_c: Sequence[float | None]):
+    from solver.field import setting_chart
+
+    with _rejecting():
+        return setting_chart(design, uav_masses_kg, temperatures_c)
+
+
+def run_setting_chart(design, uav_masses_kg: Sequence[float],
+                      temperatures_c: Sequence[float | None]) -> dict[str, Any]:
+    """The chart as JSON and CSV (cheap: ~10 simulations a cell)."""
+    chart = _chart(design, uav_masses_kg, temperatures_c)
+    return {"chart": json_safe(chart.to_dict()), "csv": chart.to_csv()}
+
+
+def run_setting_chart_svg(design, uav_masses_kg: Sequence[float], temperatures_c: Sequence[float | None],
+                          title: str | None = None) -> dict[str, Any]:
+    """The printable chart (matplotlib, a few tenths of a second: asked for separately)."""
+    return {"svg": _chart(design, uav_masses_kg, temperatures_c).to_svg(title)}
+
+
+def run_robust(problem) -> dict[str, Any]:
+    """Robust sizing, and the engine-out check of the best design at each scenario that keeps its thrust."""
+    from solver.field import size_robust
+
+    with _rejecting():
+        answer = size_robust(problem)
+    checks = None
+    if answer.best is not None:
+        checks = [{"scenario": s.to_dict(), **run_engine_out(problem.field_design_for(answer.best, s))}
+                  for s in answer.scenarios if not s.thrust_lost]
+    return {**json_safe(answer.to_dict()), "engine_out": checks}
 
 
 def paper_launch() -> Launch:
@@ -82,7 +154,21 @@ def warm_up() -> dict[str, Any]:
         size_catapult(DesignProblem(vehicle=paper_launch().vehicle, rail=Rail(5.0, 0.175, 14.5, 1.0),
                                     stall_speed_m_s=18.7, cords=(cord,), alternatives=1))
         sized = True
+        _warm_field_tools(cord)
     return {"pid": os.getpid(), "seconds": time.perf_counter() - started, "sizing_warmed": sized}
+
+
+def _warm_field_tools(cord: Cord) -> None:
+    """Build what the field tools' first use would (~3 s, once per worker): the 2 × 2-scenario robust NLP of a
+    two-segment curve (the built-in cords'), the sensitivities' forward derivatives, and matplotlib's fonts for
+    the printable chart."""
+    from solver.field import FieldDesign, robust_nlp, sensitivities, setting_chart
+
+    robust_nlp(4, cord.launch_curve().segment_count)
+    design = FieldDesign(paper_launch().vehicle, Rail(5.0, 0.175, 14.5, 1.0), cord, count=5, cord_length_m=9.0,
+                         stall_speed_m_s=18.7, roller_displacement_m=0.65)
+    sensitivities(design)
+    setting_chart(design, [65.0]).to_svg()
 
 
 def process_id() -> int:

@@ -36,6 +36,10 @@ VERIFY_STRAIN_TOL = 1e-7
 #: this far inside the window (absolute), so that its coarser grid still verifies.
 BACKOFF = 2e-5
 STRAIN_BACKOFF = 2e-7
+#: Sets storing this much more than a typical launch needs skip the reachability screen.
+COMFORTABLE_ENERGY_RATIO = 1.3
+#: RK4 steps of the screening simulation.
+SCREEN_STEPS = 40
 #: A constraint counts as binding when its relative margin is below this [-].
 BINDING_RTOL = 1e-3
 
@@ -231,9 +235,12 @@ class SizingRun:
         slow proof of infeasibility on the main problem.
         """
         a_max = self.problem.requirements.max_acceleration_g
+        if n * space.max_net_energy_per_cord_j >= COMFORTABLE_ENERGY_RATIO * self.demand.estimate_j:
+            return True
         launch = self._launch(space, n, space.strongest_length_m, space.strongest_roller_m)
         try:
-            result = simulate(launch, compare_without_cord_mass=False)
+            # A coarse grid is enough for a yes/no that the NLP settles either way.
+            result = simulate(launch, n_steps=SCREEN_STEPS, compare_without_cord_mass=False)
             if result.exit_speed_m_s >= self.required_speed and result.peak_acceleration_g <= a_max:
                 return True
         except LaunchError:
@@ -328,8 +335,8 @@ def size_catapult(problem: DesignProblem) -> DesignOutcome:
     run = SizingRun(problem)
     objective = problem.objective
     found = branch_and_bound(run, objective, keep=1 + max(problem.alternatives, 0))
-    for design in found:
-        run.add_light_exit_speed(design)
+    if found:
+        run.add_light_exit_speed(found[0])
     if found:
         best, alternatives = found[0], found[1: 1 + problem.alternatives]
         chosen = next(c for c in problem.cords if c.id == best.design.cord_id)

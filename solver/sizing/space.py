@@ -127,12 +127,14 @@ def _start_table(curve: ForceCurve, lengths: np.ndarray, L: float, P0: float, dm
     """Stored energy and start force of one cord for each length and each feasible start strain."""
     lowest = np.maximum(lo, (P0 - L - lengths) / lengths) + L / lengths   # εL at its floor (d >= 0)
     highest = np.minimum(hi, (P0 + 2 * dmax - lengths) / lengths)         # ε0 at its ceiling
+    valid_rows = highest >= lowest - 1e-9   # at the longest length the two meet, up to rounding
+    highest = np.maximum(highest, lowest)
     frac = np.linspace(0.0, 1.0, START_STRAINS)
     start = lowest[:, None] + (highest - lowest)[:, None] * frac[None, :]
     end = start - (L / lengths)[:, None]
     stored = lengths[:, None] * (_phi(curve, start) - _phi(curve, end))
     force = curve.force_n(np.clip(start, curve.strain_min, curve.strain_max))
-    valid = (highest >= lowest)[:, None] & np.ones_like(frac, dtype=bool)[None, :]
+    valid = valid_rows[:, None] & np.ones_like(frac, dtype=bool)[None, :]
     return lengths, start, np.where(valid, stored, -np.inf), np.where(valid, force, np.inf)
 
 

@@ -7,7 +7,7 @@ from typing import Any
 
 import pytest
 
-REQUEST_SCHEMAS = ("SimulationRequest", "DesignRequest", "BatchRequest", "CordCreate")
+REQUEST_SCHEMAS = ("SimulationRequest", "DesignRequest", "BatchRequest", "CordCreate", "RobustDesignRequest")
 BOUNDS = {"minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"}
 
 
