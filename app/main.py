@@ -25,6 +25,7 @@ from app.core.errors import install_problem_handlers
 from app.services.cords import base_catalog
 from app.services.dispatcher import BatchDispatcher
 from app.services.solver_pool import SolverPool
+from app.web.routes import router as web_router
 from solver.config import G
 
 log = logging.getLogger("app")
@@ -81,4 +82,5 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     install_problem_handlers(app)
     app.include_router(health.router)
     app.include_router(api_router)
+    app.include_router(web_router)
     return app

@@ -16,6 +16,7 @@ so an optimiser may probe there; the constraints keep solutions inside).
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 
 import casadi as ca
@@ -94,6 +95,12 @@ class ForceCurve:
             raise ValueError("curve break points must be strictly increasing")
         object.__setattr__(self, "breakpoints", bp)
         object.__setattr__(self, "coefficients", cf)
+        widths = np.diff(bp)
+        full = cf[:, 0] * widths + cf[:, 1] * widths**2 / 2 + cf[:, 2] * widths**3 / 3 + cf[:, 3] * widths**4 / 4
+        # Derived once: ∫F dε up to each break point, and plain lists for the scalar fast path.
+        object.__setattr__(self, "_cumulative", np.concatenate([[0.0], np.cumsum(full)]))
+        object.__setattr__(self, "_bp_list", bp.tolist())
+        object.__setattr__(self, "_cf_list", cf.tolist())
 
     def __eq__(self, other) -> bool:
         return (isinstance(other, ForceCurve) and np.array_equal(self.breakpoints, other.breakpoints)
@@ -166,8 +173,18 @@ class ForceCurve:
         k = np.clip(np.searchsorted(self.breakpoints, eps, side="right") - 1, 0, self.segment_count - 1)
         return k, eps - self.breakpoints[k]
 
+    def _scalar_segment(self, strain: float) -> tuple[list[float], float, int]:
+        self.check_range(strain)
+        bp = self._bp_list
+        x = min(max(strain, bp[0]), bp[-1])
+        k = min(max(bisect.bisect_right(bp, x) - 1, 0), len(bp) - 2)
+        return self._cf_list[k], x - bp[k], k
+
     def force_n(self, strain):
         """Force of one cord [N] at ``strain`` [-]; raises outside the data."""
+        if isinstance(strain, (float, int)):
+            c, h, _ = self._scalar_segment(float(strain))
+            return c[0] + h * (c[1] + h * (c[2] + h * c[3]))
         eps = np.asarray(strain, dtype=float)
         lo, hi = float(np.min(eps)), float(np.max(eps))
         self.check_range(lo)
@@ -190,14 +207,15 @@ class ForceCurve:
 
     def antiderivative_n(self, strain):
         """∫ F dε [N] from the first break point to ``strain``; raises outside the data."""
+        if isinstance(strain, (float, int)):
+            c, h, k = self._scalar_segment(float(strain))
+            return float(self._cumulative[k]) + h * (c[0] + h * (c[1] / 2 + h * (c[2] / 3 + h * c[3] / 4)))
         eps = np.asarray(strain, dtype=float)
         flat = np.atleast_1d(eps).ravel()
         self.check_range(float(np.min(flat)))
         self.check_range(float(np.max(flat)))
         c = self.coefficients
-        widths = np.diff(self.breakpoints)
-        full = c[:, 0] * widths + c[:, 1] * widths**2 / 2 + c[:, 2] * widths**3 / 3 + c[:, 3] * widths**4 / 4
-        cumulative = np.concatenate([[0.0], np.cumsum(full)])
+        cumulative = self._cumulative
         k, h = self._segments(np.clip(flat, self.strain_min, self.strain_max))
         ck = c[k]
         part = ck[:, 0] * h + ck[:, 1] * h**2 / 2 + ck[:, 2] * h**3 / 3 + ck[:, 3] * h**4 / 4
