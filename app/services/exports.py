@@ -32,7 +32,7 @@ def trajectory_svg(trajectory: dict[str, Any], title: str) -> bytes:
 
     speed_axis.plot(time_s, trajectory["speed_m_s"], color=SPEED_COLOUR, label="speed")
     speed_axis.axhline(trajectory["required_speed_m_s"], color=SPEED_COLOUR, linestyle="--",
-                       label=f"required speed {trajectory['required_speed_m_s']:.2f} m/s")
+                       label=f"required speed {trajectory['required_speed_m_s']:.3f} m/s")
     acceleration_axis.plot(time_s, trajectory["acceleration_g"], color=ACCELERATION_COLOUR, label="acceleration")
     acceleration_axis.axhline(trajectory["max_acceleration_g"], color=ACCELERATION_COLOUR, linestyle=":",
                               label=f"acceleration limit {trajectory['max_acceleration_g']:g} g")
