@@ -39,7 +39,14 @@ def diagnose(run) -> Diagnosis:
         suggestions.append(f"lengthen the stroke to at least {stroke_needed:.2f} m, or allow at least "
                            f"{v_req**2 / (2 * L * G):.2f} g")
 
-    # 2. Geometry: cords whose window does not fit the rail.
+    # 2. The lightest set cannot be ranked without masses.
+    if run.massless and p.objective is Objective.MIN_CORD_MASS:
+        binding.append("cord_mass_unknown")
+        findings.append("the lightest-set search needs each cord's mass per metre, unknown for "
+                        + ", ".join(run.massless))
+        suggestions.append("give mass_kg_per_m for " + ", ".join(run.massless) + ", or choose another objective")
+
+    # 3. Geometry: cords whose window does not fit the rail.
     blocked = [s for s in run.spaces if not s.feasible]
     for space in blocked:
         findings.append(space.blocked)
@@ -48,7 +55,7 @@ def diagnose(run) -> Diagnosis:
         suggestions.extend(_geometry_suggestions(run))
     usable = [s for s in run.spaces if s.feasible]
 
-    # 3. Strongest allowed set: fastest launch within the acceleration limit.
+    # 4. Strongest allowed set: fastest launch within the acceleration limit.
     best_speed = None
     for space in usable:
         counts = [n for n in range(1, p.max_cords + 1)
@@ -76,7 +83,7 @@ def diagnose(run) -> Diagnosis:
             suggestions.append(f"about {energy_ratio:.2f}× the launch energy is needed: a stronger cord, more "
                                f"cords than max_cords = {p.max_cords}, more roller travel or a longer stroke")
 
-    # 4. Gentlest launch that does reach the speed, ignoring the acceleration limit.
+    # 5. Gentlest launch that does reach the speed, ignoring the acceleration limit.
     gentlest = None
     for space in usable:
         for n in range(1, p.max_cords + 1):

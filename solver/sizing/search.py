@@ -84,6 +84,7 @@ class SizingRun:
         max_speed = math.sqrt(2 * (top_energy + p.vehicle.thrust.static_n * p.rail.stroke_m) / p.vehicle.mass_kg)
         self.demand: LaunchDemand = launch_demand(p.vehicle, p.rail, self.required_speed, max_speed)
         self.nlp_failures: list[str] = []
+        self.massless: list[str] = []   # cords left out of a lightest-set search
         self.rejections: list[str] = []
 
     # -- time ----------------------------------------------------------------
@@ -103,6 +104,7 @@ class SizingRun:
                 continue
             if objective is Objective.MIN_CORD_MASS and not space.cord.mass_kg_per_m:
                 self.notes.append(f"cord {space.cord.id}: no mass per metre known, left out of the lightest-set search")
+                self.massless.append(space.cord.id)
                 continue
             for n in range(1, p.max_cords + 1):
                 out.append(self._bounded(space, n, objective))
