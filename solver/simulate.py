@@ -158,7 +158,7 @@ def simulate(launch: Launch, n_steps: int = DEFAULT_STEPS,
             net_force_n=net0,
         )
     net_end_static = float(net_fn(stroke, 0.0, p)[0])
-    fn = launch_function(n_steps, slots)
+    fn = _LastCall(launch_function(n_steps, slots))
     final_time = None
     if launch_time_guess_s is not None:
         final_time = _newton_from_guess(fn, p, stroke, launch_time_guess_s)
@@ -178,7 +178,22 @@ def _stopped(travel, speed, stroke: float) -> LaunchError:
     )
 
 
-def _newton_from_guess(fn: ca.Function, p: np.ndarray, stroke: float, guess: float) -> float | None:
+class _LastCall:
+    """A launch function that remembers its last call: the search's final step is the answer's."""
+
+    def __init__(self, fn: ca.Function):
+        self._fn = fn
+        self._key = None
+        self._out = None
+
+    def __call__(self, final_time: float, p: np.ndarray):
+        key = (float(final_time), id(p))
+        if key != self._key:
+            self._key, self._out = key, self._fn(final_time, p)
+        return self._out
+
+
+def _newton_from_guess(fn: _LastCall, p: np.ndarray, stroke: float, guess: float) -> float | None:
     """Newton on ``s(t_F) = L`` from a close guess; None if it does not converge cleanly."""
     tf = guess
     for _ in range(8):
@@ -195,7 +210,7 @@ def _newton_from_guess(fn: ca.Function, p: np.ndarray, stroke: float, guess: flo
     return None
 
 
-def _find_launch_time(fn: ca.Function, p: np.ndarray, stroke: float, guess: float) -> float:
+def _find_launch_time(fn: _LastCall, p: np.ndarray, stroke: float, guess: float) -> float:
     """The ``t_F`` with ``s(t_F) = L`` on the RK4 grid, bracketed first, then Newton."""
     horizon = 1.5 * guess
     for _ in range(40):

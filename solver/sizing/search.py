@@ -82,7 +82,11 @@ class SizingRun:
                        for c in p.cords]
         top_energy = max([s.max_energy_per_cord_j for s in self.spaces if s.feasible] or [0.0]) * p.max_cords
         max_speed = math.sqrt(2 * (top_energy + p.vehicle.thrust.static_n * p.rail.stroke_m) / p.vehicle.mass_kg)
-        self.demand: LaunchDemand = launch_demand(p.vehicle, p.rail, self.required_speed, max_speed)
+        self.max_speed_m_s = max_speed
+        # Any feasible launch keeps its acceleration under the limit: the demand bound may use that.
+        self.demand: LaunchDemand = launch_demand(p.vehicle, p.rail, self.required_speed, max_speed,
+                                                  p.requirements.max_acceleration_g)
+        self._demand_below: dict[float, LaunchDemand] = {}
         self.nlp_failures: list[str] = []
         self.massless: list[str] = []   # cords left out of a lightest-set search
         self.rejections: list[str] = []
@@ -109,6 +113,24 @@ class SizingRun:
             for n in range(1, p.max_cords + 1):
                 out.append(self._bounded(space, n, objective))
         return out
+
+    def cannot_beat_peak(self, cand: "Candidate", threshold_g: float) -> bool:
+        """True when no setting of this set releases below ``threshold_g`` and still reaches the speed.
+
+        A launch that peaks below the threshold needs at least the energy bound
+        for that lower acceleration, and storing it costs a release pull; if
+        that pull already exceeds the threshold, the set cannot beat it.
+        """
+        p = self.problem
+        demand = self._demand_below.get(threshold_g)
+        if demand is None:
+            demand = self._demand_below[threshold_g] = launch_demand(
+                p.vehicle, p.rail, self.required_speed, self.max_speed_m_s, threshold_g)
+        bound = max(start_acceleration_lower_bound_g(cand.space, cand.count, p.vehicle, p.rail, demand,
+                                                     p.include_cord_mass),
+                    release_acceleration_lower_bound_g(cand.space, cand.count, p.vehicle, demand,
+                                                       p.include_cord_mass))
+        return bound >= threshold_g
 
     def _bounded(self, space: CordSpace, n: int, objective: Objective) -> Candidate:
         p, demand = self.problem, self.demand
@@ -373,9 +395,12 @@ def branch_and_bound(run: SizingRun, objective: Objective, keep: int) -> list[De
     live.sort(key=lambda c: (c.bound, c.count, c.space.cord.id))
     found: list[DesignCandidate] = []
     for cand in live:
-        if len(found) >= keep and _cannot_enter(objective, cand.bound, found[keep - 1].objective_value):
-            run.stats.pruned += 1
-            continue
+        if len(found) >= keep:
+            threshold = found[keep - 1].objective_value
+            if _cannot_enter(objective, cand.bound, threshold) or (
+                    objective is Objective.MIN_PEAK_ACCELERATION and run.cannot_beat_peak(cand, threshold)):
+                run.stats.pruned += 1
+                continue
         if run.out_of_time():
             run.stats.timed_out = True
             break

@@ -24,7 +24,7 @@ from solver.config import G, Rail, Vehicle
 from solver.forces import CORD_MASS_FRACTION
 
 #: Points of the length grid on which stored-energy bounds are evaluated.
-LENGTH_GRID = 241
+LENGTH_GRID = 121
 #: Relative slack added to grid maxima so that they bound the continuous maximum.
 GRID_SLACK = 2e-3
 
@@ -113,7 +113,7 @@ def build_space(cord: Cord, rail: Rail, requirements, fixed_length_m: float | No
     space.max_net_energy_per_cord_j = float(net[k])
     space.strongest_length_m = float(lengths[k])
     space.strongest_roller_m = float(np.clip(((1 + top[k]) * lengths[k] - P0) / 2, 0.0, dmax))
-    space.start_table = _start_table(curve, lengths[::6], L, P0, dmax, lo, hi)
+    space.start_table = _start_table(curve, lengths[::3], L, P0, dmax, lo, hi)
     space.min_energy_per_cord_j = float(np.min(energy_bottom)) * (1 - GRID_SLACK)
     space.lowest_start_strain = float(np.min(bottom + L / lengths))
     return space
@@ -178,26 +178,52 @@ class LaunchDemand:
     resist_at_rest_n: float   # gravity + static friction at release [N]
 
 
-def launch_demand(vehicle: Vehicle, rail: Rail, required_speed_m_s: float, max_speed_m_s: float) -> LaunchDemand:
+#: Points of the travel grid on which the demand bound's integrals are taken.
+TRAVEL_GRID = 400
+
+
+def launch_demand(vehicle: Vehicle, rail: Rail, required_speed_m_s: float, max_speed_m_s: float,
+                  peak_limit_g: float | None = None) -> LaunchDemand:
     """Energy the cords must supply to reach ``required_speed_m_s`` at the rail end.
 
-    Lower bound: kinetic energy + gravity work + the least friction (lift at
-    ``max_speed_m_s`` all along) − the most thrust work (static thrust all along);
-    drag and cord kinetic energy only add to it.
+    Lower bound: kinetic energy + gravity work + friction + drag − thrust work,
+    each bounded for any launch whose acceleration never exceeds
+    ``peak_limit_g``. With ``a ≤ A`` from rest, ``v(s)² ≤ 2·A·s`` and, to end at
+    the required speed, ``v(s)² ≥ v_req² − 2·A·(L − s)``: that bounds drag and
+    the speed-dependent thrust from below and above, and lift (hence the least
+    friction) from above. Without a limit, lift is taken at ``max_speed_m_s``
+    all along and thrust at its static value. The cords' own kinetic energy
+    only adds to it.
     """
     m, L, a = vehicle.mass_kg, rail.stroke_m, rail.elevation_rad
     v = required_speed_m_s
     weight = m * G
     aero = 0.5 * vehicle.air_density_kg_m3 * vehicle.wing_area_m2
     gravity = weight * L * math.sin(a)
-    min_normal = max(0.0, weight * math.cos(a) - aero * vehicle.lift_coefficient * max_speed_m_s**2)
-    lower = 0.5 * m * v**2 + gravity + vehicle.friction_coefficient * min_normal * L - vehicle.thrust.static_n * L
+    ds = L / TRAVEL_GRID
+    travel = np.linspace(0.0, L, TRAVEL_GRID + 1)
+    if peak_limit_g is not None and math.isfinite(peak_limit_g) and peak_limit_g > 0:
+        A = peak_limit_g * G
+        v2_low = np.maximum(0.0, v**2 - 2 * A * (L - travel))
+        v2_high = np.minimum(2 * A * travel, max_speed_m_s**2)
+    else:
+        v2_low = np.zeros_like(travel)
+        v2_high = np.full_like(travel, max_speed_m_s**2)
+    # Riemann sums on the safe side: v2_low rises along the stroke (left sums under-estimate its
+    # integrals), the least normal force falls (right sums under-estimate it).
+    speed_integral = float(np.sum(np.sqrt(v2_low[:-1]))) * ds
+    drag = aero * vehicle.drag_coefficient * float(np.sum(v2_low[:-1])) * ds
+    normal = np.maximum(0.0, weight * math.cos(a) - aero * vehicle.lift_coefficient * v2_high)
+    friction = vehicle.friction_coefficient * float(np.sum(normal[1:])) * ds
+    thrust = vehicle.thrust.static_n * L - vehicle.thrust.slope_n_per_m_s * speed_integral
+    lower = 0.5 * m * v**2 + gravity + friction + drag - thrust
     # Typical launch: v² grows about linearly along the stroke (mean v² = v²/2, mean v = 2v/3).
     mean_v2 = v**2 / 2
-    friction = vehicle.friction_coefficient * max(0.0, weight * math.cos(a) - aero * vehicle.lift_coefficient * mean_v2) * L
-    drag = aero * vehicle.drag_coefficient * mean_v2 * L
-    thrust = (vehicle.thrust.static_n - vehicle.thrust.slope_n_per_m_s * 2 * v / 3) * L
-    estimate = 0.5 * m * v**2 + gravity + friction + drag - thrust
+    typical_friction = vehicle.friction_coefficient * max(0.0, weight * math.cos(a)
+                                                          - aero * vehicle.lift_coefficient * mean_v2) * L
+    typical_drag = aero * vehicle.drag_coefficient * mean_v2 * L
+    typical_thrust = (vehicle.thrust.static_n - vehicle.thrust.slope_n_per_m_s * 2 * v / 3) * L
+    estimate = 0.5 * m * v**2 + gravity + typical_friction + typical_drag - typical_thrust
     resist = weight * (math.sin(a) + vehicle.friction_coefficient * math.cos(a)) - vehicle.thrust.static_n
     return LaunchDemand(v, lower, max(estimate, lower), resist)
 
