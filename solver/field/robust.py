@@ -52,7 +52,7 @@ from catalog.cord import Cord
 from catalog.curves import piecewise_cubic_antiderivative_symbolic, piecewise_cubic_symbolic
 from solver.config import G, Rail, Thrust, Vehicle
 from solver.field.design import FieldDesign, invalid
-from solver.field.setting_chart import SettingChart, roller_setting, setting_chart
+from solver.field.setting_chart import SettingChart, roller_setting, setting_chart, value_grid
 from solver.forces import CORD_MASS_FRACTION, INDEX, SCALAR_PARAMETERS, pack_parameters, parameter_count, strain_at
 from solver.integrator import trajectory_expressions
 from solver.simulate import LaunchResult, linearised_launch_time, simulate
@@ -171,8 +171,8 @@ class RobustProblem:
     time_limit_s: float | None = None
 
     def __post_init__(self) -> None:
-        masses = _values(self.uav_masses_kg, "robust.uav_masses_kg", "kg", positive=True)
-        temps = _values(self.temperatures_c, "robust.temperatures_c", "°C", positive=False)
+        masses = value_grid(self.uav_masses_kg, "robust.uav_masses_kg", "kg", positive=True)
+        temps = value_grid(self.temperatures_c, "robust.temperatures_c", "°C", positive=False)
         object.__setattr__(self, "uav_masses_kg", masses)
         object.__setattr__(self, "temperatures_c", temps)
         object.__setattr__(self, "cords", tuple(self.cords))
@@ -238,20 +238,6 @@ class RobustProblem:
         cord = next(c for c in self.cords if c.id == design.cord_id)
         roller = 0.0 if scenario is None else design.setting_for(scenario).roller_displacement_m
         return self.field_design(cord, design.count, design.cord_length_m, scenario, roller)
-
-
-def _values(values, name: str, unit: str, positive: bool) -> tuple[float, ...]:
-    try:
-        items = list(values)
-    except TypeError:
-        raise invalid(name, f"must be a list of values in {unit}") from None
-    if not items:
-        raise invalid(name, f"needs at least one value in {unit}")
-    for x in items:
-        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) or (positive and x <= 0):
-            raise invalid(name, f"every value must be a finite number{' > 0' if positive else ''} in {unit} "
-                                f"(got {x!r})")
-    return tuple(sorted(set(float(x) for x in items)))
 
 
 # -- the answer --------------------------------------------------------------------------------------

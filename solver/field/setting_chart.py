@@ -460,7 +460,8 @@ class SettingChart:
         return chart_svg(self, title)
 
 
-def _grid(values: Iterable, name: str, unit: str, positive: bool, allow_none: bool = False) -> tuple:
+def value_grid(values: Iterable, name: str, unit: str, positive: bool, allow_none: bool = False) -> tuple:
+    """Sorted distinct finite values of a list input, or a LaunchError naming the field."""
     try:
         items = list(values)
     except TypeError:
@@ -498,8 +499,8 @@ def setting_chart(design: FieldDesign, uav_masses_kg: Sequence[float],
     SettingChart
         With :meth:`SettingChart.to_csv` and :meth:`SettingChart.to_svg` for printing.
     """
-    masses = _grid(uav_masses_kg, "chart.uav_masses_kg", "kg", positive=True)
-    temps = (design.temperature_c,) if temperatures_c is None else _grid(
+    masses = value_grid(uav_masses_kg, "chart.uav_masses_kg", "kg", positive=True)
+    temps = (design.temperature_c,) if temperatures_c is None else value_grid(
         temperatures_c, "chart.temperatures_c", "°C", positive=False, allow_none=True)
     if len(masses) * len(temps) > MAX_CELLS:
         raise invalid("chart.uav_masses_kg", f"{len(masses)} masses × {len(temps)} temperatures is more than "
