@@ -178,9 +178,37 @@ async def _unhandled_handler(request: Request, exc: Exception) -> ProblemRespons
         .response(request)
 
 
+def _document_problems(app: FastAPI) -> None:
+    """Make the OpenAPI document say what is sent: error responses are ``application/problem+json`` documents.
+
+    FastAPI documents a response ``model`` under ``application/json`` (leaving the problem media type without
+    a schema) and adds a default 422 ``HTTPValidationError`` in ``application/json`` to every operation with
+    parameters; the handlers above answer both as problem documents.
+    """
+    generate = app.openapi
+
+    def openapi() -> dict[str, Any]:
+        schema = generate()
+        if "ProblemDocument" not in schema.get("components", {}).get("schemas", {}):
+            return schema
+        problem = {"schema": {"$ref": "#/components/schemas/ProblemDocument"}}
+        for operations in schema.get("paths", {}).values():
+            for operation in operations.values():
+                for status, response in operation.get("responses", {}).items():
+                    content = response.get("content", {})
+                    default_422 = status == "422" and content.get("application/json", {}).get("schema", {}) \
+                        .get("$ref", "").endswith("/HTTPValidationError")
+                    if PROBLEM_MEDIA_TYPE in content or default_422:
+                        response["content"] = {PROBLEM_MEDIA_TYPE: problem}
+        return schema
+
+    app.openapi = openapi  # type: ignore[method-assign]
+
+
 def install_problem_handlers(app: FastAPI) -> None:
     app.add_exception_handler(Problem, _problem_handler)
     app.add_exception_handler(RequestValidationError, _validation_handler)
     app.add_exception_handler(StarletteHTTPException, _http_handler)
     app.add_exception_handler(LaunchError, _launch_handler)
     app.add_exception_handler(Exception, _unhandled_handler)
+    _document_problems(app)

@@ -36,7 +36,10 @@ def _finite_float(text: str) -> float:
 
 def loads_strict(document: bytes | str) -> Any:
     """:func:`json.loads` that raises :class:`json.JSONDecodeError` on non-finite numbers."""
-    text = document.decode("utf-8") if isinstance(document, bytes) else document
+    try:
+        text = document.decode("utf-8") if isinstance(document, bytes) else document
+    except UnicodeDecodeError as exc:                 # JSON is UTF-8 (RFC 8259): a 422 like any unreadable JSON
+        raise json.JSONDecodeError(f"the body is not UTF-8 text ({exc.reason})", "", exc.start) from None
     try:
         return json.loads(text, parse_constant=_reject_constant, parse_float=_finite_float)
     except _NonFinite as exc:

@@ -26,8 +26,9 @@ class LinearThrust(RequestModel):
 
     kind: Literal["linear"]
     static_thrust_n: float = quantity(description="Thrust at rest", unit="N", ge=0, le=1e5)
-    zero_thrust_speed_m_s: float = quantity(description="Speed at which thrust falls to zero", unit="m/s",
-                                            gt=0, le=1000)
+    zero_thrust_speed_m_s: float = quantity(description="Speed at which thrust falls to zero (a propeller's is "
+                                            "well above any launch's first metre per second)", unit="m/s",
+                                            ge=1.0, le=1000)
 
 
 Thrust = Annotated[ConstantThrust | LinearThrust, Field(discriminator="kind")]

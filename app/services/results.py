@@ -47,6 +47,9 @@ def outcome(answer: DesignOutcome, objective: str) -> dict[str, Any]:
     diagnosis = None
     if answer.diagnosis is not None:
         diagnosis = json_safe(asdict(answer.diagnosis))
+        # An unbounded figure (the stroke a vanishing acceleration limit needs, say) is none: json_safe made it a
+        # string, which the documented number map cannot hold.
+        diagnosis["quantities"] = {k: v for k, v in diagnosis["quantities"].items() if isinstance(v, (int, float))}
     free_length = getattr(answer, "free_length_alternative", None)
     return {
         "status": answer.status,

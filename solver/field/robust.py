@@ -58,7 +58,8 @@ from solver.integrator import trajectory_expressions
 from solver.simulate import LaunchResult, linearised_launch_time, simulate
 from solver.sizing.nlp import MIN_START_ACCELERATION_G, NLP_STEPS, SUCCESS_STATUSES, segment_slots_for
 from solver.sizing.problem import ConstraintMargin, Objective, Requirements, SolverStats
-from solver.sizing.search import BACKOFF, BINDING_RTOL, STRAIN_BACKOFF, VERIFY_RTOL, VERIFY_STRAIN_TOL
+from solver.sizing.search import (BACKOFF, STRAIN_BACKOFF, VERIFY_RTOL, VERIFY_STRAIN_TOL,
+                                  launch_margins)
 from solver.sizing.space import CordSpace, build_space, launch_demand, start_acceleration_lower_bound_g
 
 #: Most scenarios one request may have (masses × temperatures × thrust cases).
@@ -782,24 +783,8 @@ class RobustRun:
 
 
 def _margins(p: RobustProblem, case: _Case, launch, result: LaunchResult) -> list[ConstraintMargin]:
-    lo, hi = case.space.window
-    rows = [
-        ("exit_speed", result.exit_speed_m_s, case.required_speed_m_s, "m/s", +1),
-        ("peak_acceleration", result.peak_acceleration_g, p.requirements.max_acceleration_g, "g", -1),
-        ("end_elongation", result.end_elongation, lo, "-", +1),
-        ("start_elongation", result.start_elongation, hi, "-", -1),
-        ("roller_travel", launch.roller_displacement_m, p.rail.roller_travel_m, "m", -1),
-    ]
-    rated = case.space.cord.rated_load_n
-    if rated is not None:
-        rows.append(("rated_load", result.max_cord_force_n, rated, "N", -1))
-    out = []
-    for name, value, limit, unit, sense in rows:
-        margin = sense * (value - limit)
-        relative = margin / (abs(limit) if limit else 1.0)
-        out.append(ConstraintMargin(name, float(value), float(limit), unit, float(margin), float(relative),
-                                    binding=abs(relative) < BINDING_RTOL))
-    return out
+    return launch_margins(case.space, launch, result, case.required_speed_m_s, p.requirements.max_acceleration_g,
+                          p.rail.roller_travel_m)
 
 
 def _rank(objective: Objective, design: RobustDesign) -> tuple[float, float]:
@@ -888,15 +873,25 @@ def _blame(run: RobustRun) -> tuple[list[ScenarioVerdict], str]:
                 f"No cord of the request fits the rail: {text}.")
     verdicts = []
     for sc in run.scenarios:
+        remaining = None
+        if p.time_limit_s is not None:
+            # The per-request limit covers the whole answer, the blame included.
+            remaining = p.time_limit_s - (time.perf_counter() - run.started)
+            if remaining <= 0:
+                run.stats.timed_out = True
+                break
         single = DesignProblem(p.vehicle_for(sc), p.rail, p.stall_speed_at(sc.uav_mass_kg), p.cords, p.requirements,
                                Objective.MIN_PEAK_ACCELERATION, p.max_cords, p.cord_length_m, alternatives=0,
                                include_cord_mass=p.include_cord_mass, temperature_c=sc.temperature_c,
-                               derating=p.derating, time_limit_s=p.time_limit_s)
+                               derating=p.derating, time_limit_s=remaining)
         outcome = size_catapult(single)
         run.stats.nlp_solves += outcome.stats.nlp_solves
         if not outcome.success:
             binding = tuple(outcome.diagnosis.binding) if outcome.diagnosis is not None else ()
             verdicts.append(ScenarioVerdict(sc, "impossible_alone", outcome.message, binding))
+    if run.stats.timed_out and not verdicts:
+        return [], (f"the {p.time_limit_s:g} s time limit ran out before a cord set or the scenario to blame "
+                    "was found: narrow the catalogue (search.cord_ids) or the scenario set")
     if verdicts:
         names = "; ".join(f"scenario {v.scenario.label} is impossible even alone: {v.message.rstrip('.')}"
                           for v in verdicts)

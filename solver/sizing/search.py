@@ -326,25 +326,30 @@ class SizingRun:
     def margins(self, space: CordSpace, launch: Launch, result: LaunchResult,
                 a_limit: float | None = None) -> list[ConstraintMargin]:
         p = self.problem
-        lo, hi = space.window
         a_max = p.requirements.max_acceleration_g if a_limit is None else a_limit
-        rows = [
-            ("exit_speed", result.exit_speed_m_s, self.required_speed, "m/s", +1),
-            ("peak_acceleration", result.peak_acceleration_g, a_max, "g", -1),
-            ("end_elongation", result.end_elongation, lo, "-", +1),
-            ("start_elongation", result.start_elongation, hi, "-", -1),
-            ("roller_travel", launch.roller_displacement_m, p.rail.roller_travel_m, "m", -1),
-        ]
-        if space.cord.rated_load_n is not None:
-            rows.append(("rated_load", result.max_cord_force_n, space.cord.rated_load_n, "N", -1))
-        out = []
-        for name, value, limit, unit, sense in rows:
-            margin = sense * (value - limit)
-            scale = abs(limit) if limit else 1.0
-            relative = margin / scale
-            out.append(ConstraintMargin(name, float(value), float(limit), unit, float(margin), float(relative),
-                                        binding=abs(relative) < BINDING_RTOL))
-        return out
+        return launch_margins(space, launch, result, self.required_speed, a_max, p.rail.roller_travel_m)
+
+
+def launch_margins(space: CordSpace, launch: Launch, result: LaunchResult, required_speed_m_s: float,
+                   max_acceleration_g: float, roller_travel_m: float) -> list[ConstraintMargin]:
+    """Every requirement's margin for one simulated launch (positive when met, in the constraint's unit)."""
+    lo, hi = space.window
+    rows = [
+        ("exit_speed", result.exit_speed_m_s, required_speed_m_s, "m/s", +1),
+        ("peak_acceleration", result.peak_acceleration_g, max_acceleration_g, "g", -1),
+        ("end_elongation", result.end_elongation, lo, "-", +1),
+        ("start_elongation", result.start_elongation, hi, "-", -1),
+        ("roller_travel", launch.roller_displacement_m, roller_travel_m, "m", -1),
+    ]
+    if space.cord.rated_load_n is not None:
+        rows.append(("rated_load", result.max_cord_force_n, space.cord.rated_load_n, "N", -1))
+    out = []
+    for name, value, limit, unit, sense in rows:
+        margin = sense * (value - limit)
+        relative = margin / max(abs(limit), 1e-9)   # a zero (or denormal) limit: the margin in its own unit
+        out.append(ConstraintMargin(name, float(value), float(limit), unit, float(margin), float(relative),
+                                    binding=abs(relative) < BINDING_RTOL))
+    return out
 
 
 def size_catapult(problem: DesignProblem) -> DesignOutcome:

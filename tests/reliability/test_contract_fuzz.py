@@ -1,0 +1,104 @@
+"""Contract fuzzing: schemathesis against the running service's own OpenAPI schema, every operation.
+
+The real server (``python -m app``, one solver process, SQLite in a temporary
+directory) on a loopback port; its ``/openapi.json`` is the contract. For
+every operation schemathesis sends the schema's examples, then generated
+requests that fit the schema and requests that break it (``positive`` and
+``negative`` modes), and every response must:
+
+* not be a 5xx (``not_a_server_error``);
+* have a status the operation declares (``status_code_conformance``);
+* have the declared media type (``content_type_conformance``), and a body
+  that matches the declared schema (``response_schema_conformance``) and
+  declared headers (``response_headers_conformance``);
+* reject a request that breaks the schema with a 4xx (``negative_data_rejection``).
+
+Path identifiers: half of the requests that name a stored resource name a
+real one (made on start), so the 200 responses of the read operations are
+checked too, not only their 404s. The sizing time limit is cut to 3 s so a
+generated request for the whole catalogue cannot hold the run.
+
+CI: ``EXAMPLES`` per operation. ``make test-full`` (``--run-slow``) runs ``test_contract_deep``.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import httpx
+import pytest
+import schemathesis
+from hypothesis import HealthCheck, settings
+from schemathesis.checks import not_a_server_error
+from schemathesis.specs.openapi.checks import (content_type_conformance, negative_data_rejection,
+                                               response_headers_conformance, response_schema_conformance,
+                                               status_code_conformance)
+
+from app.core.config import Settings
+from app.main import create_app
+from app.schemas.examples import CORD_EXAMPLE, DESIGN_EXAMPLE, SIMULATION_EXAMPLE
+from tests.app.helpers import live_server, sqlite_url
+from tests.reliability.conftest import record
+
+EXAMPLES = 25
+DEEP_EXAMPLES = 100
+
+CHECKS = [not_a_server_error, status_code_conformance, content_type_conformance, response_schema_conformance,
+          response_headers_conformance, negative_data_rejection]
+
+
+@pytest.fixture(scope="module")
+def fuzz_server(tmp_path_factory):
+    directory = tmp_path_factory.mktemp("fuzz")
+    environment = {f"CATAPULT_{name.upper()}": str(value) for name, value in SERVER_LIMITS.items()}
+    with live_server(sqlite_url(directory / "fuzz.sqlite3"), directory / "server.log", workers=1,
+                     **environment) as (base, _):
+        with httpx.Client(base_url=base, timeout=60) as http:
+            assert http.get("/openapi.json").json() == service_schema(), "the server serves another contract"
+            design = http.post("/api/v1/designs", json=DESIGN_EXAMPLE)
+            simulation = http.post("/api/v1/simulations", json=SIMULATION_EXAMPLE)
+            cord = http.post("/api/v1/cords", json={**CORD_EXAMPLE, "id": "fuzz-seed"})
+            batch = http.post("/api/v1/batches", json={"cases": [DESIGN_EXAMPLE]})
+            assert [r.status_code for r in (design, simulation, cord, batch)] == [201, 201, 201, 202]
+            known = {"design_id": design.json()["id"], "simulation_id": simulation.json()["id"],
+                     "cord_id": "fuzz-seed", "batch_id": batch.json()["id"]}
+        yield base, known
+
+
+#: What the fuzzed server is told (environment) and the same as settings, to build its schema here.
+SERVER_LIMITS = {"solver_time_limit_s": 3.0, "max_batch_cases": 20}
+
+
+def service_schema() -> dict:
+    """The OpenAPI document of the service as configured for the fuzzed server (no database is touched)."""
+    return create_app(Settings(database_url="sqlite://", **SERVER_LIMITS)).openapi()
+
+
+# Loaded at collection (schemathesis' lazy fixture loader does not work with this pytest); the fixture below
+# checks that the running server serves this very document.
+schema = schemathesis.openapi.from_dict(service_schema())
+_alternate = itertools.count()
+
+
+def _fuzz(case, fuzz_server) -> None:
+    base, known = fuzz_server
+    # Every other request naming a stored resource names a real one (never for DELETE: the seed must stay).
+    if case.path_parameters and case.method.upper() != "DELETE" and next(_alternate) % 2 == 0:
+        for name in case.path_parameters:
+            if name in known:
+                case.path_parameters[name] = known[name]
+    case.call_and_validate(base_url=base, checks=CHECKS, timeout=60)
+    record("contract fuzzing: requests sent", 1)
+
+
+@schema.parametrize()
+@settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
+def test_contract(case, fuzz_server):
+    _fuzz(case, fuzz_server)
+
+
+@pytest.mark.slow
+@schema.parametrize()
+@settings(max_examples=DEEP_EXAMPLES, deadline=None, suppress_health_check=list(HealthCheck))
+def test_contract_deep(case, fuzz_server):
+    _fuzz(case, fuzz_server)
