@@ -8,7 +8,9 @@ from typing import Any, Callable
 from catalog.loader import Catalog
 from sqlalchemy import func, select
 from sqlalchemy.orm import Session
+from starlette.concurrency import run_in_threadpool
 
+from app.core.config import Settings
 from app.core.db import read_transaction, write_transaction
 from app.core.errors import Problem, launch_problem, not_found
 from app.models import DesignCase, new_id, utc_now
@@ -60,6 +62,14 @@ def links(design_id: str) -> dict[str, str]:
     return {"self": base, "trajectory": f"{base}/trajectory", "plot": f"{base}/plot.svg",
             "setting_chart": f"{base}/setting-chart", "sensitivities": f"{base}/sensitivities",
             "engine_out": f"{base}/engine-out"}
+
+
+async def create_case(session: Session, request: DesignRequest, catalog: Catalog, pool: SolverPool,
+                      settings: Settings) -> dict[str, Any]:
+    """Solve a design request and store the case whole: the API's POST and the browser form both do this."""
+    prepared = prepare(request, catalog, settings.solver_time_limit_s)
+    solved = await solve(pool, prepared, settings.solver_deadline_s)
+    return await run_in_threadpool(store, session, new_case(prepared.request, solved))
 
 
 def new_case(request: dict[str, Any], solved: dict[str, Any]) -> DesignCase:

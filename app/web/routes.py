@@ -58,15 +58,13 @@ async def submit_design(request: Request, session: SessionDep, base: BaseCatalog
     catalog = await run_in_threadpool(catalog_for, session, base)
     try:
         body = DesignRequest.model_validate(forms.request_body(values))
-        prepared = designs.prepare(body, catalog, settings.solver_time_limit_s)
-        solved = await designs.solve(pool, prepared, settings.solver_deadline_s)
+        stored = await designs.create_case(session, body, catalog, pool, settings)
     except ValidationError as exc:
         return _form(request, catalog, values, validation_problem(list(exc.errors())))
     except LaunchError as exc:
         return _form(request, catalog, values, launch_problem(exc.reason, exc.message, exc.details))
     except Problem as exc:
         return _form(request, catalog, values, exc)
-    stored = await run_in_threadpool(designs.store, session, designs.new_case(prepared.request, solved))
     return RedirectResponse(report_url(stored["id"]), status_code=303)
 
 

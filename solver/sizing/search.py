@@ -63,7 +63,7 @@ def objective_value(objective: Objective, count: int, result: LaunchResult, cord
     return result.peak_acceleration_g
 
 
-def _rank_key(objective: Objective, candidate: DesignCandidate) -> tuple[float, float]:
+def _rank_key(candidate: DesignCandidate) -> tuple[float, float]:
     return (candidate.objective_value, candidate.performance.peak_acceleration_g)
 
 
@@ -414,7 +414,7 @@ def branch_and_bound(run: SizingRun, objective: Objective, keep: int) -> list[De
         design, _ = run.solve(cand.space, cand.count, objective)
         if design is not None:
             found.append(design)
-            found.sort(key=lambda d: _rank_key(objective, d))
+            found.sort(key=_rank_key)
     return found[:keep]
 
 

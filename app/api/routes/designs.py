@@ -25,9 +25,7 @@ MAX_PAGE = 200
 async def create_design(body: DesignRequest, response: Response, session: SessionDep, base: BaseCatalogDep,
                         pool: PoolDep, settings: SettingsDep) -> dict[str, Any]:
     catalog = await run_in_threadpool(catalog_for, session, base)
-    prepared = designs.prepare(body, catalog, settings.solver_time_limit_s)
-    solved = await designs.solve(pool, prepared, settings.solver_deadline_s)
-    stored = await run_in_threadpool(designs.store, session, designs.new_case(prepared.request, solved))
+    stored = await designs.create_case(session, body, catalog, pool, settings)
     response.headers["Location"] = stored["links"]["self"]
     return stored
 
