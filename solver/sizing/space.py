@@ -97,7 +97,8 @@ def build_space(cord: Cord, rail: Rail, requirements, fixed_length_m: float | No
                              f"b ≤ {b_hi:.3f} m; it needs {d_needed:.3f} m of roller travel "
                              f"(has {dmax:g} m) or a cord path of {(1 + lo) * b_lo + L - 2 * dmax:.3f} m")
             return space
-        space.length_range_m = (b_lo, b_hi)
+        # Where the window and the path leave one length, rounding may put b_lo a hair above b_hi.
+        space.length_range_m = (min(b_lo, b_hi), b_hi)
     lengths = np.linspace(*space.length_range_m, LENGTH_GRID)
     top = np.minimum(hi, (P0 + 2 * dmax - lengths) / lengths)
     bottom_top = top - L / lengths
