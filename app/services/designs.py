@@ -22,6 +22,11 @@ from solver.sizing.problem import DesignProblem
 API_PREFIX = "/api/v1/designs"
 
 
+#: Largest page of stored cases.
+MAX_PAGE = 200
+#: Largest offset accepted: SQL offsets are 64-bit integers, and no store holds this many cases.
+MAX_OFFSET = 2**62
+
 @dataclass(frozen=True)
 class PreparedDesign:
     """A validated design request: the solver's problem and the request with its defaults filled."""

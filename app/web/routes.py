@@ -33,7 +33,7 @@ templates.env.filters.update(views.FILTERS)
 templates.env.globals.update(views.CONTEXT, G=G)
 
 router = APIRouter(include_in_schema=False)
-PAGE_SIZE, MAX_PAGE = 20, 200
+PAGE_SIZE = 20
 
 
 def report_url(design_id: str) -> str:
@@ -41,8 +41,8 @@ def report_url(design_id: str) -> str:
 
 
 @router.get("/", response_class=HTMLResponse)
-def list_page(request: Request, session: SessionDep, limit: int = Query(PAGE_SIZE, ge=1, le=MAX_PAGE),
-              offset: int = Query(0, ge=0)) -> Response:
+def list_page(request: Request, session: SessionDep, limit: int = Query(PAGE_SIZE, ge=1, le=designs.MAX_PAGE),
+              offset: int = Query(0, ge=0, le=designs.MAX_OFFSET)) -> Response:
     return templates.TemplateResponse(request, "list.html", {"page": designs.list_cases(session, limit, offset)})
 
 

@@ -15,7 +15,6 @@ from app.services.cords import catalog_for
 
 router = APIRouter(prefix="/designs", tags=["designs"], route_class=StrictJSONRoute)
 
-MAX_PAGE = 200
 
 
 @router.post("", status_code=201, response_model=DesignResponse, responses=problem_responses(413, 422, 503, 504),
@@ -31,8 +30,8 @@ async def create_design(body: DesignRequest, response: Response, session: Sessio
 
 
 @router.get("", response_model=DesignPage, summary="Stored design cases, newest first")
-def list_designs(session: SessionDep, limit: int = Query(20, ge=1, le=MAX_PAGE, description="Page size"),
-                 offset: int = Query(0, ge=0, description="Cases to skip")) -> dict[str, Any]:
+def list_designs(session: SessionDep, limit: int = Query(20, ge=1, le=designs.MAX_PAGE, description="Page size"),
+                 offset: int = Query(0, ge=0, le=designs.MAX_OFFSET, description="Cases to skip")) -> dict[str, Any]:
     return designs.list_cases(session, limit, offset)
 
 

@@ -141,3 +141,12 @@ def test_unknown_cord_id_names_its_position(client, design_body):
 def test_unknown_design_is_404(client):
     for suffix in ("", "/trajectory", "/plot.svg"):
         assert_problem(client.get(f"{URL}/nope{suffix}"), 404)
+
+
+def test_an_offset_beyond_sql_integers_is_a_422_naming_it(client):
+    # Found by schemathesis: SQLite cannot bind an offset past 64 bits (a 500 before).
+    answer = client.get(URL, params={"limit": 5, "offset": 2**70})
+    assert answer.status_code == 422
+    assert answer.headers["content-type"].startswith("application/problem+json")
+    assert [e["field"] for e in answer.json()["errors"]] == ["offset"]
+    assert client.get(URL, params={"limit": 5, "offset": 2**62}).status_code == 200
