@@ -13,11 +13,12 @@ balance of the paper (eq. 18–23) comes out of the same integration.
 
 from __future__ import annotations
 
-import threading
+from typing import Callable
 
 import casadi as ca
 
-from solver.forces import forces_at, parameter_count
+from solver.forces import Forces, forces_at, parameter_count
+from solver.per_thread import per_thread
 
 #: Outputs of the launch function, in order; each grid output has n_steps + 1 entries.
 GRID_OUTPUTS = ("time_s", "travel_m", "speed_m_s", "acceleration_m_s2", "cord_force_per_cord_n",
@@ -25,23 +26,31 @@ GRID_OUTPUTS = ("time_s", "travel_m", "speed_m_s", "acceleration_m_s2", "cord_fo
 END_OUTPUTS = ("thrust_work_j", "friction_work_j", "drag_work_j")
 
 
-def _rhs(state, p, segment_slots):
-    s, v = state[0], state[1]
-    f = forces_at(s, v, p, segment_slots)
-    return ca.vertcat(v, f.acceleration_m_s2, f.thrust_n * v, f.friction_n * v, f.drag_n * v), f
+def _physical_acceleration(forces: Forces):
+    return forces.acceleration_m_s2
 
 
-def trajectory_expressions(final_time_s, p, n_steps: int, segment_slots: int) -> dict[str, list]:
-    """RK4 trajectory from rest at s = 0 over ``[0, final_time_s]``, as lists of expressions."""
+def trajectory_expressions(final_time_s, p, n_steps: int, segment_slots: int,
+                           acceleration: Callable[[Forces], ca.SX] = _physical_acceleration) -> dict[str, list]:
+    """RK4 trajectory from rest at s = 0 over ``[0, final_time_s]``, as lists of expressions.
+
+    ``acceleration`` maps the forces at a state to the acceleration [m/s²]: the
+    physical ``net / m_eff`` unless a bound (:mod:`solver.sizing.reach`) asks otherwise.
+    """
     h = final_time_s / n_steps
     state = ca.SX.zeros(5)
     out = {name: [] for name in GRID_OUTPUTS}
+
+    def _rhs(x, p, segment_slots):
+        v = x[1]
+        f = forces_at(x[0], v, p, segment_slots)
+        return ca.vertcat(v, acceleration(f), f.thrust_n * v, f.friction_n * v, f.drag_n * v), f
 
     def record(i, x, f):
         out["time_s"].append(i * h)
         out["travel_m"].append(x[0])
         out["speed_m_s"].append(x[1])
-        out["acceleration_m_s2"].append(f.acceleration_m_s2)
+        out["acceleration_m_s2"].append(acceleration(f))
         out["cord_force_per_cord_n"].append(f.cord_force_per_cord_n)
         out["normal_force_n"].append(f.normal_n)
         out["strain"].append(f.strain)
@@ -61,22 +70,12 @@ def trajectory_expressions(final_time_s, p, n_steps: int, segment_slots: int) ->
     return out
 
 
-_local = threading.local()
-
-
+@per_thread
 def launch_function(n_steps: int, segment_slots: int) -> ca.Function:
     """CasADi function ``(t_F, p) -> grid outputs..., end outputs...`` (cached per thread)."""
-    cache = getattr(_local, "functions", None)
-    if cache is None:
-        cache = _local.functions = {}
-    key = (n_steps, segment_slots)
-    if key not in cache:
-        t_final = ca.SX.sym("t_final")
-        p = ca.SX.sym("p", parameter_count(segment_slots))
-        ex = trajectory_expressions(t_final, p, n_steps, segment_slots)
-        names = GRID_OUTPUTS + END_OUTPUTS
-        cache[key] = ca.Function(
-            f"launch_{n_steps}_{segment_slots}", [t_final, p], [ca.vertcat(*ex[n]) for n in names],
-            ["t_final", "p"], list(names),
-        )
-    return cache[key]
+    t_final = ca.SX.sym("t_final")
+    p = ca.SX.sym("p", parameter_count(segment_slots))
+    ex = trajectory_expressions(t_final, p, n_steps, segment_slots)
+    names = GRID_OUTPUTS + END_OUTPUTS
+    return ca.Function(f"launch_{n_steps}_{segment_slots}", [t_final, p], [ca.vertcat(*ex[n]) for n in names],
+                       ["t_final", "p"], list(names))

@@ -8,7 +8,6 @@ rail end. Configurations that cannot launch raise :class:`LaunchError`.
 from __future__ import annotations
 
 import math
-import threading
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -17,6 +16,7 @@ import numpy as np
 from solver.config import G, Launch, LaunchError
 from solver.forces import forces_at, pack_parameters, parameter_count
 from solver.integrator import END_OUTPUTS, GRID_OUTPUTS, launch_function
+from solver.per_thread import per_thread
 
 #: RK4 steps of the reference simulation; the closed form is matched to ~1e-10 with it.
 DEFAULT_STEPS = 120
@@ -82,20 +82,13 @@ class LaunchResult:
     warnings: list[str] = field(default_factory=list)
 
 
-_local = threading.local()
-
-
+@per_thread
 def _force_function(segment_slots: int) -> ca.Function:
     """``(s, v, p) -> (net force [N], effective mass [kg])`` from the shared force model."""
-    cache = getattr(_local, "force_functions", None)
-    if cache is None:
-        cache = _local.force_functions = {}
-    if segment_slots not in cache:
-        s, v = ca.SX.sym("s"), ca.SX.sym("v")
-        p = ca.SX.sym("p", parameter_count(segment_slots))
-        f = forces_at(s, v, p, segment_slots)
-        cache[segment_slots] = ca.Function("net_force", [s, v, p], [f.net_n, f.effective_mass_kg])
-    return cache[segment_slots]
+    s, v = ca.SX.sym("s"), ca.SX.sym("v")
+    p = ca.SX.sym("p", parameter_count(segment_slots))
+    f = forces_at(s, v, p, segment_slots)
+    return ca.Function("net_force", [s, v, p], [f.net_n, f.effective_mass_kg])
 
 
 def check_elongation(launch: Launch) -> None:
@@ -163,7 +156,7 @@ def simulate(launch: Launch, n_steps: int = DEFAULT_STEPS,
     if launch_time_guess_s is not None:
         final_time = _newton_from_guess(fn, p, stroke, launch_time_guess_s)
     if final_time is None:
-        final_time = _find_launch_time(fn, p, stroke, linearised_launch_time(net0, net_end_static, stroke, m_eff))
+        final_time = find_launch_time(fn, p, stroke, linearised_launch_time(net0, net_end_static, stroke, m_eff))
     grid = dict(zip(GRID_OUTPUTS + END_OUTPUTS, (np.asarray(x).ravel() for x in fn(final_time, p))))
     return _result(launch, grid, final_time, m_eff, working_window, n_steps, compare_without_cord_mass)
 
@@ -210,7 +203,7 @@ def _newton_from_guess(fn: _LastCall, p: np.ndarray, stroke: float, guess: float
     return None
 
 
-def _find_launch_time(fn: _LastCall, p: np.ndarray, stroke: float, guess: float) -> float:
+def find_launch_time(fn: _LastCall, p: np.ndarray, stroke: float, guess: float) -> float:
     """The ``t_F`` with ``s(t_F) = L`` on the RK4 grid, bracketed first, then Newton."""
     horizon = 1.5 * guess
     for _ in range(40):

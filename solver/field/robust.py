@@ -40,7 +40,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import threading
 import time
 from dataclasses import dataclass, field
 from typing import Sequence
@@ -55,6 +54,7 @@ from solver.field.design import FieldDesign, invalid
 from solver.field.setting_chart import SettingChart, roller_setting, setting_chart, value_grid
 from solver.forces import CORD_MASS_FRACTION, INDEX, SCALAR_PARAMETERS, pack_parameters, parameter_count, strain_at
 from solver.integrator import trajectory_expressions
+from solver.per_thread import per_thread
 from solver.simulate import LaunchResult, linearised_launch_time, simulate
 from solver.sizing.nlp import MIN_START_ACCELERATION_G, NLP_STEPS, SUCCESS_STATUSES, segment_slots_for
 from solver.sizing.problem import ConstraintMargin, Objective, Requirements, SolverStats
@@ -509,18 +509,12 @@ class RobustNLP:
             objective=float(sol["f"]), iterations=int(stats.get("iter_count", -1)))
 
 
-_local = threading.local()
+_thread_nlp = per_thread(RobustNLP)
 
 
 def robust_nlp(scenario_count: int, segment_slots: int, n_steps: int = NLP_STEPS) -> RobustNLP:
     """The thread's robust NLP for this structure (built on first use, then reused)."""
-    cache = getattr(_local, "nlps", None)
-    if cache is None:
-        cache = _local.nlps = {}
-    key = (scenario_count, segment_slots, n_steps)
-    if key not in cache:
-        cache[key] = RobustNLP(scenario_count, segment_slots, n_steps)
-    return cache[key]
+    return _thread_nlp(scenario_count, segment_slots, n_steps)
 
 
 # -- the search --------------------------------------------------------------------------------------

@@ -45,7 +45,6 @@ temperature (°C is not a ratio scale).
 from __future__ import annotations
 
 import math
-import threading
 from dataclasses import dataclass
 
 import casadi as ca
@@ -56,6 +55,7 @@ from solver.config import G
 from solver.field.design import FieldDesign
 from solver.forces import INDEX, pack_parameters
 from solver.integrator import launch_function
+from solver.per_thread import per_thread
 from solver.simulate import simulate
 
 #: The parameters differentiated, in the order of the Jacobian's columns (after t_F).
@@ -153,9 +153,7 @@ class SensitivityReport:
                 "gravity_m_s2": G, "inputs": [s.to_dict() for s in self.inputs], "warnings": list(self.warnings)}
 
 
-_local = threading.local()
-
-
+@per_thread
 def sensitivity_function(n_steps: int, segment_slots: int) -> ca.Function:
     """Forward-mode AD of the simulator's launch function with ``1 + len(PARAMETERS)`` directions.
 
@@ -163,13 +161,7 @@ def sensitivity_function(n_steps: int, segment_slots: int) -> ca.Function:
     differentiated (CasADi ``Function.forward``), so the derivatives are those
     of the exact expressions it evaluates. Cached per thread and structure.
     """
-    cache = getattr(_local, "functions", None)
-    if cache is None:
-        cache = _local.functions = {}
-    key = (n_steps, segment_slots)
-    if key not in cache:
-        cache[key] = launch_function(n_steps, segment_slots).forward(1 + len(PARAMETERS))
-    return cache[key]
+    return launch_function(n_steps, segment_slots).forward(1 + len(PARAMETERS))
 
 
 def _jacobians(n_steps: int, segment_slots: int, t_final: float, p: np.ndarray):

@@ -14,7 +14,6 @@ over the force model of :mod:`solver.forces`: the physics of the simulator.
 
 from __future__ import annotations
 
-import threading
 from dataclasses import dataclass
 
 import casadi as ca
@@ -24,6 +23,7 @@ from catalog.curves import piecewise_cubic_antiderivative_symbolic, piecewise_cu
 from solver.config import G
 from solver.forces import INDEX, SCALAR_PARAMETERS, parameter_count, strain_at
 from solver.integrator import trajectory_expressions
+from solver.per_thread import per_thread
 
 #: RK4 steps of the NLP's launch. With the simulator's 200 steps the two agree
 #: to ~1e-6 relative; re-simulation checks every answer.
@@ -157,18 +157,12 @@ class SizingNLP:
         )
 
 
-_local = threading.local()
+_thread_nlp = per_thread(SizingNLP)
 
 
 def sizing_nlp(segment_slots: int, n_steps: int = NLP_STEPS) -> SizingNLP:
     """The thread's NLP for a curve with ``segment_slots`` segments (built on first use)."""
-    cache = getattr(_local, "nlps", None)
-    if cache is None:
-        cache = _local.nlps = {}
-    key = (n_steps, segment_slots)
-    if key not in cache:
-        cache[key] = SizingNLP(n_steps, segment_slots)
-    return cache[key]
+    return _thread_nlp(n_steps, segment_slots)
 
 
 def segment_slots_for(segment_count: int) -> int:

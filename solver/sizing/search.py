@@ -23,6 +23,7 @@ from solver.config import CordSet, G, Launch, LaunchError
 from solver.forces import CORD_MASS_FRACTION, pack_parameters
 from solver.simulate import LaunchResult, linearised_launch_time, simulate
 from solver.sizing.nlp import EXTRA, EXTRA_PARAMETERS, sizing_nlp, segment_slots_for
+from solver.sizing.reach import set_cannot_reach
 from solver.sizing.problem import (ConstraintMargin, DesignCandidate, DesignChoice, DesignOutcome, DesignProblem,
                                    Objective, SolverStats)
 from solver.sizing.space import (CordSpace, LaunchDemand, build_space, launch_demand,
@@ -40,6 +41,9 @@ STRAIN_BACKOFF = 2e-7
 COMFORTABLE_ENERGY_RATIO = 1.3
 #: RK4 steps of the screening simulation.
 SCREEN_STEPS = 40
+#: A set is out when its exit-speed bound falls this far (relative) below the requirement:
+#: far more than the bound's integration error on the simulator's grid.
+REACH_BOUND_RTOL = 1e-6
 #: A constraint counts as binding when its relative margin is below this [-].
 BINDING_RTOL = 1e-3
 
@@ -262,13 +266,26 @@ class SizingRun:
         if n * space.max_net_energy_per_cord_j >= COMFORTABLE_ENERGY_RATIO * self.demand.estimate_j:
             return True
         launch = self._launch(space, n, space.strongest_length_m, space.strongest_roller_m)
+        strongest_speed = 0.0
         try:
             # A coarse grid is enough for a yes/no that the NLP settles either way.
             result = simulate(launch, n_steps=SCREEN_STEPS, compare_without_cord_mass=False)
             if result.exit_speed_m_s >= self.required_speed and result.peak_acceleration_g <= a_max:
                 return True
+            strongest_speed = result.exit_speed_m_s
         except LaunchError:
             pass
+        if strongest_speed < self.required_speed:
+            rail = self.problem.rail
+            bound = set_cannot_reach(lambda b, d: self._launch(space, n, b, d), space.window, space.length_range_m,
+                                     rail.cord_path_length_m, rail.roller_travel_m, self.required_speed,
+                                     strongest_speed, REACH_BOUND_RTOL)
+            if bound is not None:
+                self.rejections.append(f"{space.cord.id} × {n}: no setting reaches {self.required_speed:.2f} m/s "
+                                       f"(the strongest, b = {launch.cords.length_m:.3f} m and roller "
+                                       f"{launch.roller_displacement_m:.3f} m, gives {strongest_speed:.2f} m/s; "
+                                       f"no setting exceeds {bound:.2f} m/s)")
+                return False
         _, sol = self.solve(space, n, Objective.MIN_PEAK_ACCELERATION, speed_required=False)
         if sol.success and sol.exit_speed_m_s < self.required_speed * (1 - VERIFY_RTOL):
             self.rejections.append(f"{space.cord.id} × {n}: reaches at most {sol.exit_speed_m_s:.2f} m/s "

@@ -22,6 +22,7 @@ from catalog.cord import Cord
 from catalog.curves import ForceCurve
 from solver.config import G, Rail, Vehicle
 from solver.forces import CORD_MASS_FRACTION
+from solver.sizing.reach import strongest_setting
 
 #: Points of the length grid on which stored-energy bounds are evaluated.
 LENGTH_GRID = 121
@@ -45,7 +46,7 @@ class CordSpace:
     max_net_energy_per_cord_j: float = 0.0
     min_energy_per_cord_j: float = 0.0
     lowest_start_strain: float = 0.0
-    #: the length and roller setting of the most net energy (the strongest setting of one cord) [m]
+    #: the setting that stretches the cords most all along the stroke (:func:`~solver.sizing.reach.strongest_setting`) [m]
     strongest_length_m: float = 0.0
     strongest_roller_m: float = 0.0
     #: (lengths [m], start strains [-], stored energy per cord [J], force per cord at the start [N]):
@@ -110,10 +111,8 @@ def build_space(cord: Cord, rail: Rail, requirements, fixed_length_m: float | No
     moving_mass = CORD_MASS_FRACTION * lengths * mass if include_cord_mass else 0.0 * lengths
     net = energy_top * (1 + GRID_SLACK) - 0.5 * moving_mass * required_speed_m_s**2
     net = np.where(energy_top > 0, net, -np.inf)
-    k = int(np.argmax(net))
-    space.max_net_energy_per_cord_j = float(net[k])
-    space.strongest_length_m = float(lengths[k])
-    space.strongest_roller_m = float(np.clip(((1 + top[k]) * lengths[k] - P0) / 2, 0.0, dmax))
+    space.max_net_energy_per_cord_j = float(np.max(net))
+    space.strongest_length_m, space.strongest_roller_m = strongest_setting((lo, hi), space.length_range_m, P0, dmax)
     space.start_table = _start_table(curve, lengths[::3], L, P0, dmax, lo, hi)
     space.min_energy_per_cord_j = float(np.min(energy_bottom)) * (1 - GRID_SLACK)
     space.lowest_start_strain = float(np.min(bottom + L / lengths))
