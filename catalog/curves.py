@@ -99,6 +99,9 @@ class ForceCurve:
         full = cf[:, 0] * widths + cf[:, 1] * widths**2 / 2 + cf[:, 2] * widths**3 / 3 + cf[:, 3] * widths**4 / 4
         # Derived once: ∫F dε up to each break point, and plain lists for the scalar fast path.
         object.__setattr__(self, "_cumulative", np.concatenate([[0.0], np.cumsum(full)]))
+        # The antiderivative's own coefficients, column by column for Horner's rule.
+        object.__setattr__(self, "_integral_columns", tuple(np.ascontiguousarray(cf[:, j] / (j + 1)) for j in range(4)))
+        object.__setattr__(self, "_columns", tuple(np.ascontiguousarray(cf[:, j]) for j in range(4)))
         object.__setattr__(self, "_bp_list", bp.tolist())
         object.__setattr__(self, "_cf_list", cf.tolist())
 
@@ -173,6 +176,15 @@ class ForceCurve:
         k = np.clip(np.searchsorted(self.breakpoints, eps, side="right") - 1, 0, self.segment_count - 1)
         return k, eps - self.breakpoints[k]
 
+    def _checked_segments(self, strain) -> tuple[np.ndarray, np.ndarray]:
+        """Segment index and offset of each strain; raises if any lies outside the data."""
+        eps = np.asarray(strain, dtype=float)
+        lo, hi = float(eps.min()), float(eps.max())
+        self.check_range(lo)
+        self.check_range(hi)
+        # Inside the data only rounding can leave the range: searchsorted's clip covers it.
+        return self._segments(eps)
+
     def _scalar_segment(self, strain: float) -> tuple[list[float], float, int]:
         self.check_range(strain)
         bp = self._bp_list
@@ -185,14 +197,9 @@ class ForceCurve:
         if isinstance(strain, (float, int)):
             c, h, _ = self._scalar_segment(float(strain))
             return c[0] + h * (c[1] + h * (c[2] + h * c[3]))
-        eps = np.asarray(strain, dtype=float)
-        lo, hi = float(np.min(eps)), float(np.max(eps))
-        self.check_range(lo)
-        self.check_range(hi)
-        eps_c = np.clip(eps, self.strain_min, self.strain_max)
-        k, h = self._segments(eps_c)
-        c = self.coefficients[k]
-        f = c[..., 0] + h * (c[..., 1] + h * (c[..., 2] + h * c[..., 3]))
+        k, h = self._checked_segments(strain)
+        c0, c1, c2, c3 = (column[k] for column in self._columns)
+        f = c0 + h * (c1 + h * (c2 + h * c3))
         return float(f) if np.ndim(strain) == 0 else f
 
     def stiffness_n(self, strain):
@@ -210,16 +217,9 @@ class ForceCurve:
         if isinstance(strain, (float, int)):
             c, h, k = self._scalar_segment(float(strain))
             return float(self._cumulative[k]) + h * (c[0] + h * (c[1] / 2 + h * (c[2] / 3 + h * c[3] / 4)))
-        eps = np.asarray(strain, dtype=float)
-        flat = np.atleast_1d(eps).ravel()
-        self.check_range(float(np.min(flat)))
-        self.check_range(float(np.max(flat)))
-        c = self.coefficients
-        cumulative = self._cumulative
-        k, h = self._segments(np.clip(flat, self.strain_min, self.strain_max))
-        ck = c[k]
-        part = ck[:, 0] * h + ck[:, 1] * h**2 / 2 + ck[:, 2] * h**3 / 3 + ck[:, 3] * h**4 / 4
-        out = (cumulative[k] + part).reshape(eps.shape)
+        k, h = self._checked_segments(strain)
+        a0, a1, a2, a3 = (column[k] for column in self._integral_columns)
+        out = self._cumulative[k] + h * (a0 + h * (a1 + h * (a2 + h * a3)))
         return float(out) if np.ndim(strain) == 0 else out
 
     def work_per_unit_length_n(self, strain_low: float, strain_high: float) -> float:

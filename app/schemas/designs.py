@@ -109,7 +109,9 @@ class Diagnosis(ResponseModel):
 class SolverStats(ResponseModel):
     candidates: int = Field(description="Cord × count pairs considered")
     pruned: int = Field(description="Of those, excluded by the analytic bounds")
-    nlp_solves: int
+    nlp_solves: int = Field(description="IPOPT solves")
+    nlp_certified: int = Field(0, description="Candidates whose NLP optimum was certified at a predicted vertex "
+                                              "(first-order KKT conditions with strict multipliers), without IPOPT")
     wall_time_ms: float = quantity(description="Solver wall time", unit="ms")
     timed_out: bool = Field(description="The search stopped at the time limit; the answer is the best found")
 

@@ -86,10 +86,10 @@ def diagnose(run) -> Diagnosis:
     # 5. Gentlest launch that does reach the speed, ignoring the acceleration limit.
     gentlest = None
     for space in usable:
-        for n in range(1, p.max_cords + 1):
-            cand = run._bounded(space, n, Objective.MIN_PEAK_ACCELERATION)
+        for cand in run._bounded(space, Objective.MIN_PEAK_ACCELERATION):
             if cand.pruned == "energy":
                 continue
+            n = cand.count
             design, _ = run.solve(space, n, Objective.MIN_PEAK_ACCELERATION,
                                   acceleration_limit_g=UNLIMITED_ACCELERATION_G)
             if design is not None:

@@ -25,9 +25,9 @@ from solver.forces import INDEX, SCALAR_PARAMETERS, parameter_count, strain_at
 from solver.integrator import trajectory_expressions
 from solver.per_thread import per_thread
 
-#: RK4 steps of the NLP's launch. With the simulator's 200 steps the two agree
+#: RK4 steps of the NLP's launch. With the simulator's 120 steps the two agree
 #: to ~1e-6 relative; re-simulation checks every answer.
-NLP_STEPS = 16
+NLP_STEPS = 12
 #: The peak-acceleration epigraph is imposed on every ACCEL_STRIDE-th grid point
 #: (both ends included): the peak is almost always at release, IPOPT's cost grows
 #: with the constraint count, and re-simulation on the fine grid checks the rest.
@@ -51,6 +51,14 @@ EXTRA = {name: i for i, name in enumerate(EXTRA_PARAMETERS)}
 MIN_START_ACCELERATION_G = 1e-3
 
 SUCCESS_STATUSES = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
+#: First of the constraint rows "acceleration − peak <= 0".
+PEAK_ROWS = 6
+#: Status of a solution certified by :meth:`SizingNLP.certify_vertex` rather than solved by IPOPT.
+CERTIFIED_STATUS = "Certified_KKT_Vertex"
+#: A constraint within this of its bound counts as active (and as met) at a candidate vertex.
+VERTEX_ACTIVE_TOL = 1e-8
+#: Multipliers smaller than this (relative to the objective's gradient) do not certify a vertex.
+VERTEX_MULTIPLIER_RTOL = 1e-9
 
 
 @dataclass
@@ -75,9 +83,10 @@ class NlpSolution:
 class SizingNLP:
     """IPOPT on the launch of one cord set; not thread-safe: one per thread (see :func:`sizing_nlp`)."""
 
-    def __init__(self, n_steps: int, segment_slots: int):
+    def __init__(self, n_steps: int, segment_slots: int, maximise_speed: bool = False):
         self.n_steps = n_steps
         self.segment_slots = segment_slots
+        self.maximise_speed = maximise_speed
         K = segment_slots
         x = ca.SX.sym("x", 4)
         b, d, t_final, peak_g = x[0], x[1], x[2], x[3]
@@ -103,10 +112,14 @@ class SizingNLP:
         v_end = traj["speed_m_s"][-1]
         accel_g = ca.vertcat(*traj["acceleration_m_s2"][::ACCEL_STRIDE]) / G
 
-        objective = (E["weight_peak_acceleration"] * peak_g
-                     + E["weight_stored_energy"] * stored / E["energy_scale_j"]
-                     + E["weight_cord_mass"] * cords_mass / E["mass_scale_kg"]
-                     - E["weight_exit_speed"] * v_end / E["speed_scale_m_s"])
+        # Only the speed-maximising variant's objective needs the trajectory: the others'
+        # are closed-form in (b, d, z), which spares IPOPT a launch per objective evaluation.
+        if maximise_speed:
+            objective = -E["weight_exit_speed"] * v_end / E["speed_scale_m_s"]
+        else:
+            objective = (E["weight_peak_acceleration"] * peak_g
+                         + E["weight_stored_energy"] * stored / E["energy_scale_j"]
+                         + E["weight_cord_mass"] * cords_mass / E["mass_scale_kg"])
         constraints = ca.vertcat(
             (traj["travel_m"][-1] - stroke) / stroke,   # 0: reach the rail end at t_F
             v_end - E["required_speed_m_s"],            # 1: >= 0
@@ -114,36 +127,120 @@ class SizingNLP:
             eps_end,                                    # 3: >= window bottom
             start_force - E["rated_load_n"],            # 4: <= 0
             accel_g[0],                                 # 5: >= start threshold
-            accel_g - peak_g,                           # 6..: <= 0
+            accel_g - peak_g,                           # PEAK_ROWS..: <= 0
         )
         self.constraint_count = constraints.numel()
         self.accel_points = accel_g.numel()
         self._outputs = ca.Function("sizing_outputs", [x, p_launch, p_extra],
                                     [ca.vertcat(v_end, stored, ca.mmax(accel_g))])
-        nlp = {"x": x, "p": ca.vertcat(p_launch, p_extra), "f": objective, "g": constraints}
-        options = {
-            "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-            "ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-6, "ipopt.max_iter": 200,
-            # The start point comes from an energy estimate close to the optimum,
-            # so a small initial barrier saves about a third of the iterations.
-            "ipopt.mu_init": 1e-3, "ipopt.honor_original_bounds": "yes",
-            "ipopt.max_wall_time": 5.0,
-            "ipopt.warm_start_init_point": "no",
-            "error_on_fail": False,
-        }
-        self._solver = ca.nlpsol(f"sizing_{n_steps}_{K}", "ipopt", nlp, options)
+        # The rail-end conditions s(t_F) = L and v(t_F) = required, and their Jacobian in (t_F, b).
+        ends = ca.vertcat(constraints[0], constraints[1])
+        self._ends = ca.Function("sizing_ends", [x, p_launch, p_extra],
+                                 [ends, ca.jacobian(ends, ca.vertcat(t_final, b)), ca.mmax(accel_g)])
+        # What a first-order optimality check needs: constraints, their Jacobian, the objective's gradient.
+        self._kkt_parts = ca.Function("sizing_kkt_parts", [x, p_launch, p_extra],
+                                      [constraints, ca.jacobian(constraints, x), ca.gradient(objective, x),
+                                       objective])
+        self._nlp = {"x": x, "p": ca.vertcat(p_launch, p_extra), "f": objective, "g": constraints}
+        self._solvers: dict[bool, ca.Function] = {}
 
-    def solve(self, x0, lbx, ubx, p_launch, p_extra, window: tuple[float, float],
-              speed_required: bool = True, rated_known: bool = True) -> NlpSolution:
+    def _solver_for(self, near_optimum: bool) -> ca.Function:
+        """IPOPT for this NLP; built on first use for each kind of start point."""
+        if near_optimum not in self._solvers:
+            options = {
+                "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+                "ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-6, "ipopt.max_iter": 200,
+                "ipopt.honor_original_bounds": "yes", "ipopt.max_wall_time": 5.0,
+                "ipopt.warm_start_init_point": "no", "error_on_fail": False,
+                # From an energy estimate a small initial barrier saves about a third of the
+                # iterations; from a point that solves the active constraints already, a barrier
+                # near zero and a start left on its bounds save as many again.
+                "ipopt.mu_init": 1e-3,
+            }
+            if near_optimum:
+                options.update({"ipopt.mu_init": 1e-6, "ipopt.bound_push": 1e-8, "ipopt.bound_frac": 1e-8})
+            kind = ("speed_" if self.maximise_speed else "") + ("warm" if near_optimum else "cold")
+            self._solvers[near_optimum] = ca.nlpsol(f"sizing_{self.n_steps}_{self.segment_slots}_{kind}", "ipopt",
+                                                    self._nlp, options)
+        return self._solvers[near_optimum]
+
+    def rail_end(self, x, p_launch, p_extra) -> tuple[np.ndarray, np.ndarray, float]:
+        """``((s(t_F) − L)/L, v(t_F) − required)``, its Jacobian in ``(t_F, b)`` and the peak [g] at ``x``."""
+        ends, jac, peak = self._ends(x, p_launch, p_extra)
+        return np.asarray(ends).ravel(), np.asarray(jac), float(peak)
+
+    def _constraint_bounds(self, window: tuple[float, float], speed_required: bool, rated_known: bool):
         lo, hi = window
         inf = np.inf
         lbg = np.concatenate([[0.0, 0.0 if speed_required else -inf, -inf, lo, -inf, MIN_START_ACCELERATION_G],
                               np.full(self.accel_points, -inf)])
         ubg = np.concatenate([[0.0, inf, hi, inf, 0.0 if rated_known else inf, inf],
                               np.zeros(self.accel_points)])
+        return lbg, ubg
+
+    def certify_vertex(self, x, lbx, ubx, p_launch, p_extra, window: tuple[float, float],
+                       speed_required: bool = True, rated_known: bool = True) -> NlpSolution | None:
+        """The NLP's solution at ``x`` if ``x`` is a vertex that satisfies the KKT conditions, else None.
+
+        At a feasible point where exactly as many constraints and bounds are
+        active as there are variables, with linearly independent gradients,
+        the multipliers are the unique solution of ``∇f + Jₐᵀλ = 0``; if each
+        has the sign of its active side (strictly), ``x`` is a strict local
+        minimum: the first-order sufficient condition, which needs no
+        curvature. Used where :meth:`solve` would only confirm a start that
+        already solves the active constraints; anything else is left to IPOPT.
+        """
+        lbg, ubg = self._constraint_bounds(window, speed_required, rated_known)
+        g, jac, grad, f = (np.asarray(v) for v in self._kkt_parts(x, p_launch, p_extra))
+        g, grad, f = g.ravel(), grad.ravel(), float(f.ravel()[0])
+        # The epigraph variable's best value is the peak itself; g and f are linear in it.
+        x = np.array(x, dtype=float)
+        rise = float(np.max(g[PEAK_ROWS:])) if self.accel_points else 0.0
+        x[3] += rise
+        g[PEAK_ROWS:] -= rise
+        f += grad[3] * rise
+        lbx, ubx = np.asarray(lbx, dtype=float), np.asarray(ubx, dtype=float)
+        tol = VERTEX_ACTIVE_TOL
+        if np.any(g < lbg - tol) or np.any(g > ubg + tol) or np.any(x < lbx) or np.any(x > ubx):
+            return None
+        rows, sides = [], []          # active gradients and the sign each multiplier must have (0: free)
+        for i in range(len(g)):
+            if lbg[i] == ubg[i]:
+                rows.append(jac[i]), sides.append(0)
+            elif abs(g[i] - ubg[i]) <= tol:
+                rows.append(jac[i]), sides.append(+1)
+            elif abs(g[i] - lbg[i]) <= tol:
+                rows.append(jac[i]), sides.append(-1)
+        for j in range(len(x)):
+            if x[j] == ubx[j]:
+                rows.append(np.eye(len(x))[j]), sides.append(+1)
+            elif x[j] == lbx[j]:
+                rows.append(np.eye(len(x))[j]), sides.append(-1)
+        if len(rows) != len(x):
+            return None
+        active = np.array(rows)
+        if np.linalg.cond(active) > 1e10:
+            return None
+        lam = np.linalg.solve(active.T, -grad)
+        scale = max(float(np.max(np.abs(grad))), 1e-300)
+        if any(side * value <= VERTEX_MULTIPLIER_RTOL * scale for side, value in zip(sides, lam) if side):
+            return None
+        v_end, stored, peak = (float(v) for v in np.asarray(self._outputs(x, p_launch, p_extra)).ravel())
+        return NlpSolution(
+            success=True, return_status=CERTIFIED_STATUS,
+            cord_length_m=float(x[0]), roller_displacement_m=float(x[1]), launch_time_s=float(x[2]),
+            peak_acceleration_g=peak, exit_speed_m_s=v_end, stored_energy_j=stored,
+            objective=f, iterations=0, x=x,
+            lam_g=np.zeros(len(g)), lam_x=np.zeros(len(x)),
+        )
+
+    def solve(self, x0, lbx, ubx, p_launch, p_extra, window: tuple[float, float],
+              speed_required: bool = True, rated_known: bool = True, near_optimum: bool = False) -> NlpSolution:
+        lbg, ubg = self._constraint_bounds(window, speed_required, rated_known)
         p = np.concatenate([p_launch, p_extra])
-        sol = self._solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
-        stats = self._solver.stats()
+        solver = self._solver_for(near_optimum)
+        sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
+        stats = solver.stats()
         status = stats.get("return_status", "unknown")
         x = np.asarray(sol["x"]).ravel()
         v_end, stored, peak = (float(v) for v in np.asarray(self._outputs(x, p_launch, p_extra)).ravel())
@@ -160,9 +257,12 @@ class SizingNLP:
 _thread_nlp = per_thread(SizingNLP)
 
 
-def sizing_nlp(segment_slots: int, n_steps: int = NLP_STEPS) -> SizingNLP:
-    """The thread's NLP for a curve with ``segment_slots`` segments (built on first use)."""
-    return _thread_nlp(n_steps, segment_slots)
+def sizing_nlp(segment_slots: int, n_steps: int = NLP_STEPS, maximise_speed: bool = False) -> SizingNLP:
+    """The thread's NLP for a curve with ``segment_slots`` segments (built on first use).
+
+    ``maximise_speed`` gives the variant whose objective is the exit speed (diagnosis, reachability).
+    """
+    return _thread_nlp(n_steps, segment_slots, maximise_speed)
 
 
 def segment_slots_for(segment_count: int) -> int:

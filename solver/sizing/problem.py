@@ -132,7 +132,8 @@ class Diagnosis:
 class SolverStats:
     candidates: int = 0          # cord × count pairs considered
     pruned: int = 0              # of those, excluded by the analytic bounds
-    nlp_solves: int = 0
+    nlp_solves: int = 0          # IPOPT solves
+    nlp_certified: int = 0       # NLP optima certified at a predicted vertex (KKT), without IPOPT
     wall_time_ms: float = 0.0
     timed_out: bool = False
 

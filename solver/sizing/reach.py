@@ -25,7 +25,7 @@ from solver.config import Launch, LaunchError
 from solver.forces import CORD_MASS_FRACTION, pack_parameters, parameter_count
 from solver.integrator import trajectory_expressions
 from solver.per_thread import per_thread
-from solver.simulate import DEFAULT_STEPS, _LastCall, find_launch_time, linearised_launch_time
+from solver.simulate import _LastCall, find_launch_time, linearised_launch_time
 
 def strongest_setting(window: tuple[float, float], length_range_m: tuple[float, float],
                       cord_path_length_m: float, roller_travel_m: float) -> tuple[float, float]:
@@ -59,8 +59,14 @@ def _bound_function(segment_slots: int, n_steps: int) -> ca.Function:
                        [ca.vertcat(*ex[name]) for name in ("time_s", "travel_m", "speed_m_s")])
 
 
+#: RK4 steps of the comparison launch: its error (at most 5e-7 relative against 2000 steps on 30
+#: random requests) stays well below the margin
+#: a set must fall short by to be ruled out (see :data:`solver.sizing.search.REACH_BOUND_RTOL`).
+BOUND_STEPS = 60
+
+
 def exit_speed_upper_bound_m_s(strongest: Launch, length_range_m: tuple[float, float],
-                               n_steps: int = DEFAULT_STEPS) -> float:
+                               n_steps: int = BOUND_STEPS) -> float:
     """No setting of ``strongest``'s cord set with a length in ``length_range_m`` leaves the rail faster [m/s].
 
     ``strongest`` is the launch at :func:`strongest_setting` for that length

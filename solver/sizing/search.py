@@ -42,8 +42,13 @@ COMFORTABLE_ENERGY_RATIO = 1.3
 #: RK4 steps of the screening simulation.
 SCREEN_STEPS = 40
 #: A set is out when its exit-speed bound falls this far (relative) below the requirement:
-#: far more than the bound's integration error on the simulator's grid.
-REACH_BOUND_RTOL = 1e-6
+#: a hundred times the bound's integration error.
+REACH_BOUND_RTOL = 1e-5
+#: Newton steps, and tolerances on travel and speed (relative), of the edge start.
+EDGE_NEWTON_STEPS = 12
+EDGE_CLOSE_RTOL = 1e-5
+#: Lengths on which the edge start's energy estimate is tabulated.
+EDGE_ESTIMATE_POINTS = 16
 #: A constraint counts as binding when its relative margin is below this [-].
 BINDING_RTOL = 1e-3
 
@@ -71,6 +76,23 @@ def _rank_key(candidate: DesignCandidate) -> tuple[float, float]:
     return (candidate.objective_value, candidate.performance.peak_acceleration_g)
 
 
+#: The NLP's figures may differ from the re-simulation's by its grid error: rank them this much better.
+NLP_RANK_SLACK = 1e-4
+
+
+def _nlp_rank_key(objective: Objective, count: int, sol, space: CordSpace) -> tuple[float, float]:
+    """An optimistic :func:`_rank_key` from the NLP's own figures (before re-simulation)."""
+    better = 1 - NLP_RANK_SLACK
+    peak = sol.peak_acceleration_g * better
+    if objective is Objective.MIN_CORD_COUNT:
+        return (float(count), peak)
+    if objective is Objective.MIN_STORED_ENERGY:
+        return (sol.stored_energy_j * better, peak)
+    if objective is Objective.MIN_CORD_MASS:
+        return (count * sol.cord_length_m * space.mass_kg_per_m * better, peak)
+    return (peak, peak)
+
+
 class SizingRun:
     """One call of :func:`size_catapult`; holds the problem and what was learnt so far."""
 
@@ -94,6 +116,8 @@ class SizingRun:
         self.nlp_failures: list[str] = []
         self.massless: list[str] = []   # cords left out of a lightest-set search
         self.rejections: list[str] = []
+        #: (cord, count) -> exit speed of the strongest setting, where :meth:`gentlest_start` found it short [m/s]
+        self.strongest_speed_estimates: dict[tuple[str, int], float] = {}
 
     # -- time ----------------------------------------------------------------
     def elapsed_s(self) -> float:
@@ -114,8 +138,7 @@ class SizingRun:
                 self.notes.append(f"cord {space.cord.id}: no mass per metre known, left out of the lightest-set search")
                 self.massless.append(space.cord.id)
                 continue
-            for n in range(1, p.max_cords + 1):
-                out.append(self._bounded(space, n, objective))
+            out.extend(self._bounded(space, objective))
         return out
 
     def cannot_beat_peak(self, cand: "Candidate", threshold_g: float) -> bool:
@@ -136,36 +159,38 @@ class SizingRun:
                                                        p.include_cord_mass))
         return bound >= threshold_g
 
-    def _bounded(self, space: CordSpace, n: int, objective: Objective) -> Candidate:
+    def _bounded(self, space: CordSpace, objective: Objective) -> list[Candidate]:
+        """Every count of one cord, with its lower bound on the objective or the reason it is pruned."""
         p, demand = self.problem, self.demand
-        b_lo, b_hi = space.length_range_m
-        cord_mass_lb = CORD_MASS_FRACTION * n * b_lo * space.mass_kg_per_m if p.include_cord_mass else 0.0
+        counts = np.arange(1, p.max_cords + 1)
+        b_lo = space.length_range_m[0]
+        cord_mass_lb = CORD_MASS_FRACTION * counts * b_lo * space.mass_kg_per_m if p.include_cord_mass else 0 * counts
         energy_needed = demand.lower_bound_j + 0.5 * cord_mass_lb * self.required_speed**2
-        cand = Candidate(space, n, 0.0)
-        # Stored energy minus the cords' own kinetic energy, at the best length, must cover the rest.
-        if n * space.max_net_energy_per_cord_j < demand.lower_bound_j:
-            cand.pruned = "energy"
-            return cand
-        accel_lb = start_acceleration_lower_bound_g(space, n, p.vehicle, p.rail, demand, p.include_cord_mass)
-        if accel_lb > p.requirements.max_acceleration_g * (1 + VERIFY_RTOL):
-            cand.pruned = "acceleration"
-            return cand
+        accel_lb = start_acceleration_lower_bound_g(space, counts, p.vehicle, p.rail, demand, p.include_cord_mass)
         rated = space.cord.rated_load_n
-        if rated is not None:
-            lowest = float(space.curve.force_n(min(space.lowest_start_strain, space.curve.strain_max)))
-            if lowest > rated:
-                cand.pruned = "rated_load"
-                return cand
+        over_rated = rated is not None and float(
+            space.curve.force_n(min(space.lowest_start_strain, space.curve.strain_max))) > rated
         if objective is Objective.MIN_PEAK_ACCELERATION:
-            cand.bound = max(accel_lb, release_acceleration_lower_bound_g(space, n, p.vehicle, demand,
-                                                                           p.include_cord_mass))
+            bounds = np.maximum(accel_lb, release_acceleration_lower_bound_g(space, counts, p.vehicle, demand,
+                                                                             p.include_cord_mass))
         elif objective is Objective.MIN_CORD_COUNT:
-            cand.bound = float(n)
+            bounds = counts.astype(float)
         elif objective is Objective.MIN_STORED_ENERGY:
-            cand.bound = max(energy_needed, n * space.min_energy_per_cord_j)
+            bounds = np.maximum(energy_needed, counts * space.min_energy_per_cord_j)
         else:
-            cand.bound = n * b_lo * space.mass_kg_per_m
-        return cand
+            bounds = counts * b_lo * space.mass_kg_per_m
+        out = []
+        for i, n in enumerate(counts):
+            cand = Candidate(space, int(n), float(bounds[i]))
+            # Stored energy minus the cords' own kinetic energy, at the best length, must cover the rest.
+            if n * space.max_net_energy_per_cord_j < demand.lower_bound_j:
+                cand.pruned, cand.bound = "energy", 0.0
+            elif accel_lb[i] > p.requirements.max_acceleration_g * (1 + VERIFY_RTOL):
+                cand.pruned, cand.bound = "acceleration", 0.0
+            elif over_rated:
+                cand.pruned, cand.bound = "rated_load", 0.0
+            out.append(cand)
+        return out
 
     # -- one candidate ---------------------------------------------------------
     def start_point(self, space: CordSpace, n: int, objective: Objective) -> np.ndarray:
@@ -212,17 +237,12 @@ class SizingRun:
         t0 = linearised_launch_time(max(net0, 1e-3), net_end, L, float(m_eff[idx]) if np.ndim(m_eff) else m_eff)
         return np.array([b0, d0, t0, max(float(peak[idx]), 0.1)])
 
-    def solve(self, space: CordSpace, n: int, objective: Objective, *, speed_required: bool = True,
-              acceleration_limit_g: float | None = None) -> tuple[DesignCandidate | None, "object"]:
-        """NLP for one (cord, count), then its verification. Returns (candidate or None, NLP solution)."""
-        p = self.problem
-        req = p.requirements
+    def nlp_inputs(self, space: CordSpace, n: int, objective: Objective, speed_required: bool = True):
+        """(the thread's NLP for this curve, launch parameters, extra parameters) of one (cord, count)."""
         slots = segment_slots_for(space.curve.segment_count)
-        nlp = sizing_nlp(slots)
-        b_lo, b_hi = space.length_range_m
-        x0 = self.start_point(space, n, objective)
-        launch = self._launch(space, n, x0[0], min(x0[1], p.rail.roller_travel_m))
-        p_launch = pack_parameters(launch, slots)
+        b_lo = space.length_range_m[0]
+        # The NLP's own decision replaces this launch's length and roller setting.
+        launch = self._launch(space, n, space.strongest_length_m, space.strongest_roller_m)
         extra = np.zeros(len(EXTRA_PARAMETERS))
         extra[EXTRA["required_speed_m_s"]] = self.required_speed * (1 + BACKOFF)
         rated = space.cord.rated_load_n
@@ -240,16 +260,125 @@ class SizingRun:
             extra[EXTRA["weight_peak_acceleration"]] = 1e-4
         else:
             extra[EXTRA["weight_peak_acceleration"]] = 1.0
+        return sizing_nlp(slots, maximise_speed=not speed_required), pack_parameters(launch, slots), extra
+
+    def gentlest_start(self, space: CordSpace, n: int, objective: Objective) -> np.ndarray | None:
+        """A start on the edge where the gentlest launch usually lies, or None when there is none.
+
+        At a given start strain, a longer cord with the roller further back
+        pulls the same at release but keeps more strain all along the stroke,
+        so the gentlest launch tends to have the roller at the strongest
+        setting's and the longest cord that still reaches the required speed.
+        A Newton iteration in (t_F, b) on the NLP's own grid finds that cord
+        length; None when this edge cannot reach the speed (or the objective
+        ranks by something else).
+        """
+        if objective not in (Objective.MIN_PEAK_ACCELERATION, Objective.MIN_CORD_COUNT):
+            return None
+        roller = space.strongest_roller_m
+        rail = self.problem.rail
+        lo, hi = space.window
+        # The lengths on this edge that keep the NLP's (backed-off) window.
+        b_top = max(space.strongest_length_m, (rail.cord_path_length_m + 2 * roller) / (1 + hi - STRAIN_BACKOFF))
+        b_hi = min(space.length_range_m[1],
+                   (rail.cord_path_length_m + 2 * roller - rail.stroke_m) / (1 + lo + STRAIN_BACKOFF))
+        if roller < rail.roller_travel_m or b_hi <= b_top:
+            return None
+        nlp, p_launch, extra = self.nlp_inputs(space, n, objective)
+        b = self._edge_length_estimate(space, n, roller, b_top, b_hi)
+        launch = self._launch(space, n, b, roller)
+        net0 = n * float(space.curve.force_n(launch.start_strain)) - self.demand.resist_at_rest_n
+        net_end = n * float(space.curve.force_n(launch.end_strain)) - self.demand.resist_at_rest_n
+        if net0 <= 0:
+            return None
+        moving_mass = launch.vehicle.mass_kg + (CORD_MASS_FRACTION * launch.cords.cords_mass_kg
+                                                if launch.include_cord_mass else 0.0)
+        x = np.array([b, roller, linearised_launch_time(net0, net_end, self.problem.rail.stroke_m, moving_mass), 0.0])
+        for _ in range(EDGE_NEWTON_STEPS):
+            ends, jac, peak = nlp.rail_end(x, p_launch, extra)
+            at_longest_with_speed = x[0] >= b_hi and ends[1] >= 0
+            if at_longest_with_speed:
+                step = np.array([-ends[0] / jac[0, 0], 0.0])   # the speed has margin: settle the time only
+            else:
+                try:
+                    step = np.linalg.solve(jac, -ends)
+                except np.linalg.LinAlgError:
+                    return None
+            # Newton converges quadratically: from this close, the step lands on the root.
+            close = abs(ends[0]) <= EDGE_CLOSE_RTOL and (at_longest_with_speed or
+                                                         abs(ends[1]) <= EDGE_CLOSE_RTOL * self.required_speed)
+            if x[0] <= b_top and step[1] < 0:
+                # Even the strongest setting falls short: note its exit speed (to first order in t_F).
+                self.strongest_speed_estimates[(space.cord.id, n)] = float(
+                    extra[EXTRA["required_speed_m_s"]] + ends[1] + jac[1, 0] * step[0])
+                return None
+            x[2] += step[0]
+            x[0] = min(max(x[0] + step[1], b_top), b_hi)
+            if not x[2] > 0:
+                return None
+            if close:
+                x[3] = peak * (1 + 10 * EDGE_CLOSE_RTOL)
+                return x if x[3] <= self.problem.requirements.max_acceleration_g * (1 - BACKOFF) else None
+        return None
+
+    def _edge_length_estimate(self, space: CordSpace, n: int, roller: float, b_top: float, b_hi: float) -> float:
+        """The length on the edge whose stored energy matches the launch's estimated need [m]."""
+        rail, curve = self.problem.rail, space.curve
+        lengths = np.linspace(b_top, b_hi, EDGE_ESTIMATE_POINTS)
+        start = np.clip((rail.cord_path_length_m + 2 * roller) / lengths - 1, curve.strain_min, curve.strain_max)
+        end = np.clip(start - rail.stroke_m / lengths, curve.strain_min, curve.strain_max)
+        surplus = n * lengths * (curve.antiderivative_n(start) - curve.antiderivative_n(end)) - self.demand.estimate_j
+        if self.problem.include_cord_mass:
+            surplus -= 0.5 * CORD_MASS_FRACTION * n * lengths * space.mass_kg_per_m * self.required_speed**2
+        short = np.flatnonzero(surplus < 0)
+        if short.size == 0:
+            return b_hi
+        k = int(short[0])
+        if k == 0:
+            return b_top
+        # Stored energy falls with length along the edge: interpolate the crossing.
+        return float(lengths[k - 1] + (lengths[k] - lengths[k - 1]) * surplus[k - 1] / (surplus[k - 1] - surplus[k]))
+        return None
+    def solve(self, space: CordSpace, n: int, objective: Objective, *, speed_required: bool = True,
+              acceleration_limit_g: float | None = None, start: np.ndarray | None = None,
+              rank_limit: tuple[float, float] | None = None) -> tuple[DesignCandidate | None, "object"]:
+        """NLP for one (cord, count), then its verification. Returns (candidate or None, NLP solution).
+
+        ``start`` is a point that already meets the rail-end conditions
+        (:meth:`gentlest_start`); without one IPOPT starts from the energy
+        estimate. A solution that ranks behind ``rank_limit`` (the last
+        design kept) is not verified: it could not be returned anyway.
+        """
+        p = self.problem
+        req = p.requirements
+        b_lo, b_hi = space.length_range_m
+        nlp, p_launch, extra = self.nlp_inputs(space, n, objective, speed_required)
+        x0 = start if start is not None else self.start_point(space, n, objective)
         a_limit = req.max_acceleration_g if acceleration_limit_g is None else acceleration_limit_g
         lbx = [b_lo, 0.0, 1e-4, 0.0]
         ubx = [b_hi, p.rail.roller_travel_m, max(20.0 * x0[2], 5.0), a_limit * (1 - BACKOFF)]
         x0 = np.clip(x0, lbx, ubx)
         lo, hi = space.window
-        sol = nlp.solve(x0, lbx, ubx, p_launch, extra, (lo + STRAIN_BACKOFF, hi - STRAIN_BACKOFF),
-                        speed_required=speed_required, rated_known=rated is not None)
-        self.stats.nlp_solves += 1
+        rated = space.cord.rated_load_n
+        window = (lo + STRAIN_BACKOFF, hi - STRAIN_BACKOFF)
+        sol = None
+        if start is not None:
+            # A start that solves the active constraints may already be the optimum: check before IPOPT.
+            sol = nlp.certify_vertex(x0, lbx, ubx, p_launch, extra, window, speed_required=speed_required,
+                                     rated_known=rated is not None)
+            self.stats.nlp_certified += sol is not None
+        if sol is None:
+            sol = nlp.solve(x0, lbx, ubx, p_launch, extra, window, speed_required=speed_required,
+                            rated_known=rated is not None, near_optimum=start is not None)
+            self.stats.nlp_solves += 1
+        if not sol.success and start is not None:
+            # The edge was the wrong guess: start again from the energy estimate.
+            return self.solve(space, n, objective, speed_required=speed_required,
+                              acceleration_limit_g=acceleration_limit_g, rank_limit=rank_limit)
         if not sol.success:
             self.nlp_failures.append(f"{space.cord.id} × {n}: IPOPT {sol.return_status}")
+            return None, sol
+        if rank_limit is not None and _nlp_rank_key(objective, n, sol, space) > rank_limit:
             return None, sol
         b = float(np.clip(sol.cord_length_m, b_lo, b_hi))
         d = float(np.clip(sol.roller_displacement_m, 0.0, p.rail.roller_travel_m))
@@ -266,15 +395,17 @@ class SizingRun:
         if n * space.max_net_energy_per_cord_j >= COMFORTABLE_ENERGY_RATIO * self.demand.estimate_j:
             return True
         launch = self._launch(space, n, space.strongest_length_m, space.strongest_roller_m)
-        strongest_speed = 0.0
-        try:
-            # A coarse grid is enough for a yes/no that the NLP settles either way.
-            result = simulate(launch, n_steps=SCREEN_STEPS, compare_without_cord_mass=False)
-            if result.exit_speed_m_s >= self.required_speed and result.peak_acceleration_g <= a_max:
-                return True
-            strongest_speed = result.exit_speed_m_s
-        except LaunchError:
-            pass
+        strongest_speed = self.strongest_speed_estimates.get((space.cord.id, n))
+        if strongest_speed is None:
+            strongest_speed = 0.0
+            try:
+                # A coarse grid is enough for a yes/no that the NLP settles either way.
+                result = simulate(launch, n_steps=SCREEN_STEPS, compare_without_cord_mass=False)
+                if result.exit_speed_m_s >= self.required_speed and result.peak_acceleration_g <= a_max:
+                    return True
+                strongest_speed = result.exit_speed_m_s
+            except LaunchError:
+                pass
         if strongest_speed < self.required_speed:
             rail = self.problem.rail
             bound = set_cannot_reach(lambda b, d: self._launch(space, n, b, d), space.window, space.length_range_m,
@@ -333,8 +464,10 @@ class SizingRun:
             launch = self._launch(space, d.count, d.cord_length_m, d.roller_displacement_m)
             light = Launch(launch.vehicle, launch.rail, launch.cords, launch.roller_displacement_m,
                            include_cord_mass=False)
+            # Without the cords' moving mass the same work is done about sqrt(m / m_eff) faster.
+            guess = perf.launch_time_s * math.sqrt(launch.vehicle.mass_kg / perf.effective_mass_kg)
             perf.exit_speed_without_cord_mass_m_s = simulate(
-                light, compare_without_cord_mass=False, launch_time_guess_s=perf.launch_time_s).exit_speed_m_s
+                light, compare_without_cord_mass=False, launch_time_guess_s=guess).exit_speed_m_s
 
     @staticmethod
     def _tolerance(margin: ConstraintMargin) -> float:
@@ -426,9 +559,11 @@ def branch_and_bound(run: SizingRun, objective: Objective, keep: int) -> list[De
         if run.out_of_time():
             run.stats.timed_out = True
             break
-        if not run.speed_reachable(cand.space, cand.count):
+        start = run.gentlest_start(cand.space, cand.count, objective)
+        if start is None and not run.speed_reachable(cand.space, cand.count):
             continue
-        design, _ = run.solve(cand.space, cand.count, objective)
+        rank_limit = _rank_key(found[keep - 1]) if len(found) >= keep else None
+        design, _ = run.solve(cand.space, cand.count, objective, start=start, rank_limit=rank_limit)
         if design is not None:
             found.append(design)
             found.sort(key=_rank_key)

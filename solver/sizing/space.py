@@ -138,30 +138,30 @@ def _start_table(curve: ForceCurve, lengths: np.ndarray, L: float, P0: float, dm
     return lengths, start, np.where(valid, stored, -np.inf), np.where(valid, force, np.inf)
 
 
-def release_acceleration_lower_bound_g(space: CordSpace, count: int, vehicle: Vehicle, demand: "LaunchDemand",
-                                       include_cord_mass: bool) -> float:
+def release_acceleration_lower_bound_g(space: CordSpace, count, vehicle: Vehicle, demand: "LaunchDemand",
+                                       include_cord_mass: bool):
     """The gentlest release any setting of this set can have while storing the energy the launch needs [g].
 
     For each length, the smallest start strain whose window stores enough
     (the energy bound plus the cords' own kinetic energy) gives the least
     force at release; the force at the previous tabulated strain bounds it
-    from below. ``inf`` when no setting stores enough.
+    from below. ``inf`` when no setting stores enough. ``count`` may be an
+    array of counts (one bound each).
     """
+    counts = np.atleast_1d(np.asarray(count, dtype=float))
     lengths, _, stored, force = space.start_table
-    cords_mass = count * lengths * space.mass_kg_per_m if include_cord_mass else 0.0 * lengths
+    n = counts[:, None]                                                   # (counts, lengths)
+    cords_mass = n * lengths[None, :] * (space.mass_kg_per_m if include_cord_mass else 0.0)
     m_eff = vehicle.mass_kg + CORD_MASS_FRACTION * cords_mass
     need = demand.lower_bound_j + 0.5 * CORD_MASS_FRACTION * cords_mass * demand.required_speed_m_s**2
-    enough = count * stored >= need[:, None]
-    first = np.argmax(enough, axis=1)
-    any_enough = enough.any(axis=1)
-    if not np.any(any_enough):
-        return math.inf
-    rows = np.flatnonzero(any_enough)
-    below = np.maximum(first[rows] - 1, 0)
-    pull = count * force[rows, below]
-    accel = (pull - demand.resist_at_rest_n) / m_eff[rows] / G
+    enough = n[:, :, None] * stored[None, :, :] >= need[:, :, None]      # (counts, lengths, strains)
+    first = np.argmax(enough, axis=2)
+    below = np.maximum(first - 1, 0)
+    pull = n * np.take_along_axis(force[None, :, :].repeat(len(counts), axis=0), below[:, :, None], axis=2)[..., 0]
+    accel = np.where(enough.any(axis=2), (pull - demand.resist_at_rest_n) / m_eff / G, np.inf)
     # Between tabulated lengths the bound may dip slightly: keep a margin.
-    return float(np.min(accel)) * (1 - GRID_SLACK)
+    bounds = np.min(accel, axis=1) * (1 - GRID_SLACK)
+    return float(bounds[0]) if np.ndim(count) == 0 else bounds
 
 
 def _phi(curve: ForceCurve, strain):
@@ -228,21 +228,23 @@ def launch_demand(vehicle: Vehicle, rail: Rail, required_speed_m_s: float, max_s
     return LaunchDemand(v, lower, max(estimate, lower), resist)
 
 
-def start_acceleration_lower_bound_g(space: CordSpace, count: int, vehicle: Vehicle, rail: Rail,
+def start_acceleration_lower_bound_g(space: CordSpace, count, vehicle: Vehicle, rail: Rail,
                                      demand: LaunchDemand, include_cord_mass: bool,
-                                     energy_needed_j: float | None = None) -> float:
+                                     energy_needed_j: float | None = None):
     """No design with this cord and count releases the cradle more gently [g].
 
     At release the set pulls at least ``n·F(lowest start strain)``, and at
     least the cord work divided by the stroke (the force only falls along
     it), which is at least ``energy_needed_j`` (default: the launch's lower
-    bound; pass 0 for the cords' own force alone).
+    bound; pass 0 for the cords' own force alone). ``count`` may be an array.
     """
     if energy_needed_j is None:
         energy_needed_j = demand.lower_bound_j
+    n = np.asarray(count, dtype=float)
     b_max = space.length_range_m[1]
-    cords_mass = count * b_max * space.mass_kg_per_m if include_cord_mass else 0.0
+    cords_mass = n * b_max * space.mass_kg_per_m if include_cord_mass else 0.0 * n
     m_eff_max = vehicle.mass_kg + CORD_MASS_FRACTION * cords_mass
     eps = min(max(space.lowest_start_strain, space.curve.strain_min), space.curve.strain_max)
-    pull = max(count * float(space.curve.force_n(eps)), energy_needed_j / rail.stroke_m)
-    return max(pull - demand.resist_at_rest_n, 0.0) / m_eff_max / G
+    pull = np.maximum(n * float(space.curve.force_n(eps)), energy_needed_j / rail.stroke_m)
+    bounds = np.maximum(pull - demand.resist_at_rest_n, 0.0) / m_eff_max / G
+    return float(bounds) if np.ndim(count) == 0 else bounds

@@ -7,6 +7,7 @@ same database; a batch whose server was killed mid-way is finished by the next.
 from __future__ import annotations
 
 import copy
+import sqlite3
 import time
 from pathlib import Path
 
@@ -92,7 +93,10 @@ def test_batch_of_a_killed_server_is_finished_by_the_next(tmp_path):
             process.wait()
     assert 0 < state["done"] < state["total"]
     assert wait_gone(workers), "the killed server's solver workers must exit, not linger as orphans"
-    interrupted = [item["position"] for item in state["items"] if item["status"] == "running"]
+    # What the kill interrupted, read from the database itself: an item the last poll listed as
+    # running may have finished before the kill landed.
+    with sqlite3.connect(tmp_path / "killed.sqlite3") as db:
+        interrupted = [row[0] for row in db.execute("SELECT position FROM batch_items WHERE status = 'running'")]
     with live_server(url, log, workers=1) as (base, _):
         with httpx.Client(base_url=base, timeout=60) as http:
             finished = wait_done(http, location)

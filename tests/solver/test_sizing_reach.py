@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from solver.sizing.reach import exit_speed_upper_bound_m_s, set_cannot_reach, strongest_setting
-from solver.sizing.search import SizingRun
+from solver.sizing.search import REACH_BOUND_RTOL, SizingRun
 from tests.solver.test_sizing_bruteforce import bf, random_case, reference_request, service_problem
 
 GRID = 9
@@ -97,7 +97,7 @@ def test_a_set_ruled_out_has_no_setting_that_reaches_the_speed():
                     continue
                 bound = set_cannot_reach(lambda b, d: run._launch(space, count, b, d), space.window,
                                          space.length_range_m, rail.cord_path_length_m, rail.roller_travel_m,
-                                         run.required_speed, top.exit_speed_m_s if top.moving else 0.0, 1e-6)
+                                         run.required_speed, top.exit_speed_m_s if top.moving else 0.0, REACH_BOUND_RTOL)
                 if bound is None:
                     continue
                 ruled_out_sets += 1

@@ -33,7 +33,7 @@ def test_paper_rail_is_sized_with_sandow_18(paper_design):
     assert performance["required_speed_m_s"] == pytest.approx(1.15 * 18.7)
     assert 0.2 - 1e-6 <= performance["end_elongation"] and performance["start_elongation"] <= 0.8 + 1e-6
     assert {m["name"] for m in body["margins"]} >= {"exit_speed", "peak_acceleration"}
-    assert body["solver"]["nlp_solves"] >= 1
+    assert body["solver"]["nlp_solves"] + body["solver"]["nlp_certified"] >= 1
     assert body["request"]["search"]["cord_ids"] == ["sandow-18"]
     assert body["request"]["requirements"] == {"speed_margin": 0.15, "max_acceleration_g": 10.0,
                                                "min_elongation": 0.2, "max_elongation": 0.8}

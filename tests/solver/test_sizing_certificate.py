@@ -1,0 +1,86 @@
+"""Vertex certificates (SizingNLP.certify_vertex) against IPOPT on the same NLP.
+
+Where the edge start (SizingRun.gentlest_start) is certified as the NLP's
+optimum, IPOPT started from the energy estimate, far from it, must find the
+same design; points that are not KKT vertices must not be certified.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+
+from solver.sizing import Objective
+from solver.sizing.search import SizingRun
+from tests.solver.test_sizing_bruteforce import random_case, service_problem
+
+
+def test_every_certified_vertex_is_the_optimum_ipopt_finds():
+    certified = 0
+    for seed in range(40):
+        objective = "min_peak_acceleration" if seed % 3 else "min_cord_count"
+        problem = service_problem(random_case(7000 + seed, objective, fixed_length=seed % 5 == 0))
+        run = SizingRun(problem)
+        for space in (s for s in run.spaces if s.feasible):
+            for count in range(1, problem.max_cords + 1):
+                start = run.gentlest_start(space, count, problem.objective)
+                if start is None:
+                    continue
+                before = run.stats.nlp_certified
+                by_vertex, vertex_sol = run.solve(space, count, problem.objective, start=start)
+                if run.stats.nlp_certified == before:
+                    continue            # left to IPOPT: nothing to compare
+                certified += 1
+                by_ipopt, ipopt_sol = run.solve(space, count, problem.objective)
+                assert ipopt_sol.success, (seed, space.cord.id, count, ipopt_sol.return_status)
+                assert vertex_sol.objective == pytest.approx(ipopt_sol.objective, rel=1e-7), (seed, space.cord.id)
+                assert vertex_sol.cord_length_m == pytest.approx(ipopt_sol.cord_length_m, rel=1e-6)
+                assert vertex_sol.roller_displacement_m == pytest.approx(ipopt_sol.roller_displacement_m, abs=1e-6)
+                assert (by_vertex is None) == (by_ipopt is None)
+    assert certified >= 30      # the certificate is exercised, not skipped
+
+
+def _on_speed_edge(nlp, p_launch, extra, x):
+    """Newton in (t_F, b) at x's roller: a feasible point where only travel, speed and the peak are active."""
+    x = np.array(x, dtype=float)
+    for _ in range(30):
+        ends, jac, peak = nlp.rail_end(x, p_launch, extra)
+        if np.all(np.abs(ends) < 1e-12):
+            x[3] = peak
+            return x
+        dt, db = np.linalg.solve(jac, -ends)
+        x[0] += db
+        x[2] += dt
+    raise AssertionError("no edge point")
+
+
+def test_points_that_are_not_kkt_vertices_are_not_certified():
+    problem = service_problem(random_case(7002, "min_peak_acceleration", fixed_length=False))
+    run = SizingRun(problem)
+    tried = 0
+    for space in (s for s in run.spaces if s.feasible):
+        for count in range(1, problem.max_cords + 1):
+            start = run.gentlest_start(space, count, Objective.MIN_PEAK_ACCELERATION)
+            if start is None:
+                continue
+            nlp, p_launch, extra = run.nlp_inputs(space, count, Objective.MIN_PEAK_ACCELERATION)
+            lo, hi = space.window
+            lbx = [space.length_range_m[0], 0.0, 1e-4, 0.0]
+            ubx = [space.length_range_m[1], problem.rail.roller_travel_m, 10.0, 100.0]
+            window = (lo + 2e-7, hi - 2e-7)
+            certify = functools.partial(nlp.certify_vertex, lbx=lbx, ubx=ubx, p_launch=p_launch, p_extra=extra,
+                                        window=window, rated_known=space.cord.rated_load_n is not None)
+            if certify(start) is None:
+                continue            # not a vertex of this structure (a rated load, say): IPOPT's case
+            # Infeasible: a shorter cord at the same launch time misses the rail end.
+            off = np.clip(start * np.array([1 - 1e-3, 1, 1, 1]), lbx, ubx)
+            assert certify(off) is None
+            # Feasible but not a vertex: the roller off its stop, the length re-solved for the speed.
+            inside = start.copy()
+            inside[1] -= 0.02 * problem.rail.roller_travel_m
+            inside = _on_speed_edge(nlp, p_launch, extra, inside)
+            assert certify(inside) is None
+            tried += 1
+    assert tried > 0
