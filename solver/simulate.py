@@ -151,7 +151,7 @@ def simulate(launch: Launch, n_steps: int = DEFAULT_STEPS,
             net_force_n=net0,
         )
     net_end_static = float(net_fn(stroke, 0.0, p)[0])
-    fn = _LastCall(launch_function(n_steps, slots))
+    fn = LastCall(launch_function(n_steps, slots))
     final_time = None
     if launch_time_guess_s is not None:
         final_time = _newton_from_guess(fn, p, stroke, launch_time_guess_s)
@@ -171,7 +171,7 @@ def _stopped(travel, speed, stroke: float) -> LaunchError:
     )
 
 
-class _LastCall:
+class LastCall:
     """A launch function that remembers its last call: the search's final step is the answer's."""
 
     def __init__(self, fn: ca.Function):
@@ -186,7 +186,7 @@ class _LastCall:
         return self._out
 
 
-def _newton_from_guess(fn: _LastCall, p: np.ndarray, stroke: float, guess: float) -> float | None:
+def _newton_from_guess(fn: LastCall, p: np.ndarray, stroke: float, guess: float) -> float | None:
     """Newton on ``s(t_F) = L`` from a close guess; None if it does not converge cleanly."""
     tf = guess
     for _ in range(8):
@@ -203,7 +203,7 @@ def _newton_from_guess(fn: _LastCall, p: np.ndarray, stroke: float, guess: float
     return None
 
 
-def find_launch_time(fn: _LastCall, p: np.ndarray, stroke: float, guess: float) -> float:
+def find_launch_time(fn: LastCall, p: np.ndarray, stroke: float, guess: float) -> float:
     """The ``t_F`` with ``s(t_F) = L`` on the RK4 grid, bracketed first, then Newton."""
     horizon = 1.5 * guess
     for _ in range(40):

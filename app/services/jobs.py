@@ -151,8 +151,13 @@ def warm_up() -> dict[str, Any]:
         # The paper's Ø18 table (eq. 25): a three-point curve, the shape of the built-in catalogue's entries.
         cord = Cord(id="warm-up", loading=ForceCurve.from_points([0.2, 0.5, 0.8], [526.0, 820.0, 1114.0]),
                     diameter_mm=18.0)
-        size_catapult(DesignProblem(vehicle=paper_launch().vehicle, rail=Rail(5.0, 0.175, 14.5, 1.0),
-                                    stall_speed_m_s=18.7, cords=(cord,), alternatives=1))
+        from solver.sizing.problem import Objective
+
+        # The gentlest-launch search mostly certifies its candidates without IPOPT; the stored-energy
+        # objective always runs it, so both paths are built before the first request.
+        for objective in (Objective.MIN_PEAK_ACCELERATION, Objective.MIN_STORED_ENERGY):
+            size_catapult(DesignProblem(vehicle=paper_launch().vehicle, rail=Rail(5.0, 0.175, 14.5, 1.0),
+                                        stall_speed_m_s=18.7, cords=(cord,), objective=objective, alternatives=1))
         sized = True
         _warm_field_tools(cord)
     return {"pid": os.getpid(), "seconds": time.perf_counter() - started, "sizing_warmed": sized}

@@ -5,8 +5,13 @@ displacement [m], launch time [s] and an epigraph variable for the peak
 acceleration [g]. Everything that changes between candidates and requests
 (the vehicle, rail, the cord curve's coefficients, the count, the limits and
 the objective's weights) is a parameter, so the NLP is built once per process,
-thread and structure (grid steps, curve segments) and then called many times,
-warm-started from the last solution.
+thread and structure (grid steps, curve segments) and then called many times.
+
+IPOPT runs with one of two sets of options: from an estimate (a moderate
+initial barrier), or from a point that already meets the active constraints
+(a barrier near zero, the start left on its bounds). Such a point is first
+offered to :meth:`SizingNLP.certify_vertex`, which accepts it without IPOPT
+when the NLP's first-order sufficient conditions hold there.
 
 The launch is the RK4 single-shooting trajectory of :mod:`solver.integrator`
 over the force model of :mod:`solver.forces`: the physics of the simulator.

@@ -25,7 +25,7 @@ from solver.config import Launch, LaunchError
 from solver.forces import CORD_MASS_FRACTION, pack_parameters, parameter_count
 from solver.integrator import trajectory_expressions
 from solver.per_thread import per_thread
-from solver.simulate import _LastCall, find_launch_time, linearised_launch_time
+from solver.simulate import LastCall, find_launch_time, linearised_launch_time
 
 def strongest_setting(window: tuple[float, float], length_range_m: tuple[float, float],
                       cord_path_length_m: float, roller_travel_m: float) -> tuple[float, float]:
@@ -79,7 +79,7 @@ def exit_speed_upper_bound_m_s(strongest: Launch, length_range_m: tuple[float, f
     heaviest = vehicle.mass_kg + moving_per_m * length_range_m[1]
     slots = cords.curve.segment_count
     p = np.concatenate([pack_parameters(strongest, slots), [lightest, heaviest]])
-    fn = _LastCall(_bound_function(slots, n_steps))
+    fn = LastCall(_bound_function(slots, n_steps))
     stroke = rail.stroke_m
     # The cords' pull alone gives a time to start bracketing from.
     pull = cords.count * cords.force_scale * float(cords.curve.force_n(strongest.start_strain))

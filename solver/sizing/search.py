@@ -3,12 +3,17 @@
 1. For every cord, the feasible lengths and stored-energy bounds
    (:mod:`solver.sizing.space`); for every count, rigorous lower bounds on the
    energy needed and on the peak acceleration prune pairs that cannot work.
-2. The rest are solved best-bound first with the parametric NLP
-   (:mod:`solver.sizing.nlp`), started from an energy estimate on a small grid,
-   and pruned as soon as their bound cannot beat the designs already found.
-3. Each NLP answer is re-simulated by :func:`solver.simulate.simulate` on its
-   fine grid; an answer that breaks a requirement by more than
-   :data:`VERIFY_RTOL` is never returned as feasible.
+2. The rest are taken best-bound first and pruned as soon as their bound
+   cannot beat the designs already found. Sets that cannot reach the speed
+   are ruled out by an exit-speed bound (:mod:`solver.sizing.reach`).
+3. Each surviving (cord, count) is solved with the parametric NLP
+   (:mod:`solver.sizing.nlp`): for the gentlest launch the start is the
+   roller-stop edge point that meets the rail-end conditions, and where the
+   NLP's KKT conditions hold there at a vertex it is taken without IPOPT;
+   otherwise IPOPT is started from it or from an energy estimate.
+4. Each NLP answer that could be returned is re-simulated by
+   :func:`solver.simulate.simulate` on its fine grid; an answer that breaks a
+   requirement by more than :data:`VERIFY_RTOL` is never returned as feasible.
 """
 
 from __future__ import annotations
@@ -23,9 +28,9 @@ from solver.config import CordSet, G, Launch, LaunchError
 from solver.forces import CORD_MASS_FRACTION, pack_parameters
 from solver.simulate import LaunchResult, linearised_launch_time, simulate
 from solver.sizing.nlp import EXTRA, EXTRA_PARAMETERS, sizing_nlp, segment_slots_for
-from solver.sizing.reach import set_cannot_reach
 from solver.sizing.problem import (ConstraintMargin, DesignCandidate, DesignChoice, DesignOutcome, DesignProblem,
                                    Objective, SolverStats)
+from solver.sizing.reach import set_cannot_reach
 from solver.sizing.space import (CordSpace, LaunchDemand, build_space, launch_demand,
                                  release_acceleration_lower_bound_g, start_acceleration_lower_bound_g)
 
@@ -338,7 +343,7 @@ class SizingRun:
             return b_top
         # Stored energy falls with length along the edge: interpolate the crossing.
         return float(lengths[k - 1] + (lengths[k] - lengths[k - 1]) * surplus[k - 1] / (surplus[k - 1] - surplus[k]))
-        return None
+
     def solve(self, space: CordSpace, n: int, objective: Objective, *, speed_required: bool = True,
               acceleration_limit_g: float | None = None, start: np.ndarray | None = None,
               rank_limit: tuple[float, float] | None = None) -> tuple[DesignCandidate | None, "object"]:
@@ -366,7 +371,7 @@ class SizingRun:
             # A start that solves the active constraints may already be the optimum: check before IPOPT.
             sol = nlp.certify_vertex(x0, lbx, ubx, p_launch, extra, window, speed_required=speed_required,
                                      rated_known=rated is not None)
-            self.stats.nlp_certified += sol is not None
+            self.stats.nlp_certified += int(sol is not None)
         if sol is None:
             sol = nlp.solve(x0, lbx, ubx, p_launch, extra, window, speed_required=speed_required,
                             rated_known=rated is not None, near_optimum=start is not None)
