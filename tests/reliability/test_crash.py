@@ -100,6 +100,10 @@ def check_acknowledged(http: httpx.Client, acknowledged: dict[str, dict], seen: 
     return len(acknowledged) + len(succeeded)
 
 
+#: Batch items per kill: enough that a kill lands before the batch is done (an item takes ~20 ms).
+CASES_PER_KILL = 40
+
+
 def crash_runs(tmp_path, kills: int, cases: int, **env: str) -> dict:
     database, log = tmp_path / "crash.sqlite3", tmp_path / "server.log"
     location, acknowledged, seen = None, {}, []
@@ -126,17 +130,17 @@ def crash_runs(tmp_path, kills: int, cases: int, **env: str) -> dict:
 
 
 def test_killed_twice_mid_batch_then_finished(tmp_path):
-    outcome = crash_runs(tmp_path, kills=2, cases=30)
+    outcome = crash_runs(tmp_path, kills=2, cases=CASES_PER_KILL * 2)
     finished, interrupted = outcome["finished"], outcome["interrupted"]
     assert interrupted, "no item was running at a kill"
     assert outcome["acknowledged"], "the writer stored nothing before the kills"
-    assert finished["status"] == "succeeded" and finished["succeeded"] == 30
+    assert finished["status"] == "succeeded" and finished["succeeded"] == CASES_PER_KILL * 2
     for position in interrupted:                              # re-queued after each kill, run again
         assert finished["items"][position]["attempts"] >= 2
 
 
 def test_without_retries_interrupted_items_are_failed(tmp_path):
-    outcome = crash_runs(tmp_path, kills=1, cases=20, CATAPULT_BATCH_MAX_ATTEMPTS="1")
+    outcome = crash_runs(tmp_path, kills=1, cases=CASES_PER_KILL, CATAPULT_BATCH_MAX_ATTEMPTS="1")
     finished, interrupted = outcome["finished"], outcome["interrupted"]
     assert interrupted
     for item in finished["items"]:
@@ -149,5 +153,5 @@ def test_without_retries_interrupted_items_are_failed(tmp_path):
 
 @pytest.mark.slow
 def test_killed_five_times_mid_batch(tmp_path):
-    finished = crash_runs(tmp_path, kills=5, cases=60)["finished"]
-    assert finished["status"] == "succeeded" and finished["succeeded"] == 60
+    finished = crash_runs(tmp_path, kills=5, cases=CASES_PER_KILL * 5)["finished"]
+    assert finished["status"] == "succeeded" and finished["succeeded"] == CASES_PER_KILL * 5

@@ -76,7 +76,7 @@ def tabulated_cord(draw, index: int) -> Cord:
     mass = draw(st.one_of(st.none(), st.floats(0.02, 0.6)))
     rated = draw(st.one_of(st.none(), st.floats(float(forces[-1]) * 0.8, float(forces[-1]) * 3)))
     window_lo = draw(st.floats(lo, lo + 0.1))
-    window_hi = draw(st.floats(max(window_lo + 0.4, hi - 0.1), hi))
+    window_hi = draw(st.floats(min(max(window_lo + 0.4, hi - 0.1), hi), hi))   # rounding may put lo+0.4 past hi
     return Cord(id=f"gen-{index}", loading=loading, unloading=unloading, mass_kg_per_m=mass, rated_load_n=rated,
                 min_elongation=window_lo, max_elongation=window_hi, diameter_mm=draw(st.floats(5.0, 30.0)))
 
