@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
+from scipy.optimize import minimize_scalar
 
 from solver.config import G, Launch, LaunchError
 from solver.forces import forces_at, pack_parameters, parameter_count
@@ -158,7 +159,40 @@ def simulate(launch: Launch, n_steps: int = DEFAULT_STEPS,
     if final_time is None:
         final_time = find_launch_time(fn, p, stroke, linearised_launch_time(net0, net_end_static, stroke, m_eff))
     grid = dict(zip(GRID_OUTPUTS + END_OUTPUTS, (np.asarray(x).ravel() for x in fn(final_time, p))))
-    return _result(launch, grid, final_time, m_eff, working_window, n_steps, compare_without_cord_mass)
+    peak_g = peak_acceleration_between_grid_points(grid, lambda s, v: float(net_fn(s, v, p)[0]) / m_eff) / G
+    return _result(launch, grid, final_time, m_eff, peak_g, working_window, n_steps, compare_without_cord_mass)
+
+
+def peak_acceleration_between_grid_points(grid: dict, acceleration) -> float:
+    """The largest acceleration [m/s²] along the launch, between grid points too.
+
+    Where the peak is not at release (lift unloading the friction, say, puts a
+    kink mid-stroke), the largest grid value can miss it by a step's worth of
+    change. The states between the two neighbouring grid points are taken from
+    cubic Hermite interpolation of the RK4 solution (travel with speed as its
+    slope, speed with acceleration), and ``acceleration(s, v)`` from the force
+    model is maximised over them.
+    """
+    a = grid["acceleration_m_s2"]
+    k = int(np.argmax(a))
+    if k == 0:
+        # From rest the acceleration can only fall at first: thrust drops with speed, lift is still nil.
+        return float(a[0])
+    t, s, v = grid["time_s"], grid["travel_m"], grid["speed_m_s"]
+    last = len(t) - 1
+
+    def state(time: float) -> tuple[float, float]:
+        j = min(max(int(np.searchsorted(t, time)) - 1, 0), last - 1)
+        h = t[j + 1] - t[j]
+        x = (time - t[j]) / h
+        h00, h10, h01, h11 = 2 * x**3 - 3 * x**2 + 1, x**3 - 2 * x**2 + x, -2 * x**3 + 3 * x**2, x**3 - x**2
+        return (h00 * s[j] + h10 * h * v[j] + h01 * s[j + 1] + h11 * h * v[j + 1],
+                h00 * v[j] + h10 * h * a[j] + h01 * v[j + 1] + h11 * h * a[j + 1])
+
+    lo, hi = float(t[k - 1]), float(t[min(k + 1, last)])
+    best = minimize_scalar(lambda time: -acceleration(*state(time)), bounds=(lo, hi), method="bounded",
+                           options={"xatol": 1e-9 * float(t[-1])})
+    return max(float(a[k]), -float(best.fun))
 
 
 def _stopped(travel, speed, stroke: float) -> LaunchError:
@@ -244,7 +278,7 @@ def find_launch_time(fn: LastCall, p: np.ndarray, stroke: float, guess: float) -
     return tf
 
 
-def _result(launch: Launch, g: dict, final_time: float, m_eff: float,
+def _result(launch: Launch, g: dict, final_time: float, m_eff: float, peak_g: float,
             working_window, n_steps: int, compare_without_cord_mass: bool) -> LaunchResult:
     cords, vehicle, rail = launch.cords, launch.vehicle, launch.rail
     speed = g["speed_m_s"]
@@ -287,7 +321,7 @@ def _result(launch: Launch, g: dict, final_time: float, m_eff: float,
         launch_time_s=float(final_time),
         initial_acceleration_g=float(accel_g[0]),
         final_acceleration_g=float(accel_g[-1]),
-        peak_acceleration_g=float(np.max(accel_g)),
+        peak_acceleration_g=peak_g,
         start_elongation=eps0,
         end_elongation=eps_end,
         max_cord_force_n=float(np.max(g["cord_force_per_cord_n"])),

@@ -208,35 +208,38 @@ class SizingNLP:
         tol = VERTEX_ACTIVE_TOL
         if np.any(g < lbg - tol) or np.any(g > ubg + tol) or np.any(x < lbx) or np.any(x > ubx):
             return None
-        rows, sides = [], []          # active gradients and the sign each multiplier must have (0: free)
+        # Active rows: (constraint index, or −1 − variable index for a bound), gradient, sign its multiplier needs.
+        rows, gradients, sides = [], [], []
         for i in range(len(g)):
-            if lbg[i] == ubg[i]:
-                rows.append(jac[i]), sides.append(0)
-            elif abs(g[i] - ubg[i]) <= tol:
-                rows.append(jac[i]), sides.append(+1)
-            elif abs(g[i] - lbg[i]) <= tol:
-                rows.append(jac[i]), sides.append(-1)
+            side = (0 if lbg[i] == ubg[i] else +1 if abs(g[i] - ubg[i]) <= tol
+                    else -1 if abs(g[i] - lbg[i]) <= tol else None)
+            if side is not None:
+                rows.append(i), gradients.append(jac[i]), sides.append(side)
         for j in range(len(x)):
-            if x[j] == ubx[j]:
-                rows.append(np.eye(len(x))[j]), sides.append(+1)
-            elif x[j] == lbx[j]:
-                rows.append(np.eye(len(x))[j]), sides.append(-1)
+            side = +1 if x[j] == ubx[j] else -1 if x[j] == lbx[j] else None
+            if side is not None:
+                rows.append(-1 - j), gradients.append(np.eye(len(x))[j]), sides.append(side)
         if len(rows) != len(x):
             return None
-        active = np.array(rows)
+        active = np.array(gradients)
         if np.linalg.cond(active) > 1e10:
             return None
         lam = np.linalg.solve(active.T, -grad)
         scale = max(float(np.max(np.abs(grad))), 1e-300)
         if any(side * value <= VERTEX_MULTIPLIER_RTOL * scale for side, value in zip(sides, lam) if side):
             return None
+        lam_g, lam_x = np.zeros(len(g)), np.zeros(len(x))
+        for row, value in zip(rows, lam):
+            if row >= 0:
+                lam_g[row] = value
+            else:
+                lam_x[-1 - row] = value
         v_end, stored, peak = (float(v) for v in np.asarray(self._outputs(x, p_launch, p_extra)).ravel())
         return NlpSolution(
             success=True, return_status=CERTIFIED_STATUS,
             cord_length_m=float(x[0]), roller_displacement_m=float(x[1]), launch_time_s=float(x[2]),
             peak_acceleration_g=peak, exit_speed_m_s=v_end, stored_energy_j=stored,
-            objective=f, iterations=0, x=x,
-            lam_g=np.zeros(len(g)), lam_x=np.zeros(len(x)),
+            objective=f, iterations=0, x=x, lam_g=lam_g, lam_x=lam_x,
         )
 
     def solve(self, x0, lbx, ubx, p_launch, p_extra, window: tuple[float, float],

@@ -19,6 +19,7 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 from scipy.interpolate import PchipInterpolator
+from scipy.optimize import minimize_scalar
 
 from catalog.curves import ForceCurve
 from solver.config import CordSet, Launch, Rail, Thrust, Vehicle
@@ -88,6 +89,7 @@ class Reference:
     stored_energy_j: float
     peak_cord_force_per_cord_n: float
     lift_off_travel_m: float | None
+    peak_acceleration_m_s2: float
 
 
 def reference_launch(case: Case, include_cord_mass: bool | None = None,
@@ -156,7 +158,7 @@ def reference_launch(case: Case, include_cord_mass: bool | None = None,
     lifts_off.direction = -1
 
     sol = solve_ivp(rhs, (0.0, 20.0), [0.0] * 5, method="DOP853", rtol=1e-10, atol=1e-12,
-                    events=[reaches_end, lifts_off], dense_output=False)
+                    events=[reaches_end, lifts_off], dense_output=True)
     assert sol.status == 1 and sol.t_events[0].size == 1, f"reference did not reach the rail end: {sol.message}"
     assert np.all(sol.y[1][1:] > 0), "reference cradle stopped on the rail"
     y_end = sol.y_events[0][0]
@@ -164,6 +166,14 @@ def reference_launch(case: Case, include_cord_mass: bool | None = None,
     v_end = float(y_end[1])
     lift_off = float(sol.y_events[1][0][0]) if sol.t_events[1].size else None
     eps0, eps_end = strain(0.0), strain(L)
+    # Peak: a dense sample of the solution, then Brent's method around the best sample.
+    times = np.linspace(0.0, t_end, 20001)
+    samples = [acceleration(*sol.sol(t)[:2]) for t in times]
+    i = int(np.argmax(samples))
+    around = (times[max(i - 1, 0)], times[min(i + 1, len(times) - 1)])
+    refined = minimize_scalar(lambda t: -acceleration(*sol.sol(t)[:2]), bounds=around, method="bounded",
+                              options={"xatol": 1e-12})
+    peak = max(samples[i], -float(refined.fun))
     return Reference(
         exit_speed_m_s=v_end,
         launch_time_s=t_end,
@@ -175,6 +185,7 @@ def reference_launch(case: Case, include_cord_mass: bool | None = None,
         stored_energy_j=n * b * case.force_scale * float(pchip.integrate(eps_end, eps0)),
         peak_cord_force_per_cord_n=case.force_scale * float(np.max(pchip(np.linspace(eps_end, eps0, 2001)))),
         lift_off_travel_m=lift_off,
+        peak_acceleration_m_s2=peak,
     )
 
 
@@ -399,6 +410,31 @@ def test_lift_off_reported_where_the_reference_lifts_off(runs):
     largest_step_m = float(np.max(np.diff(result.trajectory.travel_m)))
     assert ref.lift_off_travel_m - 1e-9 <= result.lift_off_travel_m <= ref.lift_off_travel_m + largest_step_m
     assert_allclose(result.exit_speed_m_s, ref.exit_speed_m_s, rtol=RTOL)
+
+
+#: Found by the solver properties (make test-full): a light UAV whose lift unloads the rail mid-stroke,
+#: so the acceleration peaks at a kink between grid points, not at release.
+LIFT_PEAKS_MID_STROKE = Case(
+    name="lift_peaks_mid_stroke", uav_mass_kg=3.0, cradle_mass_kg=0.0, friction_coefficient=0.25,
+    thrust_static_n=0.0, thrust_zero_speed_m_s=None, wing_area_m2=2.0, drag_coefficient=0.0, lift_coefficient=1.0,
+    air_density_kg_m3=1.0, stroke_m=3.0, elevation_rad=0.0, cord_path_length_m=14.318181818181817,
+    roller_travel_m=0.0, roller_displacement_m=0.0, cord_count=1, cord_length_m=9.431816609848747,
+    cord_mass_kg_per_m=0.0357, force_scale=1.0, loading_strain=(0.2, 0.5, 0.8),
+    loading_force_n=(65.5, 102.1, 138.6), include_cord_mass=False)
+
+
+@pytest.mark.parametrize("case", CASES + [LIFT_PEAKS_MID_STROKE], ids=CASE_IDS + [LIFT_PEAKS_MID_STROKE.name])
+def test_peak_acceleration_matches_reference_between_grid_points(case):
+    result, ref = simulate(case.launch()), reference_launch(case)
+    assert_allclose(result.peak_acceleration_g, ref.peak_acceleration_m_s2 / G_M_S2, rtol=1e-6)
+
+
+def test_the_mid_stroke_peak_is_between_grid_points():
+    # Guards the case above: the largest grid value alone would be off by more than the tolerance.
+    result, ref = simulate(LIFT_PEAKS_MID_STROKE.launch()), reference_launch(LIFT_PEAKS_MID_STROKE)
+    grid_peak = float(np.max(result.trajectory.acceleration_g))
+    assert grid_peak < ref.peak_acceleration_m_s2 / G_M_S2 * (1 - 1e-5)
+    assert int(np.argmax(result.trajectory.acceleration_g)) > 0
 
 
 def test_no_lift_off_where_the_reference_keeps_contact(runs):

@@ -38,6 +38,11 @@ def test_every_certified_vertex_is_the_optimum_ipopt_finds():
                 assert vertex_sol.objective == pytest.approx(ipopt_sol.objective, rel=1e-7), (seed, space.cord.id)
                 assert vertex_sol.cord_length_m == pytest.approx(ipopt_sol.cord_length_m, rel=1e-6)
                 assert vertex_sol.roller_displacement_m == pytest.approx(ipopt_sol.roller_displacement_m, abs=1e-6)
+                # Multipliers of an active constraint match IPOPT's in sign (IPOPT may split one
+                # between a bound and a constraint that meet at the vertex).
+                for mine, theirs in ((vertex_sol.lam_g, ipopt_sol.lam_g), (vertex_sol.lam_x, ipopt_sol.lam_x)):
+                    big = np.abs(mine) > 1e-3 * np.max(np.abs(mine))
+                    assert np.all(np.sign(mine[big]) == np.sign(theirs[big])), (mine, theirs)
                 assert (by_vertex is None) == (by_ipopt is None)
     assert certified >= 30      # the certificate is exercised, not skipped
 
