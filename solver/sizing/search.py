@@ -392,9 +392,12 @@ class SizingRun:
     def speed_reachable(self, space: CordSpace, n: int) -> bool:
         """Whether this set can reach the required speed within the limits: a cheap look first.
 
-        The set's strongest setting is simulated; only if it falls short is the
-        question settled by an NLP maximising exit speed. This saves IPOPT's
-        slow proof of infeasibility on the main problem.
+        The set's strongest setting is simulated (or its speed taken from
+        :meth:`gentlest_start`); if it falls short, the exit-speed bound of
+        :func:`~solver.sizing.reach.set_cannot_reach` may rule the set out, and
+        only when that cannot decide is the question settled by an NLP
+        maximising exit speed. This saves IPOPT's slow proof of infeasibility
+        on the main problem.
         """
         a_max = self.problem.requirements.max_acceleration_g
         if n * space.max_net_energy_per_cord_j >= COMFORTABLE_ENERGY_RATIO * self.demand.estimate_j:
