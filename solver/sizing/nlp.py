@@ -136,16 +136,17 @@ class SizingNLP:
         )
         self.constraint_count = constraints.numel()
         self.accel_points = accel_g.numel()
-        self._outputs = ca.Function("sizing_outputs", [x, p_launch, p_extra],
-                                    [ca.vertcat(v_end, stored, ca.mmax(accel_g))])
+        figures = ca.vertcat(v_end, stored, ca.mmax(accel_g))
+        self._outputs = ca.Function("sizing_outputs", [x, p_launch, p_extra], [figures])
         # The rail-end conditions s(t_F) = L and v(t_F) = required, and their Jacobian in (t_F, b).
         ends = ca.vertcat(constraints[0], constraints[1])
         self._ends = ca.Function("sizing_ends", [x, p_launch, p_extra],
                                  [ends, ca.jacobian(ends, ca.vertcat(t_final, b)), ca.mmax(accel_g)])
-        # What a first-order optimality check needs: constraints, their Jacobian, the objective's gradient.
+        # What a first-order optimality check needs (constraints, their Jacobian, the objective and its
+        # gradient), and the figures of the answer it certifies.
         self._kkt_parts = ca.Function("sizing_kkt_parts", [x, p_launch, p_extra],
                                       [constraints, ca.jacobian(constraints, x), ca.gradient(objective, x),
-                                       objective])
+                                       objective, figures])
         self._nlp = {"x": x, "p": ca.vertcat(p_launch, p_extra), "f": objective, "g": constraints}
         self._solvers: dict[bool, ca.Function] = {}
 
@@ -196,7 +197,7 @@ class SizingNLP:
         already solves the active constraints; anything else is left to IPOPT.
         """
         lbg, ubg = self._constraint_bounds(window, speed_required, rated_known)
-        g, jac, grad, f = (np.asarray(v) for v in self._kkt_parts(x, p_launch, p_extra))
+        g, jac, grad, f, figures = (np.asarray(v) for v in self._kkt_parts(x, p_launch, p_extra))
         g, grad, f = g.ravel(), grad.ravel(), float(f.ravel()[0])
         # The epigraph variable's best value is the peak itself; g and f are linear in it.
         x = np.array(x, dtype=float)
@@ -234,7 +235,8 @@ class SizingNLP:
                 lam_g[row] = value
             else:
                 lam_x[-1 - row] = value
-        v_end, stored, peak = (float(v) for v in np.asarray(self._outputs(x, p_launch, p_extra)).ravel())
+        # None of the figures depends on the epigraph variable, so the shift of x[3] above leaves them.
+        v_end, stored, peak = (float(v) for v in figures.ravel())
         return NlpSolution(
             success=True, return_status=CERTIFIED_STATUS,
             cord_length_m=float(x[0]), roller_displacement_m=float(x[1]), launch_time_s=float(x[2]),

@@ -27,6 +27,13 @@ from solver.integrator import trajectory_expressions
 from solver.per_thread import per_thread
 from solver.simulate import LastCall, find_launch_time, linearised_launch_time
 
+
+def moving_cord_mass_per_m(launch: Launch) -> float:
+    """The cords' mass that moves with the cradle, per metre of un-stretched length [kg/m]."""
+    cords = launch.cords
+    return CORD_MASS_FRACTION * cords.count * cords.mass_kg_per_m if launch.include_cord_mass else 0.0
+
+
 def strongest_setting(window: tuple[float, float], length_range_m: tuple[float, float],
                       cord_path_length_m: float, roller_travel_m: float) -> tuple[float, float]:
     """(cord length [m], roller displacement [m]) that stretches the cords most at every point of the stroke.
@@ -74,7 +81,7 @@ def exit_speed_upper_bound_m_s(strongest: Launch, length_range_m: tuple[float, f
     comparison launch cannot start or stops on the rail.
     """
     cords, vehicle, rail = strongest.cords, strongest.vehicle, strongest.rail
-    moving_per_m = (CORD_MASS_FRACTION * cords.count * cords.mass_kg_per_m) if strongest.include_cord_mass else 0.0
+    moving_per_m = moving_cord_mass_per_m(strongest)
     lightest = vehicle.mass_kg + moving_per_m * length_range_m[0]
     heaviest = vehicle.mass_kg + moving_per_m * length_range_m[1]
     slots = cords.curve.segment_count
@@ -105,8 +112,7 @@ def set_cannot_reach(launch_at: Callable[[float, float], Launch], window: tuple[
     b_lo, b_hi = length_range_m
     b_top, d_top = strongest_setting(window, length_range_m, cord_path_length_m, roller_travel_m)
     strongest = launch_at(b_top, d_top)
-    cords, vehicle = strongest.cords, strongest.vehicle
-    moving_per_m = (CORD_MASS_FRACTION * cords.count * cords.mass_kg_per_m) if strongest.include_cord_mass else 0.0
+    vehicle, moving_per_m = strongest.vehicle, moving_cord_mass_per_m(strongest)
     split = b_lo
     if moving_per_m > 0:
         # A mass spread of a fraction g of the mass costs about g/2 in speed: half the shortfall.

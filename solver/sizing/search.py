@@ -30,7 +30,7 @@ from solver.simulate import LaunchResult, linearised_launch_time, simulate
 from solver.sizing.nlp import EXTRA, EXTRA_PARAMETERS, sizing_nlp, segment_slots_for
 from solver.sizing.problem import (ConstraintMargin, DesignCandidate, DesignChoice, DesignOutcome, DesignProblem,
                                    Objective, SolverStats)
-from solver.sizing.reach import set_cannot_reach
+from solver.sizing.reach import moving_cord_mass_per_m, set_cannot_reach
 from solver.sizing.space import (CordSpace, LaunchDemand, build_space, launch_demand,
                                  release_acceleration_lower_bound_g, start_acceleration_lower_bound_g)
 
@@ -296,8 +296,7 @@ class SizingRun:
         net_end = n * float(space.curve.force_n(launch.end_strain)) - self.demand.resist_at_rest_n
         if net0 <= 0:
             return None
-        moving_mass = launch.vehicle.mass_kg + (CORD_MASS_FRACTION * launch.cords.cords_mass_kg
-                                                if launch.include_cord_mass else 0.0)
+        moving_mass = launch.vehicle.mass_kg + moving_cord_mass_per_m(launch) * b
         x = np.array([b, roller, linearised_launch_time(net0, net_end, self.problem.rail.stroke_m, moving_mass), 0.0])
         for _ in range(EDGE_NEWTON_STEPS):
             ends, jac, peak = nlp.rail_end(x, p_launch, extra)

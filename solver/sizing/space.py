@@ -157,7 +157,7 @@ def release_acceleration_lower_bound_g(space: CordSpace, count, vehicle: Vehicle
     enough = n[:, :, None] * stored[None, :, :] >= need[:, :, None]      # (counts, lengths, strains)
     first = np.argmax(enough, axis=2)
     below = np.maximum(first - 1, 0)
-    pull = n * np.take_along_axis(force[None, :, :].repeat(len(counts), axis=0), below[:, :, None], axis=2)[..., 0]
+    pull = n * force[np.arange(len(lengths))[None, :], below]
     accel = np.where(enough.any(axis=2), (pull - demand.resist_at_rest_n) / m_eff / G, np.inf)
     # Between tabulated lengths the bound may dip slightly: keep a margin.
     bounds = np.min(accel, axis=1) * (1 - GRID_SLACK)
