@@ -14,7 +14,7 @@ Method
    temperature against the energy that scenario needs; the least release
    acceleration) prune pairs; the robust peak is at least the largest
    scenario bound, which orders the rest best-bound first.
-2. One multi-scenario NLP per pair (:class:`RobustNLP`), built once per
+2. One multi-scenario NLP per pair (:class:`solver.sizing.nlp.SizingNLP`, worst case), built once per
    process, thread and structure (scenario count, curve segments, steps)
    from the very :func:`solver.integrator.trajectory_expressions` and force
    model the simulator uses. Decision ``x = [b, d_1…d_K, t_F,1…t_F,K, z, e]``:
@@ -44,19 +44,15 @@ import time
 from dataclasses import dataclass, field
 from typing import Sequence
 
-import casadi as ca
 import numpy as np
 
 from catalog.cord import Cord
-from catalog.curves import piecewise_cubic_antiderivative_symbolic, piecewise_cubic_symbolic
 from solver.config import G, Rail, Thrust, Vehicle
 from solver.field.design import FieldDesign, invalid
 from solver.field.setting_chart import SettingChart, roller_setting, setting_chart, value_grid
-from solver.forces import CORD_MASS_FRACTION, INDEX, SCALAR_PARAMETERS, pack_parameters, parameter_count, strain_at
-from solver.integrator import trajectory_expressions
-from solver.per_thread import per_thread
+from solver.forces import CORD_MASS_FRACTION, pack_parameters
 from solver.simulate import LaunchResult, linearised_launch_time, simulate
-from solver.sizing.nlp import MIN_START_ACCELERATION_G, NLP_STEPS, SUCCESS_STATUSES, segment_slots_for
+from solver.sizing.nlp import WEIGHT, WEIGHT_PARAMETERS, WorstCaseSolution, segment_slots_for, worst_case_nlp
 from solver.sizing.problem import ConstraintMargin, Objective, Requirements, SolverStats
 from solver.sizing.search import (BACKOFF, STRAIN_BACKOFF, VERIFY_RTOL, VERIFY_STRAIN_TOL,
                                   launch_margins)
@@ -65,18 +61,8 @@ from solver.sizing.space import CordSpace, build_space, launch_demand, start_acc
 #: Most scenarios one request may have (masses × temperatures × thrust cases).
 MAX_SCENARIOS = 32
 
-#: Global parameters of the robust NLP, after the scenarios' launch parameters and required speeds.
-GLOBAL_PARAMETERS = (
-    "rated_load_n",          # per cord; unused when unknown
-    "weight_peak_acceleration",
-    "weight_stored_energy",
-    "weight_cord_mass",
-    "weight_roller",         # a small pull towards the least preload in every scenario
-    "energy_scale_j",
-    "mass_scale_kg",
-    "roller_scale_m",
-)
-GLOBAL = {name: i for i, name in enumerate(GLOBAL_PARAMETERS)}
+#: The thread's worst-case NLP for K scenarios and a curve's segment slots (built on first use).
+robust_nlp = worst_case_nlp
 
 #: Weight of the least-preload term (relative to the objective's own, which is ~1).
 ROLLER_WEIGHT = 1e-4
@@ -408,115 +394,6 @@ class RobustOutcome:
                 "solver": dataclasses.asdict(self.stats), "warnings": list(self.warnings)}
 
 
-# -- the multi-scenario NLP --------------------------------------------------------------------------
-
-@dataclass
-class RobustNlpSolution:
-    success: bool
-    return_status: str
-    cord_length_m: float
-    roller_displacement_m: np.ndarray
-    launch_time_s: np.ndarray
-    worst_peak_g: float
-    objective: float
-    iterations: int
-
-
-class RobustNLP:
-    """IPOPT on the launches of K scenarios sharing one cord set; one per thread (see :func:`robust_nlp`).
-
-    Parameters
-    ----------
-    scenario_count : int
-        K.
-    segment_slots : int
-        Curve segments the parameter vectors carry.
-    n_steps : int
-        RK4 steps of each scenario's launch.
-    """
-
-    def __init__(self, scenario_count: int, segment_slots: int, n_steps: int = NLP_STEPS):
-        K, S = scenario_count, segment_slots
-        self.scenario_count, self.segment_slots, self.n_steps = K, S, n_steps
-        n_launch = parameter_count(S)
-        x = ca.SX.sym("x", 2 * K + 3)
-        b, d, tf, z, e = x[0], x[1:K + 1], x[K + 1:2 * K + 1], x[2 * K + 1], x[2 * K + 2]
-        p_launch = ca.SX.sym("p_launch", n_launch, K)
-        p_speed = ca.SX.sym("p_speed", K)
-        p_global = ca.SX.sym("p_global", len(GLOBAL_PARAMETERS))
-        W = {name: p_global[i] for i, name in enumerate(GLOBAL_PARAMETERS)}
-        ib, idd = INDEX["cord_length_m"], INDEX["roller_displacement_m"]
-        assert idd == ib + 1
-        groups: list[list] = [[] for _ in range(8)]
-        cords_mass = None
-        for k in range(K):
-            pk = ca.vertcat(p_launch[:ib, k], b, d[k], p_launch[idd + 1:, k])
-            P = {name: pk[i] for i, name in enumerate(SCALAR_PARAMETERS)}
-            curve_p = pk[len(SCALAR_PARAMETERS):]
-            traj = trajectory_expressions(tf[k], pk, n_steps, S)
-            stroke = P["stroke_m"]
-            eps_start, eps_end = strain_at(0.0, pk), strain_at(stroke, pk)
-            scale = P["force_scale"]
-            start_force = scale * piecewise_cubic_symbolic(eps_start, curve_p, S)
-            stored = P["cord_count"] * b * scale * (piecewise_cubic_antiderivative_symbolic(eps_start, curve_p, S)
-                                                    - piecewise_cubic_antiderivative_symbolic(eps_end, curve_p, S))
-            accel_g = ca.vertcat(*traj["acceleration_m_s2"]) / G
-            if cords_mass is None:
-                cords_mass = P["cord_count"] * b * P["cord_mass_kg_per_m"]
-            groups[0].append((traj["travel_m"][-1] - stroke) / stroke)   # = 0
-            groups[1].append(traj["speed_m_s"][-1] - p_speed[k])          # >= 0
-            groups[2].append(eps_start)                                   # <= hi
-            groups[3].append(eps_end)                                     # >= lo
-            groups[4].append(start_force - W["rated_load_n"])             # <= 0 (if known)
-            groups[5].append(accel_g[0])                                  # >= start threshold
-            groups[6].append(accel_g - z)                                 # <= 0
-            groups[7].append(stored / W["energy_scale_j"] - e)            # <= 0
-        self.accel_points = n_steps + 1
-        constraints = ca.vertcat(*[ca.vertcat(*g) for g in groups])
-        objective = (W["weight_peak_acceleration"] * z + W["weight_stored_energy"] * e
-                     + W["weight_cord_mass"] * cords_mass / W["mass_scale_kg"]
-                     + W["weight_roller"] * ca.sum1(d) / (K * W["roller_scale_m"]))
-        p = ca.vertcat(ca.vec(p_launch), p_speed, p_global)
-        nlp = {"x": x, "p": p, "f": objective, "g": constraints}
-        options = {
-            "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-            "ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-6, "ipopt.max_iter": 300,
-            "ipopt.mu_init": 1e-2, "ipopt.honor_original_bounds": "yes",
-            "ipopt.max_wall_time": 10.0, "error_on_fail": False,
-        }
-        self._solver = ca.nlpsol(f"robust_{K}_{S}_{n_steps}", "ipopt", nlp, options)
-        self._peaks = ca.Function("robust_peaks", [x, p], [ca.mmax(ca.vertcat(*groups[6]) + z)])
-
-    def solve(self, x0, lbx, ubx, p_launch: np.ndarray, required_speeds: np.ndarray, p_global: np.ndarray,
-              window: tuple[float, float], rated_known: bool) -> RobustNlpSolution:
-        K, A = self.scenario_count, self.accel_points
-        lo, hi = window
-        inf = np.inf
-        lbg = np.concatenate([np.zeros(K), np.zeros(K), np.full(K, -inf), np.full(K, lo), np.full(K, -inf),
-                              np.full(K, MIN_START_ACCELERATION_G), np.full(K * A, -inf), np.full(K, -inf)])
-        ubg = np.concatenate([np.zeros(K), np.full(K, inf), np.full(K, hi), np.full(K, inf),
-                              np.zeros(K) if rated_known else np.full(K, inf), np.full(K, inf),
-                              np.zeros(K * A), np.zeros(K)])
-        p = np.concatenate([np.asarray(p_launch, dtype=float).T.ravel(), required_speeds, p_global])
-        sol = self._solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
-        stats = self._solver.stats()
-        status = stats.get("return_status", "unknown")
-        x = np.asarray(sol["x"]).ravel()
-        return RobustNlpSolution(
-            success=bool(stats.get("success", False)) and status in SUCCESS_STATUSES,
-            return_status=status, cord_length_m=float(x[0]), roller_displacement_m=x[1:K + 1].copy(),
-            launch_time_s=x[K + 1:2 * K + 1].copy(), worst_peak_g=float(self._peaks(x, p)),
-            objective=float(sol["f"]), iterations=int(stats.get("iter_count", -1)))
-
-
-_thread_nlp = per_thread(RobustNLP)
-
-
-def robust_nlp(scenario_count: int, segment_slots: int, n_steps: int = NLP_STEPS) -> RobustNLP:
-    """The thread's robust NLP for this structure (built on first use, then reused)."""
-    return _thread_nlp(scenario_count, segment_slots, n_steps)
-
-
 # -- the search --------------------------------------------------------------------------------------
 
 @dataclass
@@ -674,13 +551,13 @@ class RobustRun:
         x0[2 * K + 2] = 1.0
         return x0
 
-    def solve(self, cand: _Candidate) -> tuple[RobustDesign | None, RobustNlpSolution]:
+    def solve(self, cand: _Candidate) -> tuple[RobustDesign | None, WorstCaseSolution]:
         """The robust NLP for one (cord, count), then every scenario verified by simulation."""
         p = self.problem
         req = p.requirements
         cases, n, K = cand.cases, cand.count, len(cand.cases)
         slots = segment_slots_for(cand.cord.launch_curve().segment_count)
-        nlp = robust_nlp(K, slots)
+        nlp = worst_case_nlp(K, slots)
         x0 = self.start_point(cand)
         b_lo, b_hi = cases[0].space.length_range_m
         p_launch = np.column_stack([
@@ -688,27 +565,27 @@ class RobustRun:
         speeds = np.array([c.required_speed_m_s for c in cases]) * (1 + BACKOFF)
         rated = cand.cord.rated_load_n
         demand_scale = max(max(c.demand.estimate_j for c in cases), 1.0)
-        w = np.zeros(len(GLOBAL_PARAMETERS))
-        w[GLOBAL["rated_load_n"]] = rated if rated is not None else 0.0
-        w[GLOBAL["energy_scale_j"]] = demand_scale
-        w[GLOBAL["mass_scale_kg"]] = max(n * b_lo * (cand.cord.mass_kg_per_m or 0.0), 1e-3)
-        w[GLOBAL["roller_scale_m"]] = max(p.rail.roller_travel_m, 0.1)
-        w[GLOBAL["weight_roller"]] = ROLLER_WEIGHT
+        w = np.zeros(len(WEIGHT_PARAMETERS))
+        w[WEIGHT["rated_load_n"]] = rated if rated is not None else 0.0
+        w[WEIGHT["energy_scale_j"]] = demand_scale
+        w[WEIGHT["mass_scale_kg"]] = max(n * b_lo * (cand.cord.mass_kg_per_m or 0.0), 1e-3)
+        w[WEIGHT["roller_scale_m"]] = max(p.rail.roller_travel_m, 0.1)
+        w[WEIGHT["weight_roller"]] = ROLLER_WEIGHT
         if p.objective is Objective.MIN_STORED_ENERGY:
-            w[GLOBAL["weight_stored_energy"]] = 1.0
-            w[GLOBAL["weight_peak_acceleration"]] = 1e-4
+            w[WEIGHT["weight_stored_energy"]] = 1.0
+            w[WEIGHT["weight_peak_acceleration"]] = 1e-4
         elif p.objective is Objective.MIN_CORD_MASS:
-            w[GLOBAL["weight_cord_mass"]] = 1.0
-            w[GLOBAL["weight_peak_acceleration"]] = 1e-4
+            w[WEIGHT["weight_cord_mass"]] = 1.0
+            w[WEIGHT["weight_peak_acceleration"]] = 1e-4
         else:
-            w[GLOBAL["weight_peak_acceleration"]] = 1.0
+            w[WEIGHT["weight_peak_acceleration"]] = 1.0
         t_hi = max(20.0 * float(np.max(x0[K + 1:2 * K + 1])), 5.0)
         lbx = np.concatenate([[b_lo], np.zeros(K), np.full(K, 1e-4), [0.0, 0.0]])
         ubx = np.concatenate([[b_hi], np.full(K, p.rail.roller_travel_m), np.full(K, t_hi),
                               [req.max_acceleration_g * (1 - BACKOFF), 1e3]])
         x0 = np.clip(x0, lbx, ubx)
         lo, hi = cases[0].space.window
-        sol = nlp.solve(x0, lbx, ubx, p_launch, speeds, w, (lo + STRAIN_BACKOFF, hi - STRAIN_BACKOFF),
+        sol = nlp.solve_worst_case(x0, lbx, ubx, p_launch, speeds, w, (lo + STRAIN_BACKOFF, hi - STRAIN_BACKOFF),
                         rated is not None)
         self.stats.nlp_solves += 1
         if not sol.success:
@@ -717,7 +594,7 @@ class RobustRun:
         b = float(np.clip(sol.cord_length_m, b_lo, b_hi))
         return self.verify(cand, b, sol), sol
 
-    def verify(self, cand: _Candidate, b: float, sol: RobustNlpSolution) -> RobustDesign | None:
+    def verify(self, cand: _Candidate, b: float, sol: WorstCaseSolution) -> RobustDesign | None:
         """Every scenario's gentlest setting at length ``b``, re-simulated; None if any breaks a requirement."""
         p = self.problem
         settings = []
