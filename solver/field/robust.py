@@ -54,9 +54,9 @@ from solver.forces import CORD_MASS_FRACTION, pack_parameters
 from solver.simulate import LaunchResult, linearised_launch_time, simulate
 from solver.sizing.nlp import WEIGHT, WEIGHT_PARAMETERS, WorstCaseSolution, segment_slots_for, worst_case_nlp
 from solver.sizing.problem import ConstraintMargin, Objective, Requirements, SolverStats
-from solver.sizing.search import (BACKOFF, STRAIN_BACKOFF, VERIFY_RTOL, VERIFY_STRAIN_TOL,
-                                  launch_margins)
-from solver.sizing.space import CordSpace, build_space, launch_demand, start_acceleration_lower_bound_g
+from solver.sizing.search import (BACKOFF, STRAIN_BACKOFF, ScenarioSearch, branch_and_bound, breaks_text,
+                                  broken_margins, launch_margins, pruned_by_bounds)
+from solver.sizing.space import CordSpace, build_space, launch_demand
 
 #: Most scenarios one request may have (masses × temperatures × thrust cases).
 MAX_SCENARIOS = 32
@@ -417,17 +417,18 @@ class _Candidate:
     pruned: str | None = None             # "energy", "acceleration" or "rated_load"
     blame: Scenario | None = None         # the scenario whose bound pruned it
 
+    @property
+    def cord_id(self) -> str:
+        return self.cord.id
 
-class RobustRun:
-    """One call of :func:`size_robust`."""
+
+class RobustRun(ScenarioSearch):
+    """One call of :func:`size_robust`: the scenarios' cases, searched by
+    :func:`solver.sizing.search.branch_and_bound`."""
 
     def __init__(self, problem: RobustProblem, scenarios: Sequence[Scenario] | None = None):
-        self.problem = problem
+        super().__init__(problem)
         self.scenarios = tuple(problem.scenarios if scenarios is None else scenarios)
-        self.started = time.perf_counter()
-        self.stats = SolverStats()
-        self.notes: list[str] = []
-        self.rejections: list[str] = []
         self.cases: dict[str, list[_Case]] = {}
         self.blocked: dict[str, str] = {}
         self.considered: list[_Candidate] = []
@@ -451,12 +452,9 @@ class RobustRun:
                 case = cases[i]
                 case.demand = launch_demand(veh, p.rail, case.required_speed_m_s, v_max)
 
-    def out_of_time(self) -> bool:
-        limit = self.problem.time_limit_s
-        return limit is not None and time.perf_counter() - self.started > limit
-
     # -- candidates and bounds -------------------------------------------------------------------------
-    def candidates(self) -> list[_Candidate]:
+    def candidates(self, objective: Objective | None = None) -> list[_Candidate]:
+        """Every (cord, count), bounded over the scenarios (the objective is the problem's)."""
         p = self.problem
         out = []
         for cord in p.cords:
@@ -466,37 +464,40 @@ class RobustRun:
             if p.objective is Objective.MIN_CORD_MASS and not cord.mass_kg_per_m:
                 self.notes.append(f"cord {cord.id}: no mass per metre known, left out of the lightest-set search")
                 continue
-            for n in range(1, p.max_cords + 1):
-                out.append(self._bounded(cord, cases, n))
+            out.extend(self._bounded(cord, cases))
+        self.considered = out
         return out
 
-    def _bounded(self, cord: Cord, cases: list[_Case], n: int) -> _Candidate:
+    def _bounded(self, cord: Cord, cases: list[_Case]) -> list[_Candidate]:
+        """Every count of one cord: pruned by the first scenario whose bound excludes it, else bounded by
+        the worst scenario's."""
         p = self.problem
-        a_max = p.requirements.max_acceleration_g
-        cand = _Candidate(cord, cases, n, 0.0)
-        peak_lb = 0.0
-        need_lb = 0.0
-        for case in cases:
-            space, demand = case.space, case.demand
-            if n * space.max_net_energy_per_cord_j < demand.lower_bound_j:
-                cand.pruned, cand.blame = "energy", case.scenario
-                return cand
-            lb = start_acceleration_lower_bound_g(space, n, case.vehicle, p.rail, demand, p.include_cord_mass)
-            if lb > a_max * (1 + VERIFY_RTOL):
-                cand.pruned, cand.blame = "acceleration", case.scenario
-                return cand
-            if cord.rated_load_n is not None:
-                lowest = float(space.curve.force_n(min(space.lowest_start_strain, space.curve.strain_max)))
-                if lowest > cord.rated_load_n:
-                    cand.pruned, cand.blame = "rated_load", case.scenario
-                    return cand
-            peak_lb = max(peak_lb, lb)
-            need_lb = max(need_lb, demand.lower_bound_j, n * space.min_energy_per_cord_j)
+        counts = np.arange(1, p.max_cords + 1)
+        per_case = [pruned_by_bounds(case.space, counts, case.vehicle, p.rail, case.demand,
+                                     p.requirements.max_acceleration_g, p.include_cord_mass) for case in cases]
         b_lo = cases[0].space.length_range_m[0]
-        cand.bound = {Objective.MIN_PEAK_ACCELERATION: peak_lb, Objective.MIN_CORD_COUNT: float(n),
-                      Objective.MIN_STORED_ENERGY: need_lb,
-                      Objective.MIN_CORD_MASS: n * b_lo * (cord.mass_kg_per_m or 0.0)}[p.objective]
-        return cand
+        out = []
+        for i, n in enumerate(int(n) for n in counts):
+            cand = _Candidate(cord, cases, n, 0.0)
+            blamed = next(((reasons[i], case) for (reasons, _), case in zip(per_case, cases) if reasons[i]), None)
+            if blamed is not None:
+                cand.pruned, cand.blame = blamed[0], blamed[1].scenario
+            else:
+                peak_lb = max(0.0, *(float(lb[i]) for _, lb in per_case))
+                need_lb = max(0.0, *(max(case.demand.lower_bound_j, n * case.space.min_energy_per_cord_j)
+                                     for case in cases))
+                cand.bound = {Objective.MIN_PEAK_ACCELERATION: peak_lb, Objective.MIN_CORD_COUNT: float(n),
+                              Objective.MIN_STORED_ENERGY: need_lb,
+                              Objective.MIN_CORD_MASS: n * b_lo * (cord.mass_kg_per_m or 0.0)}[p.objective]
+            out.append(cand)
+        return out
+
+    def rank_key(self, design: RobustDesign) -> tuple[float, float]:
+        return (design.objective_value, design.worst_peak_acceleration_g)
+
+    def attempt(self, cand: _Candidate, objective: Objective, rank_limit=None) -> RobustDesign | None:
+        design, _ = self.solve(cand)
+        return design
 
     # -- one candidate ------------------------------------------------------------------------------------
     def start_point(self, cand: _Candidate) -> np.ndarray:
@@ -616,11 +617,9 @@ class RobustRun:
                                        f"re-simulation failed: {err}")
                 return None
             margins = _margins(p, case, launch, result)
-            broken = [m for m in margins if m.relative_margin < -(VERIFY_STRAIN_TOL if m.unit == "-" else VERIFY_RTOL)]
+            broken = broken_margins(margins)
             if broken:
-                self.rejections.append(f"{cand.cord.id} × {cand.count}: {case.scenario.label}: re-simulation breaks "
-                                       + ", ".join(f"{m.name} ({m.value:.6g} vs {m.limit:.6g} {m.unit})"
-                                                   for m in broken))
+                self.rejections.append(f"{cand.cord.id} × {cand.count}: {case.scenario.label}: " + breaks_text(broken))
                 return None
             settings.append(ScenarioSetting(case.scenario, case.force_scale, case.required_speed_m_s, d, set_by,
                                             result, margins))
@@ -658,37 +657,8 @@ def _margins(p: RobustProblem, case: _Case, launch, result: LaunchResult) -> lis
                           p.rail.roller_travel_m)
 
 
-def _rank(objective: Objective, design: RobustDesign) -> tuple[float, float]:
-    return (design.objective_value, design.worst_peak_acceleration_g)
-
-
-def _cannot_enter(objective: Objective, bound: float, threshold: float) -> bool:
-    if objective is Objective.MIN_CORD_COUNT:
-        return bound > threshold
-    return bound >= threshold * (1 - 1e-9)
-
-
 def _search(run: RobustRun, keep: int) -> list[RobustDesign]:
-    objective = run.problem.objective
-    candidates = run.candidates()
-    run.considered = candidates
-    run.stats.candidates += len(candidates)
-    live = [c for c in candidates if c.pruned is None]
-    run.stats.pruned += len(candidates) - len(live)
-    live.sort(key=lambda c: (c.bound, c.count, c.cord.id))
-    found: list[RobustDesign] = []
-    for cand in live:
-        if len(found) >= keep and _cannot_enter(objective, cand.bound, found[keep - 1].objective_value):
-            run.stats.pruned += 1
-            continue
-        if run.out_of_time():
-            run.stats.timed_out = True
-            break
-        design, _ = run.solve(cand)
-        if design is not None:
-            found.append(design)
-            found.sort(key=lambda d: _rank(objective, d))
-    return found[:keep]
+    return branch_and_bound(run, run.problem.objective, keep)
 
 
 def size_robust(problem: RobustProblem) -> RobustOutcome:

@@ -86,7 +86,7 @@ def diagnose(run) -> Diagnosis:
     # 5. Gentlest launch that does reach the speed, ignoring the acceleration limit.
     gentlest = None
     for space in usable:
-        for cand in run._bounded(space, Objective.MIN_PEAK_ACCELERATION):
+        for cand in run.bounded(space, Objective.MIN_PEAK_ACCELERATION):
             if cand.pruned == "energy":
                 continue
             n = cand.count

@@ -65,6 +65,50 @@ class Candidate:
     bound: float                  # lower bound on the objective
     pruned: str | None = None     # why the bounds exclude it
 
+    @property
+    def cord_id(self) -> str:
+        return self.space.cord.id
+
+
+def pruned_by_bounds(space: CordSpace, counts: np.ndarray, vehicle, rail, demand: LaunchDemand,
+                     max_acceleration_g: float, include_cord_mass: bool) -> tuple[list[str | None], np.ndarray]:
+    """Why each count of one cord cannot work for one scenario by the rigorous bounds (None: it may),
+    and the release-acceleration lower bounds [g] of :func:`start_acceleration_lower_bound_g`.
+
+    ``energy``: even the best length stores less, net of the cords' own kinetic energy, than the launch
+    needs; ``acceleration``: the least pull at release exceeds the limit; ``rated_load``: the least
+    start force of one cord exceeds its rated load.
+    """
+    accel_lb = start_acceleration_lower_bound_g(space, counts, vehicle, rail, demand, include_cord_mass)
+    rated = space.cord.rated_load_n
+    over_rated = rated is not None and float(
+        space.curve.force_n(min(space.lowest_start_strain, space.curve.strain_max))) > rated
+    reasons: list[str | None] = []
+    for i, n in enumerate(counts):
+        if n * space.max_net_energy_per_cord_j < demand.lower_bound_j:
+            reasons.append("energy")
+        elif accel_lb[i] > max_acceleration_g * (1 + VERIFY_RTOL):
+            reasons.append("acceleration")
+        elif over_rated:
+            reasons.append("rated_load")
+        else:
+            reasons.append(None)
+    return reasons, accel_lb
+
+
+def broken_margins(margins: list[ConstraintMargin], speed_required: bool = True) -> list[ConstraintMargin]:
+    """The margins a re-simulated design breaks by more than the verification tolerances."""
+    return [m for m in margins if m.relative_margin < -margin_tolerance(m) and
+            (speed_required or m.name != "exit_speed")]
+
+
+def margin_tolerance(margin: ConstraintMargin) -> float:
+    return VERIFY_STRAIN_TOL if margin.unit == "-" else VERIFY_RTOL
+
+
+def breaks_text(broken: list[ConstraintMargin]) -> str:
+    return "re-simulation breaks " + ", ".join(f"{m.name} ({m.value:.6g} vs {m.limit:.6g} {m.unit})" for m in broken)
+
 
 def objective_value(objective: Objective, count: int, result: LaunchResult, cords_mass_kg: float) -> float:
     """The number a design is ranked by (lower is better)."""
@@ -98,14 +142,50 @@ def _nlp_rank_key(objective: Objective, count: int, sol, space: CordSpace) -> tu
     return (peak, peak)
 
 
-class SizingRun:
-    """One call of :func:`size_catapult`; holds the problem and what was learnt so far."""
+class ScenarioSearch:
+    """What :func:`branch_and_bound` needs of a sizing run, for one scenario or several.
 
-    def __init__(self, problem: DesignProblem):
+    A run lists its candidates (one per cord and count) with a lower bound on
+    the objective, says how a design ranks, may prune a candidate by a bound
+    of its own once ``keep`` designs are known, and attempts a candidate: an
+    NLP, then verification by simulation of every scenario.
+    """
+
+    def __init__(self, problem):
         self.problem = problem
         self.started = time.perf_counter()
         self.stats = SolverStats()
         self.notes: list[str] = []
+        self.rejections: list[str] = []
+
+    def elapsed_s(self) -> float:
+        return time.perf_counter() - self.started
+
+    def out_of_time(self) -> bool:
+        limit = self.problem.time_limit_s
+        return limit is not None and self.elapsed_s() > limit
+
+    def candidates(self, objective: Objective) -> list:
+        raise NotImplementedError
+
+    def rank_key(self, design) -> tuple[float, float]:
+        """Designs rank by this (lower is better)."""
+        raise NotImplementedError
+
+    def cannot_beat(self, cand, objective: Objective, threshold: float) -> bool:
+        """A bound beyond the candidate's own that proves it cannot enter below ``threshold``."""
+        return False
+
+    def attempt(self, cand, objective: Objective, rank_limit: tuple[float, float] | None):
+        """The verified design of one candidate, or None."""
+        raise NotImplementedError
+
+
+class SizingRun(ScenarioSearch):
+    """One call of :func:`size_catapult`; holds the problem and what was learnt so far."""
+
+    def __init__(self, problem: DesignProblem):
+        super().__init__(problem)
         p = problem
         self.required_speed = p.required_speed_m_s
         self.spaces = [build_space(c, p.rail, p.requirements, p.cord_length_m, p.temperature_c, p.derating,
@@ -120,17 +200,8 @@ class SizingRun:
         self._demand_below: dict[float, LaunchDemand] = {}
         self.nlp_failures: list[str] = []
         self.massless: list[str] = []   # cords left out of a lightest-set search
-        self.rejections: list[str] = []
         #: (cord, count) -> exit speed of the strongest setting, where :meth:`gentlest_start` found it short [m/s]
         self.strongest_speed_estimates: dict[tuple[str, int], float] = {}
-
-    # -- time ----------------------------------------------------------------
-    def elapsed_s(self) -> float:
-        return time.perf_counter() - self.started
-
-    def out_of_time(self) -> bool:
-        limit = self.problem.time_limit_s
-        return limit is not None and self.elapsed_s() > limit
 
     # -- candidates ----------------------------------------------------------
     def candidates(self, objective: Objective) -> list[Candidate]:
@@ -143,8 +214,21 @@ class SizingRun:
                 self.notes.append(f"cord {space.cord.id}: no mass per metre known, left out of the lightest-set search")
                 self.massless.append(space.cord.id)
                 continue
-            out.extend(self._bounded(space, objective))
+            out.extend(self.bounded(space, objective))
         return out
+
+    def rank_key(self, design: DesignCandidate) -> tuple[float, float]:
+        return _rank_key(design)
+
+    def cannot_beat(self, cand: "Candidate", objective: Objective, threshold: float) -> bool:
+        return objective is Objective.MIN_PEAK_ACCELERATION and self.cannot_beat_peak(cand, threshold)
+
+    def attempt(self, cand: "Candidate", objective: Objective, rank_limit: tuple[float, float] | None):
+        start = self.gentlest_start(cand.space, cand.count, objective)
+        if start is None and not self.speed_reachable(cand.space, cand.count):
+            return None
+        design, _ = self.solve(cand.space, cand.count, objective, start=start, rank_limit=rank_limit)
+        return design
 
     def cannot_beat_peak(self, cand: "Candidate", threshold_g: float) -> bool:
         """True when no setting of this set releases below ``threshold_g`` and still reaches the speed.
@@ -164,17 +248,15 @@ class SizingRun:
                                                        p.include_cord_mass))
         return bound >= threshold_g
 
-    def _bounded(self, space: CordSpace, objective: Objective) -> list[Candidate]:
+    def bounded(self, space: CordSpace, objective: Objective) -> list[Candidate]:
         """Every count of one cord, with its lower bound on the objective or the reason it is pruned."""
         p, demand = self.problem, self.demand
         counts = np.arange(1, p.max_cords + 1)
         b_lo = space.length_range_m[0]
         cord_mass_lb = CORD_MASS_FRACTION * counts * b_lo * space.mass_kg_per_m if p.include_cord_mass else 0 * counts
         energy_needed = demand.lower_bound_j + 0.5 * cord_mass_lb * self.required_speed**2
-        accel_lb = start_acceleration_lower_bound_g(space, counts, p.vehicle, p.rail, demand, p.include_cord_mass)
-        rated = space.cord.rated_load_n
-        over_rated = rated is not None and float(
-            space.curve.force_n(min(space.lowest_start_strain, space.curve.strain_max))) > rated
+        reasons, accel_lb = pruned_by_bounds(space, counts, p.vehicle, p.rail, demand,
+                                             p.requirements.max_acceleration_g, p.include_cord_mass)
         if objective is Objective.MIN_PEAK_ACCELERATION:
             bounds = np.maximum(accel_lb, release_acceleration_lower_bound_g(space, counts, p.vehicle, demand,
                                                                              p.include_cord_mass))
@@ -184,18 +266,8 @@ class SizingRun:
             bounds = np.maximum(energy_needed, counts * space.min_energy_per_cord_j)
         else:
             bounds = counts * b_lo * space.mass_kg_per_m
-        out = []
-        for i, n in enumerate(counts):
-            cand = Candidate(space, int(n), float(bounds[i]))
-            # Stored energy minus the cords' own kinetic energy, at the best length, must cover the rest.
-            if n * space.max_net_energy_per_cord_j < demand.lower_bound_j:
-                cand.pruned, cand.bound = "energy", 0.0
-            elif accel_lb[i] > p.requirements.max_acceleration_g * (1 + VERIFY_RTOL):
-                cand.pruned, cand.bound = "acceleration", 0.0
-            elif over_rated:
-                cand.pruned, cand.bound = "rated_load", 0.0
-            out.append(cand)
-        return out
+        return [Candidate(space, int(n), 0.0, reasons[i]) if reasons[i] else Candidate(space, int(n), float(bounds[i]))
+                for i, n in enumerate(counts)]
 
     # -- one candidate ---------------------------------------------------------
     def start_point(self, space: CordSpace, n: int, objective: Objective) -> np.ndarray:
@@ -448,11 +520,9 @@ class SizingRun:
             self.rejections.append(f"{space.cord.id} × {n}: re-simulation failed: {err.message}")
             return None
         margins = self.margins(space, launch, result, a_limit)
-        broken = [m for m in margins if m.relative_margin < -self._tolerance(m) and
-                  (speed_required or m.name != "exit_speed")]
+        broken = broken_margins(margins, speed_required)
         if broken:
-            self.rejections.append(f"{space.cord.id} × {n}: re-simulation breaks " + ", ".join(
-                f"{m.name} ({m.value:.6g} vs {m.limit:.6g} {m.unit})" for m in broken))
+            self.rejections.append(f"{space.cord.id} × {n}: " + breaks_text(broken))
             return None
         choice = DesignChoice(
             cord_id=space.cord.id, diameter_mm=space.cord.diameter_mm, count=n, cord_length_m=b,
@@ -475,10 +545,6 @@ class SizingRun:
             guess = perf.launch_time_s * math.sqrt(launch.vehicle.mass_kg / perf.effective_mass_kg)
             perf.exit_speed_without_cord_mass_m_s = simulate(
                 light, compare_without_cord_mass=False, launch_time_guess_s=guess).exit_speed_m_s
-
-    @staticmethod
-    def _tolerance(margin: ConstraintMargin) -> float:
-        return VERIFY_STRAIN_TOL if margin.unit == "-" else VERIFY_RTOL
 
     def margins(self, space: CordSpace, launch: Launch, result: LaunchResult,
                 a_limit: float | None = None) -> list[ConstraintMargin]:
@@ -548,36 +614,38 @@ def size_catapult(problem: DesignProblem) -> DesignOutcome:
     return outcome
 
 
-def branch_and_bound(run: SizingRun, objective: Objective, keep: int) -> list[DesignCandidate]:
-    """Solve candidates best-bound first; stop when no bound can enter the ``keep`` best."""
+def branch_and_bound(run: ScenarioSearch, objective: Objective, keep: int) -> list:
+    """Attempt candidates best-bound first; stop when no bound can enter the ``keep`` best.
+
+    The one search of nominal and robust sizing: ``run`` (a :class:`SizingRun`
+    for one scenario, a :class:`solver.field.robust.RobustRun` for several)
+    supplies the candidates, their bounds and the attempt of one candidate.
+    """
     candidates = run.candidates(objective)
-    run.stats.candidates = len(candidates)
+    run.stats.candidates += len(candidates)
     live = [c for c in candidates if c.pruned is None]
-    run.stats.pruned = len(candidates) - len(live)
-    live.sort(key=lambda c: (c.bound, c.count, c.space.cord.id))
-    found: list[DesignCandidate] = []
+    run.stats.pruned += len(candidates) - len(live)
+    live.sort(key=lambda c: (c.bound, c.count, c.cord_id))
+    found: list = []
     for cand in live:
         if len(found) >= keep:
             threshold = found[keep - 1].objective_value
-            if _cannot_enter(objective, cand.bound, threshold) or (
-                    objective is Objective.MIN_PEAK_ACCELERATION and run.cannot_beat_peak(cand, threshold)):
+            if cannot_enter(objective, cand.bound, threshold) or run.cannot_beat(cand, objective, threshold):
                 run.stats.pruned += 1
                 continue
         if run.out_of_time():
             run.stats.timed_out = True
             break
-        start = run.gentlest_start(cand.space, cand.count, objective)
-        if start is None and not run.speed_reachable(cand.space, cand.count):
-            continue
-        rank_limit = _rank_key(found[keep - 1]) if len(found) >= keep else None
-        design, _ = run.solve(cand.space, cand.count, objective, start=start, rank_limit=rank_limit)
+        rank_limit = run.rank_key(found[keep - 1]) if len(found) >= keep else None
+        design = run.attempt(cand, objective, rank_limit)
         if design is not None:
             found.append(design)
-            found.sort(key=_rank_key)
+            found.sort(key=run.rank_key)
     return found[:keep]
 
 
-def _cannot_enter(objective: Objective, bound: float, threshold: float) -> bool:
+def cannot_enter(objective: Objective, bound: float, threshold: float) -> bool:
+    """Whether a candidate whose objective is at least ``bound`` cannot beat ``threshold``."""
     # Equal cord counts tie and are ranked by peak acceleration, so only a larger count is out.
     if objective is Objective.MIN_CORD_COUNT:
         return bound > threshold
