@@ -6,10 +6,8 @@ answer with :meth:`FieldDesign.from_sizing`. Everything is SI; the cords'
 force is scaled for temperature and ageing by
 :meth:`catalog.cord.Cord.force_scale`.
 
-Roller geometry (physics brief, section 1): with the rear roller set ``d``
-back from home, the elongations are ``ε0 = (P0 + 2d − b)/b`` at release and
-``εL = ε0 − L/b`` at the rail end, so a window ``[lo, hi]`` and the roller
-travel ``d_max`` allow
+Roller geometry (:mod:`solver.geometry`): a window ``[lo, hi]`` and the
+roller travel ``d_max`` allow
 
     max(0, ((1 + lo)·b + L − P0)/2)  ≤  d  ≤  min(d_max, ((1 + hi)·b − P0)/2)
 """
@@ -23,6 +21,7 @@ from dataclasses import dataclass, field
 
 from catalog.cord import Cord
 from solver.config import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
+from solver.geometry import roller_ceiling_m, roller_floor_m
 from solver.sizing.problem import DesignChoice, DesignProblem, Requirements
 
 
@@ -190,11 +189,11 @@ class FieldDesign:
         lo, hi = self.window
         b, L = self.cord_length_m, self.rail.stroke_m
         P0, dmax = self.rail.cord_path_length_m, self.rail.roller_travel_m
-        floor = max(0.0, ((1 + lo) * b + L - P0) / 2)
-        top_window = ((1 + hi) * b - P0) / 2
+        floor = max(0.0, roller_floor_m(b, lo, L, P0))
+        top_window = roller_ceiling_m(b, hi, P0)
         ceiling, limit = (dmax, "roller_travel") if dmax <= top_window else (top_window, "start_elongation")
         curve = self.cord.launch_curve()
-        data_top = ((1 + min(curve.strain_max, self.cord.strain_limit)) * b - P0) / 2
+        data_top = roller_ceiling_m(b, min(curve.strain_max, self.cord.strain_limit), P0)
         return RollerRange(floor, ceiling, limit, data_top, (lo, hi))
 
     def vehicle_at(self, uav_mass_kg: float | None = None, thrust: Thrust | None = None) -> Vehicle:

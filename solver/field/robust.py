@@ -51,11 +51,12 @@ from solver.config import G, Rail, Thrust, Vehicle
 from solver.field.design import FieldDesign, invalid
 from solver.field.setting_chart import SettingChart, roller_setting, setting_chart, value_grid
 from solver.forces import CORD_MASS_FRACTION, pack_parameters
+from solver.geometry import roller_ceiling_m, roller_floor_m, start_strain
 from solver.simulate import LaunchResult, linearised_launch_time, simulate
 from solver.sizing.nlp import WEIGHT, WEIGHT_PARAMETERS, WorstCaseSolution, segment_slots_for, worst_case_nlp
-from solver.sizing.problem import ConstraintMargin, Objective, Requirements, SolverStats
+from solver.sizing.problem import ConstraintMargin, DesignProblem, Objective, Requirements, SolverStats
 from solver.sizing.search import (BACKOFF, STRAIN_BACKOFF, ScenarioSearch, branch_and_bound, breaks_text,
-                                  broken_margins, launch_margins, pruned_by_bounds)
+                                  broken_margins, launch_margins, pruned_by_bounds, size_catapult)
 from solver.sizing.space import CordSpace, build_space, launch_demand
 
 #: Most scenarios one request may have (masses × temperatures × thrust cases).
@@ -512,12 +513,12 @@ class RobustRun(ScenarioSearch):
         lengths = np.linspace(b_lo, b_hi, 1 if b_hi - b_lo < 1e-9 else 15)
         best, best_score, fallback, fallback_score = None, math.inf, None, -math.inf
         for b in lengths:
-            d_floor = max(0.0, ((1 + lo) * b + L - P0) / 2)
-            d_ceil = min(dmax, ((1 + hi) * b - P0) / 2)
+            d_floor = max(0.0, roller_floor_m(b, lo, L, P0))
+            d_ceil = min(dmax, roller_ceiling_m(b, hi, P0))
             if d_ceil < d_floor:
                 continue
             D = np.linspace(d_floor, d_ceil, 40)
-            eps0 = np.clip((P0 + 2 * D - b) / b, curve.strain_min, curve.strain_max)
+            eps0 = np.clip(start_strain(b, D, P0), curve.strain_min, curve.strain_max)
             epsL = np.clip(eps0 - L / b, curve.strain_min, curve.strain_max)
             stored_unit = n * b * (curve.antiderivative_n(eps0) - curve.antiderivative_n(epsL))
             cord_ke_mass = CORD_MASS_FRACTION * n * b * mu if p.include_cord_mass else 0.0
@@ -705,8 +706,6 @@ def size_robust(problem: RobustProblem) -> RobustOutcome:
 
 def _blame(run: RobustRun) -> tuple[list[ScenarioVerdict], str]:
     """Which scenarios make the request impossible: alone, or as a conflicting pair."""
-    from solver.sizing import DesignProblem, size_catapult
-
     p = run.problem
     if run.blocked and not run.cases:
         text = "; ".join(run.blocked.values())

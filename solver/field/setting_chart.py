@@ -38,6 +38,7 @@ from typing import Iterable, Sequence
 
 from solver.config import G, Launch, LaunchError, Thrust
 from solver.field.design import FieldDesign, RollerRange, invalid
+from solver.geometry import length_at_start_strain_m, start_strain, window_length_m
 from solver.simulate import LaunchResult, simulate
 
 #: Absolute tolerance on a roller setting [m] (0.1 µm: far below anything a crew can set).
@@ -236,13 +237,13 @@ def _geometry_violation(design: FieldDesign, rng: RollerRange) -> LimitViolation
         return LimitViolation("elongation_window", L / b, hi - lo, "-", L / b - (hi - lo),
                               f"a {b:.3f} m cord stretches {L / b:.1%} over the {L:g} m stroke, more than the "
                               f"{hi - lo:.0%} the window [{lo:.0%}, {hi:.0%}] allows: use cords of at least "
-                              f"{L / (hi - lo):.3f} m")
-    eps_home = (P0 - b) / b
+                              f"{window_length_m((lo, hi), L):.3f} m")
+    eps_home = start_strain(b, 0.0, P0)
     if eps_home > hi:
         return LimitViolation("start_elongation", eps_home, hi, "-", eps_home - hi,
                               f"with the roller at home the {b:.3f} m cords already start at {eps_home:.1%}, "
                               f"{eps_home - hi:.1%} above the {hi:.0%} window top: use cords of at least "
-                              f"{P0 / (1 + hi):.3f} m")
+                              f"{length_at_start_strain_m(hi, 0.0, P0):.3f} m")
     need = rng.floor_m
     return LimitViolation("roller_travel", need, dmax, "m", need - dmax,
                           f"the cords reach the {lo:.0%} end elongation only with the roller {need:.3f} m back; "
@@ -336,7 +337,7 @@ def _short_of_speed(design: FieldDesign, ev: _Evaluator, base: dict, rng: Roller
                 "roller_travel", needed, dmax, "m", needed - dmax,
                 f"{v_req:.2f} m/s needs the rear roller {needed:.3f} m back; the rail's travel is {dmax:.3f} m "
                 f"({needed - dmax:.3f} m short)"))
-        eps0 = (P0 + 2 * needed - b) / b
+        eps0 = start_strain(b, needed, P0)
         if eps0 > hi:
             violations.append(LimitViolation(
                 "start_elongation", eps0, hi, "-", eps0 - hi,

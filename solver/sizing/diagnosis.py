@@ -9,11 +9,11 @@ needs against what the path allows, and the roller travel that would be needed.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 from solver.config import G
-from solver.sizing.problem import DesignCandidate, DesignProblem, Diagnosis, Objective
+from solver.geometry import roller_floor_m, shortest_length_m, window_length_m
+from solver.sizing.problem import DesignProblem, Diagnosis, Objective
 from solver.sizing.space import start_acceleration_lower_bound_g
 
 #: Acceleration limit used when asking "how gentle could it be?" [g].
@@ -21,6 +21,12 @@ UNLIMITED_ACCELERATION_G = 100.0
 
 
 def diagnose(run) -> Diagnosis:
+    """Why ``run`` (a :class:`solver.sizing.search.SizingRun` that found nothing) has no design.
+
+    Uses the run's public state (its spaces, demand, candidates' bounds and
+    rejections) and its :meth:`~solver.sizing.search.SizingRun.solve` for the
+    NLPs that measure how far each requirement is from being met.
+    """
     p: DesignProblem = run.problem
     req = p.requirements
     v_req, L = run.required_speed, p.rail.stroke_m
@@ -132,21 +138,12 @@ def _geometry_suggestions(run) -> list[str]:
         lo, hi = space.window
         if hi <= lo:
             continue
-        b_min = max(L / (hi - lo), P0 / (1 + hi))
-        if p.cord_length_m is not None and p.cord_length_m < L / (hi - lo):
-            out.append(f"use cords of at least {L / (hi - lo):.3f} m (L/(hi − lo)) instead of "
+        b_min = shortest_length_m((lo, hi), L, P0)
+        if p.cord_length_m is not None and p.cord_length_m < window_length_m((lo, hi), L):
+            out.append(f"use cords of at least {window_length_m((lo, hi), L):.3f} m (L/(hi − lo)) instead of "
                        f"{p.cord_length_m:g} m, or leave the length free")
-        travel = ((1 + lo) * b_min + L - P0) / 2
+        travel = roller_floor_m(b_min, lo, L, P0)
         if travel > dmax:
             out.append(f"give the rear roller at least {travel:.3f} m of travel (has {dmax:g} m) "
                        f"so that a {b_min:.3f} m cord ends the stroke at {lo:.0%}")
     return out
-
-
-def free_length_alternative(problem: DesignProblem) -> DesignCandidate | None:
-    """The best design for the same request with the cord length left to the optimiser."""
-    from solver.sizing.search import size_catapult
-
-    free = dataclasses.replace(problem, cord_length_m=None, alternatives=0)
-    outcome = size_catapult(free)
-    return outcome.best

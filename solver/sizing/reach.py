@@ -3,7 +3,7 @@
 For a fixed cord type and count, the strain at every point of the stroke,
 ``ε(s) = (P0 + 2d − s)/b − 1``, is largest at one setting of the window: the
 roller as far back as the window's ceiling allows and the shortest cord that
-still fits (:func:`strongest_setting`). As the curve rises with strain, that
+still fits (:func:`solver.geometry.strongest_setting`). As the curve rises with strain, that
 setting pulls hardest at every point of the stroke.
 
 Only the cords' moving mass ``m + n·ρ·b/3`` still depends on the setting. In
@@ -23,6 +23,7 @@ import numpy as np
 
 from solver.config import Launch, LaunchError
 from solver.forces import CORD_MASS_FRACTION, pack_parameters, parameter_count
+from solver.geometry import strongest_setting
 from solver.integrator import trajectory_expressions
 from solver.per_thread import per_thread
 from solver.simulate import LastCall, find_launch_time, linearised_launch_time
@@ -32,25 +33,6 @@ def moving_cord_mass_per_m(launch: Launch) -> float:
     """The cords' mass that moves with the cradle, per metre of un-stretched length [kg/m]."""
     cords = launch.cords
     return CORD_MASS_FRACTION * cords.count * cords.mass_kg_per_m if launch.include_cord_mass else 0.0
-
-
-def strongest_setting(window: tuple[float, float], length_range_m: tuple[float, float],
-                      cord_path_length_m: float, roller_travel_m: float) -> tuple[float, float]:
-    """(cord length [m], roller displacement [m]) that stretches the cords most at every point of the stroke.
-
-    For a given length the strain rises with the roller setting, so the
-    roller goes back until it reaches its travel or the start strain reaches
-    the window's ceiling ``hi``; along that edge the strain falls with the
-    length where the travel binds and rises with it where the ceiling binds,
-    so the best length is where the two meet, ``(P0 + 2·d_max)/(1 + hi)``,
-    kept inside the length range.
-    """
-    hi = window[1]
-    b_lo, b_hi = length_range_m
-    P0, dmax = cord_path_length_m, roller_travel_m
-    b = min(max((P0 + 2 * dmax) / (1 + hi), b_lo), b_hi)
-    d = min(dmax, max(((1 + hi) * b - P0) / 2, 0.0))
-    return b, d
 
 
 @per_thread

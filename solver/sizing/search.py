@@ -18,6 +18,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -26,7 +27,9 @@ import numpy as np
 
 from solver.config import CordSet, G, Launch, LaunchError
 from solver.forces import CORD_MASS_FRACTION, pack_parameters
+from solver.geometry import roller_floor_m, start_strain
 from solver.simulate import LaunchResult, linearised_launch_time, simulate
+from solver.sizing.diagnosis import diagnose
 from solver.sizing.nlp import EXTRA, EXTRA_PARAMETERS, sizing_nlp, segment_slots_for
 from solver.sizing.problem import (ConstraintMargin, DesignCandidate, DesignChoice, DesignOutcome, DesignProblem,
                                    Objective, SolverStats)
@@ -280,13 +283,13 @@ class SizingRun(ScenarioSearch):
         lengths = np.linspace(b_lo, b_hi, 1 if b_lo == b_hi else 12)
         rollers = np.linspace(0.0, dmax, 1 if dmax == 0 else 12)
         B, D = np.meshgrid(lengths, rollers)
-        eps0 = (P0 + 2 * D - B) / B
+        eps0 = start_strain(B, D, P0)
         epsL = eps0 - L / B
         ok = (eps0 <= hi) & (epsL >= lo)
         if not np.any(ok):
             # The window is a narrow band: put εL on its floor at each length.
-            D = np.clip(((1 + lo) * B + L - P0) / 2, 0, dmax)
-            eps0 = (P0 + 2 * D - B) / B
+            D = np.clip(roller_floor_m(B, lo, L, P0), 0, dmax)
+            eps0 = start_strain(B, D, P0)
             epsL = eps0 - L / B
             ok = (eps0 <= hi + 1e-9) & (epsL >= lo - 1e-9)
         curve = space.curve
@@ -356,6 +359,7 @@ class SizingRun(ScenarioSearch):
         rail = self.problem.rail
         lo, hi = space.window
         # The lengths on this edge that keep the NLP's (backed-off) window.
+        # The lengths whose start and end strains are the backed-off window's (solver.geometry, inverted).
         b_top = max(space.strongest_length_m, (rail.cord_path_length_m + 2 * roller) / (1 + hi - STRAIN_BACKOFF))
         b_hi = min(space.length_range_m[1],
                    (rail.cord_path_length_m + 2 * roller - rail.stroke_m) / (1 + lo + STRAIN_BACKOFF))
@@ -581,8 +585,6 @@ def size_catapult(problem: DesignProblem) -> DesignOutcome:
     Every returned design has been re-simulated and meets every requirement to
     :data:`VERIFY_RTOL` (relative) and :data:`VERIFY_STRAIN_TOL` (elongation).
     """
-    from solver.sizing.diagnosis import diagnose, free_length_alternative  # circular at import time
-
     _check_problem(problem)
     run = SizingRun(problem)
     objective = problem.objective
@@ -612,6 +614,12 @@ def size_catapult(problem: DesignProblem) -> DesignOutcome:
             outcome.free_length_alternative = free_length_alternative(problem)
     run.stats.wall_time_ms = run.elapsed_s() * 1e3
     return outcome
+
+
+def free_length_alternative(problem: DesignProblem) -> DesignCandidate | None:
+    """The best design for the same request with the cord length left to the optimiser (a re-sizing)."""
+    free = dataclasses.replace(problem, cord_length_m=None, alternatives=0)
+    return size_catapult(free).best
 
 
 def branch_and_bound(run: ScenarioSearch, objective: Objective, keep: int) -> list:

@@ -1,12 +1,7 @@
 """The continuous design space of one cord type, and analytic bounds over it.
 
-For a cord with window ``[lo, hi]`` on a rail with stroke ``L``, start path
-``P0`` and roller travel ``d_max``, the elongations are
-
-    ε0 = (P0 + 2d − b) / b ≤ hi,    εL = ε0 − L/b ≥ lo,    0 ≤ d ≤ d_max
-
-so the un-stretched length must satisfy ``b ≥ L / (hi − lo)`` and
-``P0/(1 + hi) ≤ b ≤ (P0 + 2·d_max − L)/(1 + lo)``. The bounds here are
+For a cord with window ``[lo, hi]`` the admissible lengths and roller
+settings are those of :mod:`solver.geometry`. The bounds here are
 rigorous (they use only the work–energy balance and the monotone curve) and
 decide which (cord, count) pairs are worth an NLP.
 """
@@ -22,7 +17,8 @@ from catalog.cord import Cord
 from catalog.curves import ForceCurve
 from solver.config import G, Rail, Vehicle
 from solver.forces import CORD_MASS_FRACTION
-from solver.sizing.reach import strongest_setting
+from solver.geometry import (length_at_start_strain_m, longest_length_m, roller_floor_m, shortest_length_m,
+                             start_strain_ceiling, strongest_setting, window_length_m)
 
 #: Points of the length grid on which stored-energy bounds are evaluated.
 LENGTH_GRID = 121
@@ -71,9 +67,9 @@ def build_space(cord: Cord, rail: Rail, requirements, fixed_length_m: float | No
         space.blocked = (f"cord {cord.id}: empty elongation window [{lo:.0%}, {hi:.0%}] "
                          "(request window ∩ cord window ∩ curve data)")
         return space
-    b_window = L / (hi - lo)
-    b_lo = max(b_window, P0 / (1 + hi))
-    b_hi = (P0 + 2 * dmax - L) / (1 + lo)
+    b_window = window_length_m((lo, hi), L)
+    b_lo = shortest_length_m((lo, hi), L, P0)
+    b_hi = longest_length_m((lo, hi), L, P0, dmax)
     if fixed_length_m is not None:
         b = fixed_length_m
         if b < b_window - 1e-12:
@@ -81,19 +77,19 @@ def build_space(cord: Cord, rail: Rail, requirements, fixed_length_m: float | No
                              f"more than the {hi - lo:.0%} window [{lo:.0%}, {hi:.0%}] allows; "
                              f"it needs b ≥ L/(hi − lo) = {b_window:.3f} m")
             return space
-        if b < P0 / (1 + hi) - 1e-12:
+        if b < length_at_start_strain_m(hi, 0.0, P0) - 1e-12:
             space.blocked = (f"cord {cord.id}: a {b:g} m cord starts at {(P0 - b) / b:.2%} with the roller home, "
                              f"above the {hi:.0%} limit; it needs b ≥ {P0 / (1 + hi):.3f} m")
             return space
         if b > b_hi + 1e-12:
-            d_needed = ((1 + lo) * b + L - P0) / 2
+            d_needed = roller_floor_m(b, lo, L, P0)
             space.blocked = (f"cord {cord.id}: a {b:g} m cord ends the stroke below {lo:.0%} even with the roller "
                              f"at its {dmax:g} m travel; it needs {d_needed:.3f} m of roller travel or b ≤ {b_hi:.3f} m")
             return space
         space.length_range_m = (b, b)
     else:
         if b_lo > b_hi + 1e-12:
-            d_needed = ((1 + lo) * b_lo + L - P0) / 2
+            d_needed = roller_floor_m(b_lo, lo, L, P0)
             space.blocked = (f"cord {cord.id}: the window needs b ≥ {b_lo:.3f} m, but the path allows at most "
                              f"b ≤ {b_hi:.3f} m; it needs {d_needed:.3f} m of roller travel "
                              f"(has {dmax:g} m) or a cord path of {(1 + lo) * b_lo + L - 2 * dmax:.3f} m")
@@ -101,7 +97,7 @@ def build_space(cord: Cord, rail: Rail, requirements, fixed_length_m: float | No
         # Where the window and the path leave one length, rounding may put b_lo a hair above b_hi.
         space.length_range_m = (min(b_lo, b_hi), b_hi)
     lengths = np.linspace(*space.length_range_m, LENGTH_GRID)
-    top = np.minimum(hi, (P0 + 2 * dmax - lengths) / lengths)
+    top = start_strain_ceiling(lengths, hi, P0, dmax)
     bottom_top = top - L / lengths
     energy_top = np.where(bottom_top >= lo - 1e-12,
                           lengths * (_phi(curve, top) - _phi(curve, np.maximum(bottom_top, lo))), 0.0)
@@ -126,7 +122,7 @@ START_STRAINS = 41
 def _start_table(curve: ForceCurve, lengths: np.ndarray, L: float, P0: float, dmax: float, lo: float, hi: float):
     """Stored energy and start force of one cord for each length and each feasible start strain."""
     lowest = np.maximum(lo, (P0 - L - lengths) / lengths) + L / lengths   # εL at its floor (d >= 0)
-    highest = np.minimum(hi, (P0 + 2 * dmax - lengths) / lengths)         # ε0 at its ceiling
+    highest = start_strain_ceiling(lengths, hi, P0, dmax)                 # ε0 at its ceiling
     valid_rows = highest >= lowest - 1e-9   # at the longest length the two meet, up to rounding
     highest = np.maximum(highest, lowest)
     frac = np.linspace(0.0, 1.0, START_STRAINS)
