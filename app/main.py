@@ -26,7 +26,7 @@ from app.services.cords import base_catalog
 from app.services.dispatcher import BatchDispatcher
 from app.services.solver_pool import SolverPool
 from app.web.routes import router as web_router
-from solver.config import G
+from solver.domain import G
 
 log = logging.getLogger("app")
 

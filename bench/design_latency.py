@@ -56,7 +56,7 @@ import bruteforce as bf  # noqa: E402
 
 from catalog.cord import Cord  # noqa: E402
 from catalog.curves import ForceCurve  # noqa: E402
-from solver.config import Rail, Thrust, Vehicle  # noqa: E402
+from solver.domain import Rail, Thrust, Vehicle  # noqa: E402
 from solver.sizing import DesignProblem, Objective, Requirements, size_catapult  # noqa: E402
 
 # -- the reference request (SI units) ----------------------------------------------------------------------------

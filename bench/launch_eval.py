@@ -27,7 +27,7 @@ from scipy.integrate import solve_ivp
 from scipy.interpolate import PchipInterpolator
 
 from catalog.curves import ForceCurve
-from solver.config import CordSet, Launch, Rail, Thrust, Vehicle
+from solver.domain import CordSet, Launch, Rail, Thrust, Vehicle
 from solver.simulate import simulate
 
 G_M_S2 = 9.81

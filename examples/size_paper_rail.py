@@ -6,7 +6,7 @@ Run:  .venv/bin/python examples/size_paper_rail.py
 import math
 
 from catalog import builtin_catalog
-from solver.config import Rail, Thrust, Vehicle
+from solver.domain import Rail, Thrust, Vehicle
 from solver.sizing import DesignProblem, Objective, size_catapult
 
 vehicle = Vehicle(uav_mass_kg=65, cradle_mass_kg=5, friction_coefficient=0.1, thrust=Thrust(static_n=250))

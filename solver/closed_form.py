@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from solver.config import G
+from solver.domain import G
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,7 @@ import casadi as ca
 import numpy as np
 
 from catalog.curves import curve_parameter_count, piecewise_cubic_symbolic
-from solver.config import G, Launch
+from solver.domain import G, Launch
 
 #: Scalar parameters of the force model, in the order of the parameter vector.
 #: The curve's coefficients follow them.

@@ -14,7 +14,7 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from solver.config import G, Launch, LaunchError
+from solver.domain import G, Launch, LaunchError
 from solver.forces import forces_at, pack_parameters, parameter_count
 from solver.integrator import END_OUTPUTS, GRID_OUTPUTS, launch_function
 from solver.per_thread import per_thread

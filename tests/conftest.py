@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import pytest
 
 from catalog.curves import ForceCurve
-from solver.config import CordSet, Launch, Rail, Thrust, Vehicle
+from solver.domain import CordSet, Launch, Rail, Thrust, Vehicle
 
 
 @dataclass(frozen=True)

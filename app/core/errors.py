@@ -21,7 +21,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.routing import compile_path
 
 from app.core.json_values import json_safe
-from solver.config import LaunchError
+from solver.domain import LaunchError
 
 log = logging.getLogger(__name__)
 
@@ -79,7 +79,7 @@ def content_too_large(limit_bytes: int) -> Problem:
 
 def launch_problem(reason: str, message: str, details: dict[str, Any],
                    location: tuple[str | int, ...] = ()) -> Problem:
-    """A solver :class:`~solver.config.LaunchError` as a 422 problem (``location``: where its block sits)."""
+    """A solver :class:`~solver.domain.LaunchError` as a 422 problem (``location``: where its block sits)."""
     details = json_safe(details)
     if reason == "invalid_input":
         path = [*location, *str(details.get("field", "body")).split(".")]

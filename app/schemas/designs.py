@@ -11,6 +11,7 @@ from app.schemas.examples import DESIGN_EXAMPLE
 from app.schemas.field import EngineOutCheck, SensitivityReport
 from app.schemas.inputs import CORD_ID_PATTERN, Cradle, DesignUav, Environment, RailGeometry
 from app.schemas.performance import DesignPerformance
+from solver import limits
 from solver.sizing.problem import Objective
 
 
@@ -21,9 +22,9 @@ class Requirements(RequestModel):
     """What the launch must achieve; the defaults are the paper's design task."""
 
     speed_margin: float = quantity(0.15, description="Exit speed must be at least (1 + speed_margin) × stall "
-                                                     "speed", unit="-", ge=0, le=2)
+                                                     "speed", unit="-", ge=0, le=limits.MAX_SPEED_MARGIN)
     max_acceleration_g: float = quantity(10.0, description="Peak acceleration limit (g = 9.81 m/s²)", unit="g",
-                                         gt=0, le=100)
+                                         gt=0, le=limits.MAX_ACCELERATION_LIMIT_G)
     min_elongation: float = quantity(0.20, description="Cord strain at the rail end must be at least this (the "
                                                        "cord's own window if tighter)", unit="-", ge=0, lt=1)
     max_elongation: float = quantity(0.80, description="Cord strain at the locked start must be at most this "
@@ -42,14 +43,15 @@ class Search(RequestModel):
         None, min_length=1, max_length=100,
         description="Catalogue cords to choose from; omitted = the whole catalogue (filled in the stored request)")
 
-    max_cords: int = quantity(16, description="Most cords the design may use", unit="-", ge=1, le=64)
+    max_cords: int = quantity(16, description="Most cords the design may use", unit="-", ge=1, le=limits.MAX_CORD_COUNT)
     cord_length_m: float | None = quantity(None, description="Fixed un-stretched cord length; omitted = chosen "
                                                              "by the optimiser", unit="m", gt=0, le=1000)
     objective: Objective = Field(Objective.MIN_PEAK_ACCELERATION, description="What the best design minimises")
-    alternatives: int = quantity(5, description="How many runner-up designs to return", unit="-", ge=0, le=20)
+    alternatives: int = quantity(5, description="How many runner-up designs to return", unit="-", ge=0,
+                                 le=limits.MAX_ALTERNATIVES)
     include_cord_mass: bool = Field(True, description="Accelerate a third of the cords' mass with the cradle")
     derating: float = quantity(1.0, description="Factor on every cord's force for ageing (1 = as catalogued)",
-                               unit="-", gt=0, le=1.5)
+                               unit="-", gt=0, le=limits.MAX_DERATING)
 
     @field_validator("cord_ids")
     @classmethod

@@ -1,4 +1,4 @@
-"""Field tools of a stored design (issue 7): setting chart, sensitivities, engine-out check.
+"""Field tools of a stored design: setting chart, sensitivities, engine-out check.
 
 Responses only: the tools take query parameters (see app/api/routes/field.py).
 Accelerations are in g = 9.81 m/s², elongations are strains (0.2 = 20 %).

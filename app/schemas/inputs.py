@@ -7,6 +7,7 @@ from typing import Annotated, Any, Literal
 from pydantic import Discriminator, Field, Tag, ValidationInfo, field_validator
 
 from app.schemas.base import RequestModel, above_field, quantity
+from solver import limits
 
 #: Cord ids: what the catalogue and POST /api/v1/cords accept.
 CORD_ID_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$"
@@ -85,7 +86,8 @@ class Environment(RequestModel):
                                         unit="kg/m³", ge=0, le=2)
     temperature_c: float | None = quantity(
         None, description="Air and cord temperature; scales cord force by the cord's temperature coefficient "
-                          "where the catalogue knows one", unit="°C", ge=-60, le=60)
+                          "where the catalogue knows one", unit="°C", ge=limits.TEMPERATURE_RANGE_C[0],
+        le=limits.TEMPERATURE_RANGE_C[1])
 
 
 class CatalogCordRef(RequestModel):

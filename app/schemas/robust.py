@@ -10,7 +10,8 @@ from app.schemas.base import RequestModel, ResponseModel, StoredResource, quanti
 from app.schemas.designs import DesignRequest, DesignStatus, SolverStats
 from app.schemas.examples import DESIGN_EXAMPLE
 from app.schemas.field import EngineOutCheck
-from solver.field.robust import MAX_SCENARIOS
+from solver import limits
+from solver.limits import MAX_SCENARIOS
 
 MAX_SCENARIO_VALUES = 8
 
@@ -25,7 +26,8 @@ class Scenarios(RequestModel):
     uav_mass_kg: list[Annotated[float, Field(gt=0, le=5000)]] = quantity(
         description="UAV masses; the range's ends [min, max] suffice where the response is monotone, interior "
                     "points may be added", unit="kg", min_length=1, max_length=MAX_SCENARIO_VALUES)
-    temperature_c: list[Annotated[float, Field(ge=-60, le=60)]] | None = quantity(
+    temperature_c: list[Annotated[float, Field(ge=limits.TEMPERATURE_RANGE_C[0],
+                                              le=limits.TEMPERATURE_RANGE_C[1])]] | None = quantity(
         None, description="Cord temperatures (ends of the range, or more points); omitted = environment."
                           "temperature_c, or 20 °C (the catalogue's reference) if that is omitted too",
         unit="°C", min_length=1, max_length=MAX_SCENARIO_VALUES)

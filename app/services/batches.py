@@ -19,7 +19,7 @@ from app.core.errors import Problem, launch_problem, not_found
 from app.models import Batch, BatchItem, DesignCase
 from app.schemas.batches import BatchRequest
 from app.services import designs
-from solver.config import LaunchError
+from solver.domain import LaunchError
 
 API_PREFIX = "/api/v1/batches"
 

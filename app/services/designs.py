@@ -17,6 +17,7 @@ from app.models import DesignCase, new_id, utc_now
 from app.schemas.designs import DesignRequest
 from app.services import jobs, solver_inputs
 from app.services.solver_pool import SolverPool
+from solver.domain import LaunchError
 from solver.sizing.problem import DesignProblem
 
 API_PREFIX = "/api/v1/designs"
@@ -53,7 +54,7 @@ async def run_job(pool: SolverPool, job: Callable[..., Any], *args: Any, timeout
     """A :mod:`~app.services.jobs` function in the pool; the solver's rejection becomes a 422 problem."""
     try:
         return await pool.run(job, *args, timeout_s=timeout_s)
-    except jobs.SolverRejected as exc:
+    except LaunchError as exc:
         raise launch_problem(exc.reason, exc.message, exc.details) from None
 
 

@@ -35,7 +35,7 @@ from app.schemas.designs import DesignRequest
 from app.services import designs
 from app.services.cords import catalog_for
 from app.services.solver_pool import SolverPool
-from solver.config import LaunchError
+from solver.domain import LaunchError
 
 log = logging.getLogger(__name__)
 

@@ -28,7 +28,7 @@ from app.schemas.designs import DesignRequest
 from app.schemas.robust import RobustDesignRequest
 from app.services import designs, solver_inputs
 from app.services.solver_pool import SolverPool
-from solver.config import LaunchError
+from solver.domain import LaunchError
 from solver.field import FieldDesign, RobustProblem
 from solver.sizing.problem import DesignChoice
 

@@ -9,29 +9,14 @@ from __future__ import annotations
 
 import os
 import time
-from contextlib import contextmanager
-from typing import Any, Iterator, Sequence
+from typing import Any, Sequence
 
 from app.core.json_values import json_safe
 from app.services import results
 from catalog.cord import Cord
 from catalog.curves import ForceCurve
-from solver.config import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
+from solver.domain import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
 from solver.simulate import simulate
-
-
-class SolverRejected(Exception):
-    """A :class:`~solver.config.LaunchError` that crosses the process boundary (LaunchError does not pickle)."""
-
-    def __init__(self, reason: str, message: str, details: dict[str, Any]):
-        super().__init__(reason, message, details)
-        self.reason = reason
-        self.message = message
-        self.details = details
-
-    @classmethod
-    def from_launch_error(cls, exc: LaunchError) -> SolverRejected:
-        return cls(exc.reason, exc.message, dict(exc.details))
 
 
 def _size_catapult():
@@ -39,24 +24,13 @@ def _size_catapult():
     return size_catapult
 
 
-@contextmanager
-def _rejecting() -> Iterator[None]:
-    """The solver's :class:`~solver.config.LaunchError` as a picklable :class:`SolverRejected`."""
-    try:
-        yield
-    except LaunchError as exc:
-        raise SolverRejected.from_launch_error(exc) from None
-
-
 def run_simulation(launch: Launch, working_window: tuple[float, float]) -> dict[str, Any]:
-    with _rejecting():
-        result = simulate(launch, working_window=working_window)
+    result = simulate(launch, working_window=working_window)
     return {"performance": results.performance(result), "trajectory": results.trajectory(result)}
 
 
 def run_design(problem) -> dict[str, Any]:
-    with _rejecting():
-        answer = _size_catapult()(problem)
+    answer = _size_catapult()(problem)
     best = answer.best
     outcome = results.outcome(answer, problem.objective.value)
     if best is not None:
@@ -69,14 +43,14 @@ def run_design(problem) -> dict[str, Any]:
     }
 
 
-# -- field tools (issue 7) ---------------------------------------------------------------------------
+# -- field tools ---------------------------------------------------------------------------
 def design_checks(design) -> dict[str, Any]:
     """The engine-out check and the sensitivities every solved design reports (None where one fails)."""
     checks: dict[str, Any] = {}
     for name, job in (("engine_out", run_engine_out), ("sensitivities", run_sensitivities)):
         try:
             checks[name] = job(design)
-        except SolverRejected:
+        except LaunchError:
             checks[name] = None
     return checks
 
@@ -84,23 +58,20 @@ def design_checks(design) -> dict[str, Any]:
 def run_engine_out(design, uav_mass_kg: float | None = None, temperature_c: float | None = None) -> dict[str, Any]:
     from solver.field import engine_out
 
-    with _rejecting():
-        return json_safe(engine_out(design, uav_mass_kg, temperature_c).to_dict())
+    return json_safe(engine_out(design, uav_mass_kg, temperature_c).to_dict())
 
 
 def run_sensitivities(design, uav_mass_kg: float | None = None,
                       temperature_c: float | None = None) -> dict[str, Any]:
     from solver.field import sensitivities
 
-    with _rejecting():
-        return json_safe(sensitivities(design, uav_mass_kg, temperature_c).to_dict())
+    return json_safe(sensitivities(design, uav_mass_kg, temperature_c).to_dict())
 
 
 def _chart(design, uav_masses_kg: Sequence[float], temperatures_c: Sequence[float | None]):
     from solver.field import setting_chart
 
-    with _rejecting():
-        return setting_chart(design, uav_masses_kg, temperatures_c)
+    return setting_chart(design, uav_masses_kg, temperatures_c)
 
 
 def run_setting_chart(design, uav_masses_kg: Sequence[float],
@@ -120,8 +91,7 @@ def run_robust(problem) -> dict[str, Any]:
     """Robust sizing, and the engine-out check of the best design at each scenario that keeps its thrust."""
     from solver.field import size_robust
 
-    with _rejecting():
-        answer = size_robust(problem)
+    answer = size_robust(problem)
     checks = None
     if answer.best is not None:
         checks = [{"scenario": s.to_dict(), **run_engine_out(problem.field_design_for(answer.best, s))}

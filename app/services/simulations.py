@@ -14,7 +14,7 @@ from app.models import SimulationRecord, new_id, utc_now
 from app.schemas.simulations import SimulationRequest
 from app.services import jobs, solver_inputs
 from app.services.solver_pool import SolverPool
-from solver.config import Launch
+from solver.domain import Launch, LaunchError
 
 
 def service_notes(request: SimulationRequest, cord: Cord, performance: dict[str, Any]) -> list[str]:
@@ -42,7 +42,7 @@ def prepare(request: SimulationRequest, catalog: Catalog) -> tuple[Cord, Launch]
 async def simulate(pool: SolverPool, cord: Cord, launch: Launch, timeout_s: float) -> dict[str, Any]:
     try:
         return await pool.run(jobs.run_simulation, launch, cord.window(), timeout_s=timeout_s)
-    except jobs.SolverRejected as exc:
+    except LaunchError as exc:
         raise launch_problem(exc.reason, exc.message, exc.details) from None
 
 

@@ -1,7 +1,7 @@
 """API request blocks → the solver's dataclasses (degrees → radians, cords resolved).
 
 Construction validates: the solver's dataclasses raise
-:class:`~solver.config.LaunchError` (``invalid_input``, naming the field)
+:class:`~solver.domain.LaunchError` (``invalid_input``, naming the field)
 for anything the schemas let through, and that becomes a 422 problem.
 """
 
@@ -17,7 +17,7 @@ from app.core.errors import Problem
 from app.schemas.designs import DesignRequest
 from app.schemas.inputs import CatalogCordRef, CordChoice, Cradle, Environment, LinearCord, RailGeometry, Uav
 from app.schemas.simulations import Configuration, SimulationRequest
-from solver.config import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
+from solver.domain import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
 from solver.sizing.problem import DesignProblem, Objective, Requirements
 
 INLINE_CORD_ID = "inline"

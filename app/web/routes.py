@@ -24,7 +24,7 @@ from app.schemas.designs import DesignRequest
 from app.services import designs
 from app.services.cords import catalog_for
 from app.web import forms, plots, views
-from solver.config import G, LaunchError
+from solver.domain import G, LaunchError
 
 HERE = Path(__file__).parent
 STATIC = HERE / "static"

@@ -1,4 +1,4 @@
-"""Field tools (issue 7): computed field results of design cases, and robust design cases.
+"""Field tools: computed field results of design cases, and robust design cases.
 
 Revision ID: 0002
 Revises: 0001

@@ -1,4 +1,4 @@
-"""Field tools (issue 7): what designers and crews need beyond one nominal launch.
+"""Field tools: what designers and crews need beyond one nominal launch.
 
 - :func:`setting_chart` / :func:`roller_setting`: the gentlest rear-roller
   setting for each UAV mass × temperature of a built catapult, or the limit

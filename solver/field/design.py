@@ -20,13 +20,14 @@ import numbers
 from dataclasses import dataclass, field
 
 from catalog.cord import Cord
-from solver.config import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
+from solver.domain import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
+from solver.limits import MAX_CORD_COUNT, MAX_DERATING, TEMPERATURE_RANGE_C
 from solver.geometry import roller_ceiling_m, roller_floor_m
 from solver.sizing.problem import DesignChoice, DesignProblem, Requirements
 
 
 def invalid(field_name: str, message: str) -> LaunchError:
-    """An ``invalid_input`` :class:`~solver.config.LaunchError` (a ``ValueError``) naming the field."""
+    """An ``invalid_input`` :class:`~solver.domain.LaunchError` (a ``ValueError``) naming the field."""
     return LaunchError("invalid_input", f"{field_name}: {message}", field=field_name)
 
 
@@ -111,8 +112,9 @@ class FieldDesign:
     stall_speed_reference_mass_kg: float | None = None
 
     def __post_init__(self) -> None:
-        if isinstance(self.count, bool) or not isinstance(self.count, numbers.Integral) or not 1 <= self.count <= 64:
-            raise invalid("configuration.count", f"must be an integer in [1, 64] (got {self.count!r})")
+        whole = not isinstance(self.count, bool) and isinstance(self.count, numbers.Integral)
+        if not whole or not 1 <= self.count <= MAX_CORD_COUNT:
+            raise invalid("configuration.count", f"must be an integer in [1, {MAX_CORD_COUNT}] (got {self.count!r})")
         object.__setattr__(self, "count", int(self.count))
         if not (_finite(self.cord_length_m) and self.cord_length_m > 0):
             raise invalid("configuration.cord_length_m", f"must be finite and > 0 m (got {self.cord_length_m!r})")
@@ -122,10 +124,12 @@ class FieldDesign:
         if not (_finite(d) and 0 <= d <= self.rail.roller_travel_m + 1e-12):
             raise invalid("configuration.roller_displacement_m",
                           f"must lie in [0, {self.rail.roller_travel_m:g}] m, the rail's roller travel (got {d!r})")
-        if self.temperature_c is not None and not (_finite(self.temperature_c) and -90 <= self.temperature_c <= 90):
-            raise invalid("environment.temperature_c", f"must lie in [-90, 90] °C (got {self.temperature_c!r})")
-        if not (_finite(self.derating) and 0 < self.derating <= 1.5):
-            raise invalid("cord.derating", f"must lie in (0, 1.5] (got {self.derating!r})")
+        t_lo, t_hi = TEMPERATURE_RANGE_C
+        if self.temperature_c is not None and not (_finite(self.temperature_c) and t_lo <= self.temperature_c <= t_hi):
+            raise invalid("environment.temperature_c", f"must lie in [{t_lo:g}, {t_hi:g}] °C "
+                                                        f"(got {self.temperature_c!r})")
+        if not (_finite(self.derating) and 0 < self.derating <= MAX_DERATING):
+            raise invalid("cord.derating", f"must lie in (0, {MAX_DERATING:g}] (got {self.derating!r})")
         ref = self.stall_speed_reference_mass_kg
         if ref is not None and not (_finite(ref) and ref > 0):
             raise invalid("uav.stall_speed_reference_mass_kg", f"must be finite and > 0 kg, or omitted (got {ref!r})")

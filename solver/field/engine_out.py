@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from solver.config import LaunchError, Thrust
+from solver.domain import LaunchError, Thrust
 from solver.field.design import FieldDesign
 from solver.field.setting_chart import RollerSetting, roller_setting
 from solver.simulate import LaunchResult, simulate

@@ -47,10 +47,11 @@ from typing import Sequence
 import numpy as np
 
 from catalog.cord import Cord
-from solver.config import G, Rail, Thrust, Vehicle
+from solver.domain import G, Rail, Thrust, Vehicle
 from solver.field.design import FieldDesign, invalid
 from solver.field.setting_chart import SettingChart, roller_setting, setting_chart, value_grid
 from solver.forces import CORD_MASS_FRACTION, pack_parameters
+from solver.limits import MAX_ALTERNATIVES, MAX_CHECK_CELLS, MAX_CORD_COUNT, MAX_SCENARIOS
 from solver.geometry import roller_ceiling_m, roller_floor_m, start_strain
 from solver.simulate import LaunchResult, linearised_launch_time, simulate
 from solver.sizing.nlp import WEIGHT, WEIGHT_PARAMETERS, WorstCaseSolution, segment_slots_for, worst_case_nlp
@@ -58,9 +59,6 @@ from solver.sizing.problem import ConstraintMargin, DesignProblem, Objective, Re
 from solver.sizing.search import (BACKOFF, STRAIN_BACKOFF, ScenarioSearch, branch_and_bound, breaks_text,
                                   broken_margins, launch_margins, pruned_by_bounds, size_catapult)
 from solver.sizing.space import CordSpace, build_space, launch_demand
-
-#: Most scenarios one request may have (masses × temperatures × thrust cases).
-MAX_SCENARIOS = 32
 
 #: The thread's worst-case NLP for K scenarios and a curve's segment slots (built on first use).
 robust_nlp = worst_case_nlp
@@ -172,18 +170,18 @@ class RobustProblem:
             raise invalid("uav.stall_speed_m_s", "must be finite and > 0 m/s")
         if not self.cords:
             raise invalid("search.cord_ids", "needs at least one cord to choose from")
-        if not 1 <= self.max_cords <= 64:
-            raise invalid("search.max_cords", "must lie in [1, 64]")
+        if not 1 <= self.max_cords <= MAX_CORD_COUNT:
+            raise invalid("search.max_cords", f"must lie in [1, {MAX_CORD_COUNT}]")
         if self.cord_length_m is not None and not (math.isfinite(self.cord_length_m) and self.cord_length_m > 0):
             raise invalid("search.cord_length_m", "must be finite and > 0 m, or omitted")
-        if not 0 <= self.alternatives <= 20:
-            raise invalid("search.alternatives", "must lie in [0, 20]")
+        if not 0 <= self.alternatives <= MAX_ALTERNATIVES:
+            raise invalid("search.alternatives", f"must lie in [0, {MAX_ALTERNATIVES}]")
         if self.include_thrust_lost and self.vehicle.thrust.static_n == 0:
             raise invalid("robust.include_thrust_lost", "the vehicle has no thrust to lose: leave it False")
         if self.check_grid is not None and (len(self.check_grid) != 2 or min(self.check_grid) < 1
-                                            or self.check_grid[0] * self.check_grid[1] > 400):
-            raise invalid("robust.check_grid", "must be (masses, temperatures), each >= 1, at most 400 cells, "
-                                               "or None")
+                                            or self.check_grid[0] * self.check_grid[1] > MAX_CHECK_CELLS):
+            raise invalid("robust.check_grid", f"must be (masses, temperatures), each >= 1, at most "
+                                               f"{MAX_CHECK_CELLS} cells, or None")
         ref = self.stall_speed_reference_mass_kg
         if ref is not None and not (math.isfinite(ref) and ref > 0):
             raise invalid("uav.stall_speed_reference_mass_kg", "must be finite and > 0 kg, or omitted")

@@ -51,7 +51,7 @@ import casadi as ca
 import numpy as np
 
 import solver.simulate as simulate_module
-from solver.config import G
+from solver.domain import G
 from solver.field.design import FieldDesign
 from solver.forces import INDEX, pack_parameters
 from solver.integrator import launch_function
@@ -198,7 +198,7 @@ def sensitivities(design: FieldDesign, uav_mass_kg: float | None = None, tempera
     Returns
     -------
     SensitivityReport
-        Per unit and relative (elasticities). Raises :class:`~solver.config.LaunchError`
+        Per unit and relative (elasticities). Raises :class:`~solver.domain.LaunchError`
         where the design does not launch.
     """
     steps = simulate_module.DEFAULT_STEPS if n_steps is None else int(n_steps)

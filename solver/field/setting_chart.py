@@ -36,8 +36,9 @@ import math
 from dataclasses import dataclass
 from typing import Iterable, Sequence
 
-from solver.config import G, Launch, LaunchError, Thrust
+from solver.domain import G, Launch, LaunchError, Thrust
 from solver.field.design import FieldDesign, RollerRange, invalid
+from solver.limits import MAX_CHART_CELLS
 from solver.geometry import length_at_start_strain_m, start_strain, window_length_m
 from solver.simulate import LaunchResult, simulate
 
@@ -48,7 +49,7 @@ SPEED_RTOL = 1e-10
 #: Relative slack on the acceleration and rated-load limits when a setting is checked [-].
 LIMIT_RTOL = 1e-9
 #: Most cells one chart may have.
-MAX_CELLS = 2000
+MAX_CELLS = MAX_CHART_CELLS
 
 #: Short marks for the printed chart.
 LIMIT_MARKS = {"exit_speed": "v", "peak_acceleration": "g", "roller_travel": "d", "start_elongation": "ε0",

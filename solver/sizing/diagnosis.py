@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from solver.config import G
+from solver.domain import G
 from solver.geometry import roller_floor_m, shortest_length_m, window_length_m
 from solver.sizing.problem import DesignProblem, Diagnosis, Objective
 from solver.sizing.space import start_acceleration_lower_bound_g

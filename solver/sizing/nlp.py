@@ -40,7 +40,7 @@ import casadi as ca
 import numpy as np
 
 from catalog.curves import piecewise_cubic_antiderivative_symbolic, piecewise_cubic_symbolic
-from solver.config import G
+from solver.domain import G
 from solver.forces import INDEX, SCALAR_PARAMETERS, parameter_count, strain_at
 from solver.integrator import trajectory_expressions
 from solver.per_thread import per_thread
@@ -237,6 +237,7 @@ class SizingNLP:
         self._solvers: dict[bool, ca.Function] = {}
         if worst_case:
             self._peaks = ca.Function("robust_peaks", [x, p], [ca.mmax(ca.vertcat(*groups["peak"]) + peak_g)])
+            self._solver_for(False)   # one kind of start only: build IPOPT now, so a warm-up builds it
             return
         r = rows[0]
         figures = ca.vertcat(r["exit_speed_m_s"], r["stored_energy_j"], ca.mmax(r["acceleration_g"]))

@@ -12,7 +12,8 @@ from dataclasses import dataclass, field
 from enum import Enum
 
 from catalog.cord import Cord
-from solver.config import LaunchError, Rail, Vehicle
+from solver.domain import LaunchError, Rail, Vehicle
+from solver.limits import MAX_ACCELERATION_LIMIT_G, MAX_SPEED_MARGIN
 from solver.simulate import LaunchResult
 
 
@@ -36,8 +37,10 @@ class Requirements:
 
     def __post_init__(self) -> None:
         checks = (
-            (0 <= self.speed_margin <= 2, "requirements.speed_margin", "must lie in [0, 2]"),
-            (0 < self.max_acceleration_g <= 100, "requirements.max_acceleration_g", "must lie in (0, 100] g"),
+            (0 <= self.speed_margin <= MAX_SPEED_MARGIN, "requirements.speed_margin",
+             f"must lie in [0, {MAX_SPEED_MARGIN:g}]"),
+            (0 < self.max_acceleration_g <= MAX_ACCELERATION_LIMIT_G, "requirements.max_acceleration_g",
+             f"must lie in (0, {MAX_ACCELERATION_LIMIT_G:g}] g"),
             (0 <= self.min_elongation < self.max_elongation <= 1.0, "requirements.min_elongation",
              "the window needs 0 <= min_elongation < max_elongation <= 1"),
         )

@@ -21,7 +21,7 @@ from typing import Callable
 import casadi as ca
 import numpy as np
 
-from solver.config import Launch, LaunchError
+from solver.domain import Launch, LaunchError
 from solver.forces import CORD_MASS_FRACTION, pack_parameters, parameter_count
 from solver.geometry import strongest_setting
 from solver.integrator import trajectory_expressions

@@ -25,8 +25,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from solver.config import CordSet, G, Launch, LaunchError
+from solver.domain import CordSet, G, Launch, LaunchError
 from solver.forces import CORD_MASS_FRACTION, pack_parameters
+from solver.limits import MAX_ALTERNATIVES, MAX_CORD_COUNT
 from solver.geometry import roller_floor_m, start_strain
 from solver.simulate import LaunchResult, linearised_launch_time, simulate
 from solver.sizing.diagnosis import diagnose
@@ -668,9 +669,9 @@ def _check_problem(problem: DesignProblem) -> None:
         bad("uav.stall_speed_m_s", "must be finite and > 0 m/s")
     if not problem.cords:
         bad("search.cord_ids", "needs at least one cord to choose from")
-    if not 1 <= problem.max_cords <= 64:
-        bad("search.max_cords", "must lie in [1, 64]")
+    if not 1 <= problem.max_cords <= MAX_CORD_COUNT:
+        bad("search.max_cords", f"must lie in [1, {MAX_CORD_COUNT}]")
     if problem.cord_length_m is not None and not (math.isfinite(problem.cord_length_m) and problem.cord_length_m > 0):
         bad("search.cord_length_m", "must be finite and > 0 m")
-    if not 0 <= problem.alternatives <= 50:
-        bad("search.alternatives", "must lie in [0, 50]")
+    if not 0 <= problem.alternatives <= MAX_ALTERNATIVES:
+        bad("search.alternatives", f"must lie in [0, {MAX_ALTERNATIVES}]")

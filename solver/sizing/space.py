@@ -15,7 +15,7 @@ import numpy as np
 
 from catalog.cord import Cord
 from catalog.curves import ForceCurve
-from solver.config import G, Rail, Vehicle
+from solver.domain import G, Rail, Vehicle
 from solver.forces import CORD_MASS_FRACTION
 from solver.geometry import (length_at_start_strain_m, longest_length_m, roller_floor_m, shortest_length_m,
                              start_strain_ceiling, strongest_setting, window_length_m)

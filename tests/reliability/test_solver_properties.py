@@ -38,7 +38,7 @@ from scipy.interpolate import PchipInterpolator
 from catalog.cord import Cord
 from catalog.curves import ForceCurve
 from catalog.loader import builtin_catalog
-from solver.config import Rail, Thrust, Vehicle
+from solver.domain import Rail, Thrust, Vehicle
 from solver.sizing import VERIFY_RTOL, VERIFY_STRAIN_TOL, DesignProblem, Objective, Requirements, size_catapult
 from tests.reliability.conftest import record
 

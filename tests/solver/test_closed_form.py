@@ -16,7 +16,7 @@ from numpy.testing import assert_allclose
 
 from catalog.curves import ForceCurve
 from solver.closed_form import closed_form_launch
-from solver.config import CordSet, Launch, Rail, Thrust, Vehicle
+from solver.domain import CordSet, Launch, Rail, Thrust, Vehicle
 from solver.simulate import simulate
 
 CASE_COUNT = 60

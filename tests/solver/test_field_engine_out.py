@@ -1,6 +1,6 @@
-"""Engine-out check (issue 7) against independent simulations with Thrust(0).
+"""Engine-out check against independent simulations with Thrust(0).
 
-The references build their launches from solver.config directly; the cord is
+The references build their launches from solver.domain directly; the cord is
 the built-in Sandow Ø18 line with +0.0034 per K (cord-data.md: ideal rubber,
 about +3.4 % per +10 °C; the catalogue publishes no coefficient).
 """
@@ -14,7 +14,7 @@ import math
 import pytest
 
 from catalog import builtin_catalog
-from solver.config import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
+from solver.domain import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
 from solver.field import FieldDesign, engine_out
 from solver.simulate import simulate
 from solver.sizing import Requirements

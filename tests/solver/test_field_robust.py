@@ -1,7 +1,7 @@
-"""Robust sizing (issue 7): one cord set for every scenario, verified and named where impossible.
+"""Robust sizing: one cord set for every scenario, verified and named where impossible.
 
 Verification here is independent of solver.field: every scenario corner is
-re-simulated from launches built with solver.config directly, the cord
+re-simulated from launches built with solver.domain directly, the cord
 force scaled by the test's own 1 + c·(T − 20 °C) with c = +0.0034 per K
 (cord-data.md: ideal rubber, about +3.4 % per +10 °C; the catalogue has no
 coefficient). Optimality is checked against a brute-force scan of cord
@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from catalog import builtin_catalog
-from solver.config import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
+from solver.domain import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
 from solver.field import RobustProblem, Scenario, roller_setting, robust_nlp, size_robust
 from solver.simulate import simulate
 from solver.sizing import Objective

@@ -1,7 +1,7 @@
-"""Sensitivities (issue 7) against central finite differences of simulate().
+"""Sensitivities against central finite differences of simulate().
 
 Each reference derivative perturbs one physical input of a launch built from
-solver.config directly (Vehicle, Rail, Thrust, CordSet) and re-runs
+solver.domain directly (Vehicle, Rail, Thrust, CordSet) and re-runs
 simulate() (its own Newton solve for t_F), so the implicit dependence of the
 launch time is in the reference by construction. Agreement is required to
 1e-4 relative. A linear-cord case is also checked against derivatives of the
@@ -19,7 +19,7 @@ import pytest
 from catalog.cord import Cord
 from catalog.curves import ForceCurve
 from solver.closed_form import closed_form_launch
-from solver.config import CordSet, Launch, Rail, Thrust, Vehicle
+from solver.domain import CordSet, Launch, Rail, Thrust, Vehicle
 from solver.field import FieldDesign, sensitivities
 from solver.simulate import simulate
 

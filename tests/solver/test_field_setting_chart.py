@@ -1,7 +1,7 @@
-"""The setting chart (issue 7) against independent references.
+"""The setting chart against independent references.
 
 References here never go through solver.field: launches are built from
-solver.config directly, the roller's allowed range is recomputed from the
+solver.domain directly, the roller's allowed range is recomputed from the
 brief's geometry (section 1), and the gentlest setting is found by a plain
 bisection on simulate(). The cord is the built-in Sandow Ø18 line with a
 temperature coefficient of +0.0034 per K: the catalogue publishes none, and
@@ -24,7 +24,7 @@ import pytest
 from catalog import builtin_catalog
 from catalog.cord import Cord
 from catalog.curves import ForceCurve
-from solver.config import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
+from solver.domain import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
 from solver.field import FieldDesign, roller_setting, setting_chart
 from solver.simulate import simulate
 from solver.sizing import DesignProblem, Requirements, size_catapult

@@ -19,7 +19,7 @@ from scipy.interpolate import PchipInterpolator
 from scipy.optimize import brentq
 
 from catalog.curves import CurveRangeError, ForceCurve, curve_parameter_count, piecewise_cubic_symbolic
-from solver.config import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
+from solver.domain import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
 from solver.simulate import simulate
 
 G_M_S2 = 9.81

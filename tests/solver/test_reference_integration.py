@@ -22,7 +22,7 @@ from scipy.interpolate import PchipInterpolator
 from scipy.optimize import minimize_scalar
 
 from catalog.curves import ForceCurve
-from solver.config import CordSet, Launch, Rail, Thrust, Vehicle
+from solver.domain import CordSet, Launch, Rail, Thrust, Vehicle
 from solver.simulate import simulate
 
 G_M_S2 = 9.81  # the g of the project (README, brief section 3)

@@ -1,4 +1,4 @@
-"""size_catapult against an independent brute-force reference (issue 4, "show it").
+"""size_catapult against an independent brute-force reference.
 
 The reference lives in ``bench/bruteforce.py`` (shared with the latency bench)
 and imports nothing from ``solver`` or ``catalog``: it restates the brief's
@@ -38,7 +38,7 @@ import pytest
 
 from catalog.cord import Cord
 from catalog.curves import ForceCurve
-from solver.config import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
+from solver.domain import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
 from solver.simulate import simulate
 from solver.sizing import DesignProblem, Objective, Requirements, size_catapult
 

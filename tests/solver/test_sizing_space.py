@@ -6,7 +6,7 @@ import pytest
 
 from catalog.cord import Cord
 from catalog.curves import ForceCurve
-from solver.config import Rail, Thrust, Vehicle
+from solver.domain import Rail, Thrust, Vehicle
 from solver.sizing import DesignProblem, Requirements, size_catapult
 from solver.sizing.space import build_space
 

@@ -1,4 +1,4 @@
-"""Field tools of stored designs (setting chart, sensitivities, engine-out) and robust sizing (issue 7)."""
+"""Field tools of stored designs (setting chart, sensitivities, engine-out) and robust sizing."""
 
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ from app.services import designs, field, jobs
 from app.services.cords import catalog_for
 from app.services.solver_pool import SolverPool
 from solver.field import FieldDesign
-from solver.field.setting_chart import MAX_CELLS
+from solver.limits import MAX_CHART_CELLS as MAX_CELLS, TEMPERATURE_RANGE_C
 
 router = APIRouter(prefix="/designs", tags=["field tools"], route_class=StrictJSONRoute)
 
@@ -35,9 +35,10 @@ NO_DESIGN = {409: {"model": ProblemDocument, "content": {PROBLEM_MEDIA_TYPE: {}}
                                   "catalogue"}}
 TOOL_RESPONSES = {**problem_responses(404, 422, 503, 504), **NO_DESIGN}
 
+T_MIN_C, T_MAX_C = TEMPERATURE_RANGE_C
 MassQuery = Annotated[float | None, Query(gt=0, le=5000, description="UAV mass; omitted = the design's [kg]")]
-TemperatureQuery = Annotated[float | None, Query(ge=-60, le=60, description="Cord temperature; omitted = the "
-                                                                             "design's [°C]")]
+TemperatureQuery = Annotated[float | None, Query(ge=T_MIN_C, le=T_MAX_C,
+                                                 description="Cord temperature; omitted = the design's [°C]")]
 
 
 def chart_query(
@@ -48,7 +49,7 @@ def chart_query(
         mass_steps: Annotated[int, Query(ge=1, le=MAX_MASS_STEPS, description="Masses from min to max, evenly "
                                          "spaced (odd: the design's own mass is in the middle of the default "
                                          "range) [-]")] = 9,
-        temperature_c: Annotated[list[Annotated[float, Field(ge=-60, le=60)]] | None, Query(
+        temperature_c: Annotated[list[Annotated[float, Field(ge=T_MIN_C, le=T_MAX_C)]] | None, Query(
             max_length=MAX_TEMPERATURES, description="Cord temperatures, one line each (repeat the parameter); "
                                                      "omitted = the design's [°C]")] = None,
 ) -> dict[str, Any]:

@@ -8,7 +8,7 @@ from starlette.concurrency import run_in_threadpool
 
 from app.api.deps import PoolDep, SessionDep
 from app.core.db import read_transaction
-from solver.config import G
+from solver.domain import G
 
 router = APIRouter(tags=["health"])
 

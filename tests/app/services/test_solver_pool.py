@@ -12,7 +12,7 @@ from numpy.testing import assert_allclose
 from app.core.errors import Problem
 from app.services import jobs
 from app.services.solver_pool import SolverPool
-from solver.config import CordSet, Launch
+from solver.domain import CordSet, Launch, LaunchError
 
 
 def run(coroutine):
@@ -33,7 +33,7 @@ def test_process_pool_solves_in_other_processes_and_survives_a_crash():
 
             paper = jobs.paper_launch()
             overstretched = Launch(paper.vehicle, paper.rail, CordSet(paper.cords.curve, 4, 7.0))   # 107 % at start
-            with pytest.raises(jobs.SolverRejected) as rejected:       # a LaunchError crosses the process boundary
+            with pytest.raises(LaunchError) as rejected:       # a LaunchError crosses the process boundary
                 await pool.run(jobs.run_simulation, overstretched, (0.2, 0.8), timeout_s=60)
             assert rejected.value.reason == "elongation_out_of_range"
             assert rejected.value.details["start_elongation"] > 1.0

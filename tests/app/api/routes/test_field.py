@@ -1,6 +1,6 @@
-"""Field tools over HTTP (issue 7): setting chart (JSON, CSV, SVG), sensitivities, engine-out, robust sizing.
+"""Field tools over HTTP: setting chart (JSON, CSV, SVG), sensitivities, engine-out, robust sizing.
 
-Robust designs are re-simulated here with launches built from solver.config
+Robust designs are re-simulated here with launches built from solver.domain
 directly (not through solver.field), at each scenario's answered setting.
 """
 
@@ -18,7 +18,7 @@ from sqlalchemy import func, select, update
 from app.models import DesignCase, FieldResult
 from app.schemas.examples import DESIGN_EXAMPLE
 from catalog import builtin_catalog
-from solver.config import CordSet, Launch, Rail, Thrust, Vehicle
+from solver.domain import CordSet, Launch, Rail, Thrust, Vehicle
 from solver.simulate import simulate
 from tests.app.helpers import assert_problem, error_fields
 
@@ -254,7 +254,7 @@ def robust(client) -> dict:
 
 
 def reference_launch(scenario: dict, count: int, cord_length_m: float, roller_m: float, force_scale: float) -> Launch:
-    """The paper's rail and vehicle from solver.config, at a scenario's mass and thrust."""
+    """The paper's rail and vehicle from solver.domain, at a scenario's mass and thrust."""
     cord = builtin_catalog().get("sandow-18")
     thrust = Thrust() if scenario["thrust_lost"] else Thrust(250.0)
     vehicle = Vehicle(scenario["uav_mass_kg"], 5.0, 0.1, thrust)
