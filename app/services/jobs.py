@@ -12,6 +12,7 @@ import time
 from typing import Any, Sequence
 
 from app.core.json_values import json_safe
+from app.schemas.field import EngineOutCheck, SensitivityReport
 from app.services import results
 from catalog.cord import Cord
 from catalog.curves import ForceCurve
@@ -58,14 +59,14 @@ def design_checks(design) -> dict[str, Any]:
 def run_engine_out(design, uav_mass_kg: float | None = None, temperature_c: float | None = None) -> dict[str, Any]:
     from solver.field import engine_out
 
-    return json_safe(engine_out(design, uav_mass_kg, temperature_c).to_dict())
+    return results.block(EngineOutCheck, engine_out(design, uav_mass_kg, temperature_c))
 
 
 def run_sensitivities(design, uav_mass_kg: float | None = None,
                       temperature_c: float | None = None) -> dict[str, Any]:
     from solver.field import sensitivities
 
-    return json_safe(sensitivities(design, uav_mass_kg, temperature_c).to_dict())
+    return results.block(SensitivityReport, sensitivities(design, uav_mass_kg, temperature_c))
 
 
 def _chart(design, uav_masses_kg: Sequence[float], temperatures_c: Sequence[float | None]):

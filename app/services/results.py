@@ -1,30 +1,38 @@
-"""Solver results → the JSON the API answers and stores (every figure straight from the model)."""
+"""Solver results → the JSON the API answers and stores (every figure straight from the model).
+
+The response models of :mod:`app.schemas` are the contract (names, units,
+descriptions); each block is built from the solver's own object by pydantic
+(``from_attributes``), so a figure the solver adds reaches the API by adding
+it to the schema, and ``tests/app/schemas/test_solver_agreement.py`` fails
+while the two disagree.
+"""
 
 from __future__ import annotations
 
-from dataclasses import asdict
 from typing import Any
 
+from pydantic import BaseModel
+
 from app.core.json_values import json_safe
+from app.schemas.designs import ConstraintMargin, DesignChoice, Diagnosis, SolverStats
+from app.schemas.performance import Performance
 from solver.simulate import LaunchResult
 from solver.sizing.problem import DesignCandidate, DesignOutcome
 
 TRAJECTORY_SERIES = ("time_s", "travel_m", "speed_m_s", "acceleration_g", "cord_force_per_cord_n",
                      "normal_force_n", "strain")
-_SCALARS = ("exit_speed_m_s", "launch_time_s", "initial_acceleration_g", "final_acceleration_g",
-            "peak_acceleration_g", "start_elongation", "end_elongation", "max_cord_force_n", "stored_energy_j",
-            "lift_off_before_rail_end", "lift_off_travel_m", "effective_mass_kg", "cords_mass_kg",
-            "cord_mass_included", "exit_speed_without_cord_mass_m_s")
+
+
+def block(model: type[BaseModel], solver_object: Any) -> dict[str, Any]:
+    """``solver_object``'s figures as ``model`` (the schema) names them, as plain JSON values."""
+    return json_safe(model.model_validate(solver_object, from_attributes=True).model_dump())
 
 
 def performance(result: LaunchResult, required_speed_m_s: float | None = None) -> dict[str, Any]:
-    block: dict[str, Any] = {name: json_safe(getattr(result, name)) for name in _SCALARS}
-    energy = result.energy
-    block["energy"] = json_safe({**asdict(energy), "relative_residual": energy.relative_residual})
-    block["warnings"] = list(result.warnings)
+    out = block(Performance, result)
     if required_speed_m_s is not None:
-        block["required_speed_m_s"] = float(required_speed_m_s)
-    return block
+        out["required_speed_m_s"] = float(required_speed_m_s)
+    return out
 
 
 def trajectory(result: LaunchResult) -> dict[str, list[float]]:
@@ -34,10 +42,10 @@ def trajectory(result: LaunchResult) -> dict[str, list[float]]:
 
 def candidate(found: DesignCandidate, required_speed_m_s: float) -> dict[str, Any]:
     return {
-        "design": json_safe(asdict(found.design)),
+        "design": block(DesignChoice, found.design),
         "performance": performance(found.performance, required_speed_m_s),
         "objective_value": float(found.objective_value),
-        "margins": [json_safe(asdict(m)) for m in found.margins],
+        "margins": [block(ConstraintMargin, m) for m in found.margins],
     }
 
 
@@ -46,11 +54,11 @@ def outcome(answer: DesignOutcome, objective: str) -> dict[str, Any]:
     best = candidate(answer.best, answer.required_speed_m_s) if answer.best is not None else None
     diagnosis = None
     if answer.diagnosis is not None:
-        diagnosis = json_safe(asdict(answer.diagnosis))
-        # An unbounded figure (the stroke a vanishing acceleration limit needs, say) is none: json_safe made it a
-        # string, which the documented number map cannot hold.
-        diagnosis["quantities"] = {k: v for k, v in diagnosis["quantities"].items() if isinstance(v, (int, float))}
-    free_length = getattr(answer, "free_length_alternative", None)
+        # An unbounded figure (the stroke a vanishing acceleration limit needs, say) is none: the documented
+        # number map cannot hold it.
+        finite = {k: v for k, v in json_safe(answer.diagnosis.quantities).items() if isinstance(v, (int, float))}
+        diagnosis = block(Diagnosis, answer.diagnosis) | {"quantities": finite}
+    free_length = answer.free_length_alternative
     return {
         "status": answer.status,
         "success": bool(answer.success),
@@ -64,6 +72,6 @@ def outcome(answer: DesignOutcome, objective: str) -> dict[str, Any]:
         "alternatives": [candidate(c, answer.required_speed_m_s) for c in answer.alternatives],
         "diagnosis": diagnosis,
         "free_length_alternative": candidate(free_length, answer.required_speed_m_s) if free_length else None,
-        "solver": json_safe(asdict(answer.stats)),
+        "solver": block(SolverStats, answer.stats),
         "warnings": list(answer.warnings),
     }

@@ -147,10 +147,15 @@ class SensitivityReport:
     def names(self) -> list[str]:
         return [s.name for s in self.inputs]
 
+    @property
+    def gravity_m_s2(self) -> float:
+        """The g the accelerations are in [m/s²]."""
+        return G
+
     def to_dict(self) -> dict:
         return {"exit_speed_m_s": self.exit_speed_m_s, "peak_acceleration_g": self.peak_acceleration_g,
                 "launch_time_s": self.launch_time_s, "peak_time_s": self.peak_time_s, "n_steps": self.n_steps,
-                "gravity_m_s2": G, "inputs": [s.to_dict() for s in self.inputs], "warnings": list(self.warnings)}
+                "gravity_m_s2": self.gravity_m_s2, "inputs": [s.to_dict() for s in self.inputs], "warnings": list(self.warnings)}
 
 
 @per_thread
