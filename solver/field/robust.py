@@ -51,13 +51,13 @@ from solver.domain import G, Rail, Thrust, Vehicle
 from solver.field.design import FieldDesign, invalid
 from solver.field.setting_chart import SettingChart, roller_setting, setting_chart, value_grid
 from solver.forces import CORD_MASS_FRACTION, pack_parameters
-from solver.limits import MAX_ALTERNATIVES, MAX_CHECK_CELLS, MAX_CORD_COUNT, MAX_SCENARIOS
+from solver.limits import MAX_CHECK_CELLS, MAX_SCENARIOS
 from solver.geometry import roller_ceiling_m, roller_floor_m, start_strain
 from solver.simulate import LaunchResult, linearised_launch_time, simulate
-from solver.sizing.nlp import WEIGHT, WEIGHT_PARAMETERS, WorstCaseSolution, segment_slots_for, worst_case_nlp
+from solver.sizing.nlp import WorstCaseSolution, objective_weights, segment_slots_for, worst_case_nlp
 from solver.sizing.problem import ConstraintMargin, DesignProblem, Objective, Requirements, SolverStats
 from solver.sizing.search import (BACKOFF, STRAIN_BACKOFF, ScenarioSearch, branch_and_bound, breaks_text,
-                                  broken_margins, launch_margins, pruned_by_bounds, size_catapult)
+                                  broken_margins, check_search, launch_margins, pruned_by_bounds, size_catapult)
 from solver.sizing.space import CordSpace, build_space, launch_demand
 
 #: The thread's worst-case NLP for K scenarios and a curve's segment slots (built on first use).
@@ -166,16 +166,7 @@ class RobustProblem:
         if count > MAX_SCENARIOS:
             raise invalid("robust.uav_masses_kg", f"{count} scenarios exceed the {MAX_SCENARIOS} allowed: "
                                                   "give fewer masses or temperatures (the range's ends suffice)")
-        if not (math.isfinite(self.stall_speed_m_s) and self.stall_speed_m_s > 0):
-            raise invalid("uav.stall_speed_m_s", "must be finite and > 0 m/s")
-        if not self.cords:
-            raise invalid("search.cord_ids", "needs at least one cord to choose from")
-        if not 1 <= self.max_cords <= MAX_CORD_COUNT:
-            raise invalid("search.max_cords", f"must lie in [1, {MAX_CORD_COUNT}]")
-        if self.cord_length_m is not None and not (math.isfinite(self.cord_length_m) and self.cord_length_m > 0):
-            raise invalid("search.cord_length_m", "must be finite and > 0 m, or omitted")
-        if not 0 <= self.alternatives <= MAX_ALTERNATIVES:
-            raise invalid("search.alternatives", f"must lie in [0, {MAX_ALTERNATIVES}]")
+        check_search(self, length_note=", or omitted")
         if self.include_thrust_lost and self.vehicle.thrust.static_n == 0:
             raise invalid("robust.include_thrust_lost", "the vehicle has no thrust to lose: leave it False")
         if self.check_grid is not None and (len(self.check_grid) != 2 or min(self.check_grid) < 1
@@ -565,20 +556,8 @@ class RobustRun(ScenarioSearch):
         speeds = np.array([c.required_speed_m_s for c in cases]) * (1 + BACKOFF)
         rated = cand.cord.rated_load_n
         demand_scale = max(max(c.demand.estimate_j for c in cases), 1.0)
-        w = np.zeros(len(WEIGHT_PARAMETERS))
-        w[WEIGHT["rated_load_n"]] = rated if rated is not None else 0.0
-        w[WEIGHT["energy_scale_j"]] = demand_scale
-        w[WEIGHT["mass_scale_kg"]] = max(n * b_lo * (cand.cord.mass_kg_per_m or 0.0), 1e-3)
-        w[WEIGHT["roller_scale_m"]] = max(p.rail.roller_travel_m, 0.1)
-        w[WEIGHT["weight_roller"]] = ROLLER_WEIGHT
-        if p.objective is Objective.MIN_STORED_ENERGY:
-            w[WEIGHT["weight_stored_energy"]] = 1.0
-            w[WEIGHT["weight_peak_acceleration"]] = 1e-4
-        elif p.objective is Objective.MIN_CORD_MASS:
-            w[WEIGHT["weight_cord_mass"]] = 1.0
-            w[WEIGHT["weight_peak_acceleration"]] = 1e-4
-        else:
-            w[WEIGHT["weight_peak_acceleration"]] = 1.0
+        w = objective_weights(p.objective, rated, demand_scale, max(n * b_lo * (cand.cord.mass_kg_per_m or 0.0), 1e-3),
+                              roller_scale_m=max(p.rail.roller_travel_m, 0.1), roller_weight=ROLLER_WEIGHT)
         t_hi = max(20.0 * float(np.max(x0[K + 1:2 * K + 1])), 5.0)
         lbx = np.concatenate([[b_lo], np.zeros(K), np.full(K, 1e-4), [0.0, 0.0]])
         ubx = np.concatenate([[b_hi], np.full(K, p.rail.roller_travel_m), np.full(K, t_hi),

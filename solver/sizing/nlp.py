@@ -44,6 +44,7 @@ from solver.domain import G
 from solver.forces import INDEX, SCALAR_PARAMETERS, parameter_count, strain_at
 from solver.integrator import trajectory_expressions
 from solver.per_thread import per_thread
+from solver.sizing.problem import Objective
 
 #: RK4 steps of the NLP's launch. With the simulator's 120 steps the two agree
 #: to ~1e-6 relative; re-simulation checks every answer.
@@ -125,6 +126,34 @@ def scenario_rows(p_launch, b, d, t_final, n_steps: int, segment_slots: int, acc
         "cords_mass_kg": P["cord_count"] * b * P["cord_mass_kg_per_m"],
         "acceleration_g": ca.vertcat(*traj["acceleration_m_s2"][::accel_stride]) / G,
     }
+
+
+def objective_weights(objective: Objective, rated_load_n: float | None, energy_scale_j: float, mass_scale_kg: float,
+                      speed_scale_m_s: float = 0.0, roller_scale_m: float = 0.0, roller_weight: float = 0.0,
+                      maximise_speed: bool = False) -> np.ndarray:
+    """The :data:`WEIGHT_PARAMETERS` vector for ``objective`` (or the exit speed), with its scales.
+
+    The secondary peak-acceleration weight keeps the least-energy and
+    lightest-set optima from leaving the peak anywhere below its limit.
+    """
+    w = np.zeros(len(WEIGHT_PARAMETERS))
+    w[WEIGHT["rated_load_n"]] = rated_load_n if rated_load_n is not None else 0.0
+    w[WEIGHT["energy_scale_j"]] = energy_scale_j
+    w[WEIGHT["mass_scale_kg"]] = mass_scale_kg
+    w[WEIGHT["speed_scale_m_s"]] = speed_scale_m_s
+    w[WEIGHT["roller_scale_m"]] = roller_scale_m
+    w[WEIGHT["weight_roller"]] = roller_weight
+    if maximise_speed:
+        w[WEIGHT["weight_exit_speed"]] = 1.0
+    elif objective is Objective.MIN_STORED_ENERGY:
+        w[WEIGHT["weight_stored_energy"]] = 1.0
+        w[WEIGHT["weight_peak_acceleration"]] = 1e-4
+    elif objective is Objective.MIN_CORD_MASS:
+        w[WEIGHT["weight_cord_mass"]] = 1.0
+        w[WEIGHT["weight_peak_acceleration"]] = 1e-4
+    else:
+        w[WEIGHT["weight_peak_acceleration"]] = 1.0
+    return w
 
 
 def _bound(value, window: tuple[float, float], speed_required: bool, rated_known: bool) -> float:

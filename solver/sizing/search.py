@@ -31,7 +31,7 @@ from solver.limits import MAX_ALTERNATIVES, MAX_CORD_COUNT
 from solver.geometry import roller_floor_m, start_strain
 from solver.simulate import LaunchResult, linearised_launch_time, simulate
 from solver.sizing.diagnosis import diagnose
-from solver.sizing.nlp import EXTRA, EXTRA_PARAMETERS, sizing_nlp, segment_slots_for
+from solver.sizing.nlp import EXTRA, objective_weights, segment_slots_for, sizing_nlp
 from solver.sizing.problem import (ConstraintMargin, DesignCandidate, DesignChoice, DesignOutcome, DesignProblem,
                                    Objective, SolverStats)
 from solver.sizing.reach import moving_cord_mass_per_m, set_cannot_reach
@@ -324,23 +324,10 @@ class SizingRun(ScenarioSearch):
         b_lo = space.length_range_m[0]
         # The NLP's own decision replaces this launch's length and roller setting.
         launch = self._launch(space, n, space.strongest_length_m, space.strongest_roller_m)
-        extra = np.zeros(len(EXTRA_PARAMETERS))
-        extra[EXTRA["required_speed_m_s"]] = self.required_speed * (1 + BACKOFF)
-        rated = space.cord.rated_load_n
-        extra[EXTRA["rated_load_n"]] = rated if rated is not None else 0.0
-        extra[EXTRA["energy_scale_j"]] = max(self.demand.estimate_j, 1.0)
-        extra[EXTRA["mass_scale_kg"]] = max(n * b_lo * space.mass_kg_per_m, 1e-3)
-        extra[EXTRA["speed_scale_m_s"]] = max(self.required_speed, 1.0)
-        if not speed_required:
-            extra[EXTRA["weight_exit_speed"]] = 1.0
-        elif objective is Objective.MIN_STORED_ENERGY:
-            extra[EXTRA["weight_stored_energy"]] = 1.0
-            extra[EXTRA["weight_peak_acceleration"]] = 1e-4
-        elif objective is Objective.MIN_CORD_MASS:
-            extra[EXTRA["weight_cord_mass"]] = 1.0
-            extra[EXTRA["weight_peak_acceleration"]] = 1e-4
-        else:
-            extra[EXTRA["weight_peak_acceleration"]] = 1.0
+        weights = objective_weights(objective, space.cord.rated_load_n, max(self.demand.estimate_j, 1.0),
+                                    max(n * b_lo * space.mass_kg_per_m, 1e-3), max(self.required_speed, 1.0),
+                                    maximise_speed=not speed_required)
+        extra = np.concatenate([[self.required_speed * (1 + BACKOFF)], weights])
         return sizing_nlp(slots, maximise_speed=not speed_required), pack_parameters(launch, slots), extra
 
     def gentlest_start(self, space: CordSpace, n: int, objective: Objective) -> np.ndarray | None:
@@ -586,7 +573,7 @@ def size_catapult(problem: DesignProblem) -> DesignOutcome:
     Every returned design has been re-simulated and meets every requirement to
     :data:`VERIFY_RTOL` (relative) and :data:`VERIFY_STRAIN_TOL` (elongation).
     """
-    _check_problem(problem)
+    check_search(problem)
     run = SizingRun(problem)
     objective = problem.objective
     found = branch_and_bound(run, objective, keep=1 + max(problem.alternatives, 0))
@@ -661,7 +648,11 @@ def cannot_enter(objective: Objective, bound: float, threshold: float) -> bool:
     return bound >= threshold * (1 - 1e-9)
 
 
-def _check_problem(problem: DesignProblem) -> None:
+def check_search(problem, length_note: str = "") -> None:
+    """Refuse a sizing request (nominal or robust) whose search is not one the solver takes.
+
+    ``problem`` has ``stall_speed_m_s``, ``cords``, ``max_cords``, ``cord_length_m`` and ``alternatives``.
+    """
     def bad(field: str, message: str):
         raise LaunchError("invalid_input", f"{field}: {message}", field=field)
 
@@ -672,6 +663,6 @@ def _check_problem(problem: DesignProblem) -> None:
     if not 1 <= problem.max_cords <= MAX_CORD_COUNT:
         bad("search.max_cords", f"must lie in [1, {MAX_CORD_COUNT}]")
     if problem.cord_length_m is not None and not (math.isfinite(problem.cord_length_m) and problem.cord_length_m > 0):
-        bad("search.cord_length_m", "must be finite and > 0 m")
+        bad("search.cord_length_m", "must be finite and > 0 m" + length_note)
     if not 0 <= problem.alternatives <= MAX_ALTERNATIVES:
         bad("search.alternatives", f"must lie in [0, {MAX_ALTERNATIVES}]")
