@@ -165,3 +165,10 @@ class RobustDesignCase(StoredCase, Base):
 
     __tablename__ = "robust_designs"
     __table_args__ = (Index("ix_robust_designs_created_at_id", "created_at", "id"),)
+
+
+class TradeStudy(StoredCase, Base):
+    """One launcher-type trade study (POST /api/v1/trade-studies): the request as understood, and the answer."""
+
+    __tablename__ = "trade_studies"
+    __table_args__ = (Index("ix_trade_studies_created_at_id", "created_at", "id"),)
