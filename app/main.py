@@ -26,6 +26,7 @@ from app.services.cords import base_catalog
 from app.services.dispatcher import BatchDispatcher
 from app.services.solver_pool import SolverPool
 from app.web.routes import router as web_router
+from app.web.trade_studies import router as trade_study_pages
 from solver.config import G
 
 log = logging.getLogger("app")
@@ -83,4 +84,5 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(health.router)
     app.include_router(api_router)
     app.include_router(web_router)
+    app.include_router(trade_study_pages)
     return app
