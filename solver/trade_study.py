@@ -47,7 +47,7 @@ class TradeStudyError(ValueError):
 
 @dataclass(frozen=True)
 class Scale:
-    """The score range every score must lie in, e.g. 0 … 10 [score points]."""
+    """The score range every score must lie in, e.g. 0 … 10, from 0 up (shares are of the maximum) [score points]."""
 
     min: float
     max: float
@@ -153,6 +153,9 @@ def _finite(value: float, where: Location) -> float:
 
 def check_scale(scale: Scale) -> None:
     low, high = _finite(scale.min, ("scale", "min")), _finite(scale.max, ("scale", "max"))
+    if low < 0:
+        raise TradeStudyError(("scale", "min"), f"must not be negative, got {low:g}: a share of the maximum "
+                                                "needs scores from 0 up", low)
     if not high > low:
         raise TradeStudyError(("scale", "max"), f"must exceed scale.min ({low:g}), got {high:g}")
 

@@ -10,8 +10,12 @@ from app.schemas.base import RequestModel, ResponseModel, StoredResource, quanti
 
 MAX_REQUIREMENTS = 50
 MAX_CONCEPTS = 20
-MAX_THRESHOLDS = 20
+MAX_THRESHOLDS = 10
+#: Computed scores: five figures for a few concepts is the use; the bound keeps bodies small.
+MAX_COMPUTED = 50
 MAX_NAME_LENGTH = 200
+#: Largest score and weight: totals stay far inside floating point (50 × 1e6 × 1e6).
+MAX_SCALE = 1e6
 
 #: The figures of a stored design case a score can be computed from (name → what it is and its unit).
 FIGURES: dict[str, tuple[str, str]] = {
@@ -35,24 +39,27 @@ TRADE_STUDY_EXAMPLE = {
     "requirements": EXAMPLE_REQUIREMENTS,
     "concepts": [
         {"name": "Pneumatic", "scores": {"Final Launch Velocity": 9, "LD Mass": 4, "Set Up Time < 15 minutes": 5}},
-        {"name": "Bungee cord", "scores": {"LD Mass": 8, "Set Up Time < 15 minutes": 8}},
+        {"name": "Bungee cord", "scores": {"Final Launch Velocity": 7, "LD Mass": 8, "Set Up Time < 15 minutes": 8}},
         {"name": "RATO", "scores": {"Final Launch Velocity": 10, "LD Mass": 7, "Set Up Time < 15 minutes": 3}},
     ],
-    "computed": [{"concept": "Bungee cord", "requirement": "Final Launch Velocity", "design_id": "<a design id>",
-                  "figure": "final_speed_m_s",
-                  "thresholds": [{"at_least": 24, "score": 10}, {"at_least": 21.5, "score": 7},
-                                 {"at_least": 18.7, "score": 3}]}],
 }
+#: A score computed from a stored design (the bungee concept's speed), in place of its entry in ``scores``.
+COMPUTED_EXAMPLE = {"concept": "Bungee cord", "requirement": "Final Launch Velocity", "design_id": "<a design id>",
+                    "figure": "final_speed_m_s",
+                    "thresholds": [{"at_least": 24, "score": 10}, {"at_least": 21.5, "score": 7},
+                                   {"at_least": 18.7, "score": 3}]}
 
 
 class ScaleIn(RequestModel):
-    min: float = quantity(description="Lowest score", unit="score points")
-    max: float = quantity(description="Highest score (must exceed min)", unit="score points")
+    min: float = quantity(description="Lowest score (not negative: shares are of the maximum)",
+                          unit="score points", ge=0, le=MAX_SCALE)
+    max: float = quantity(description="Highest score (must exceed min)", unit="score points", gt=0, le=MAX_SCALE)
 
 
 class RequirementIn(RequestModel):
     name: Name = Field(description="The requirement, unique (case and blanks ignored)")
-    weight: float = quantity(description="Its weight; only ratios matter for the ranking", unit="-", ge=0, le=1e6)
+    weight: float = quantity(description="Its weight; only ratios matter for the ranking", unit="-", ge=0,
+                             le=MAX_SCALE)
 
 
 class ConceptIn(RequestModel):
@@ -73,6 +80,8 @@ class ThresholdIn(RequestModel):
 
 
 class ComputedScoreIn(RequestModel):
+    model_config = ConfigDict(json_schema_extra={"examples": [COMPUTED_EXAMPLE]})
+
     concept: Name = Field(description="The concept the score is for (a name in `concepts`)")
     requirement: Name = Field(description="The requirement (a name in `requirements`)")
     design_id: str = Field(max_length=36, description="A stored design case (POST /api/v1/designs) with a design")
@@ -89,7 +98,7 @@ class TradeStudyRequest(RequestModel):
     scale: ScaleIn
     requirements: list[RequirementIn] = Field(min_length=1, max_length=MAX_REQUIREMENTS)
     concepts: list[ConceptIn] = Field(min_length=1, max_length=MAX_CONCEPTS)
-    computed: list[ComputedScoreIn] = Field(default_factory=list, max_length=MAX_REQUIREMENTS * MAX_CONCEPTS,
+    computed: list[ComputedScoreIn] = Field(default_factory=list, max_length=MAX_COMPUTED,
                                             description="Scores computed from stored design cases")
 
 

@@ -165,6 +165,14 @@ def test_bad_input_names_the_field(requirements, concepts, location):
     assert raised.value.location == location
 
 
+@pytest.mark.parametrize("scale, location", [(ts.Scale(-1, 5), ("scale", "min")), (ts.Scale(5, 5), ("scale", "max")),
+                                             (ts.Scale(0, float("inf")), ("scale", "max"))])
+def test_bad_scale(scale, location):
+    with pytest.raises(ts.TradeStudyError) as raised:
+        ts.evaluate(scale, REQUIREMENTS, CONCEPTS)
+    assert raised.value.location == location
+
+
 @pytest.mark.parametrize("steps, location", [
     ([ts.Threshold(7, at_least=20), ts.Threshold(9, at_least=24)], ("thresholds", 1, "at_least")),
     ([ts.Threshold(7, at_least=20), ts.Threshold(9, at_most=24)], ("thresholds", 1)),

@@ -191,6 +191,8 @@ def _mutated(design_id: str, change) -> dict:
     (lambda b: b["computed"][1]["thresholds"][0].update(score=11), "computed.1.thresholds.0.score"),
     (lambda b: b["computed"][0]["thresholds"].reverse(), "computed.0.thresholds.1.at_least"),
     (lambda b: b["scale"].update(max=0), "scale.max"),
+    (lambda b: b["scale"].update(min=-1), "scale.min"),
+    (lambda b: b["scale"].update(min=10), "scale.max"),
     (lambda b: b["concepts"][0]["scores"].update({SPEED: "9"}), f"concepts.0.scores.{SPEED}"),
 ])
 def test_bad_input_is_a_422_naming_the_field(client, design, change, field):
