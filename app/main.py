@@ -12,12 +12,13 @@ import logging
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 
-from fastapi import FastAPI
+from fastapi import Depends, FastAPI
 from starlette.concurrency import run_in_threadpool
 
+from app.api.access import AccessGate, authorize
 from app.api.router import api_router
 from app.api.routes import health
-from app.core import migrate
+from app.core import auth, migrate
 from app.core.body_limit import BodySizeLimit
 from app.core.config import Settings
 from app.core.db import create_db_engine, session_factory
@@ -58,6 +59,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         if settings.run_migrations:
             await run_in_threadpool(migrate.upgrade, settings.database_url, "head", engine)
+        access: AccessGate = app.state.access
+        auth.refuse_open_network(settings.host, await run_in_threadpool(access.keys_exist))
+        if access.is_open():
+            log.warning("running OPEN on %s: no API key exists, so every request is served as the one local user; "
+                        "%s", settings.host, auth.FIRST_KEY_HINT)
+        else:
+            log.info("API keys required: every request needs Authorization: Bearer <key>")
         pool = SolverPool(settings.worker_processes, warm_up=settings.warm_up_solver)
         await pool.start()
         dispatcher = BatchDispatcher(app.state.sessions, pool, app.state.base_catalog, settings)
@@ -73,11 +81,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             engine.dispose()
 
     app = FastAPI(title="Bungee catapult sizing service", version=API_VERSION, description=description(settings),
-                  lifespan=lifespan)
+                  lifespan=lifespan, dependencies=[Depends(authorize)])
     app.add_middleware(BodySizeLimit, max_body_bytes=settings.max_body_bytes)
     app.state.settings = settings
     app.state.engine = engine
     app.state.sessions = session_factory(engine)
+    app.state.access = AccessGate(app.state.sessions, settings.host)
     app.state.base_catalog = base_catalog(settings.user_cords)
     install_problem_handlers(app)
     app.include_router(health.router)

@@ -14,6 +14,8 @@ from sqlalchemy import JSON, DateTime, ForeignKey, Index, Integer, MetaData, Str
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
 from sqlalchemy.types import TypeDecorator
 
+from app.core.auth import current_actor
+
 NAMING_CONVENTION = {
     "ix": "ix_%(column_0_label)s",
     "uq": "uq_%(table_name)s_%(column_0_name)s",
@@ -29,6 +31,11 @@ def utc_now() -> datetime:
 
 def new_id() -> str:
     return str(uuid.uuid4())
+
+
+def created_by_column() -> Mapped[str]:
+    """Who created the row: the caller's key id, or ``anonymous`` on an open server."""
+    return mapped_column(String(64), default=current_actor, server_default="anonymous")
 
 
 class UtcDateTime(TypeDecorator[datetime]):
@@ -64,6 +71,11 @@ class UserCord(Base):
     id: Mapped[str] = mapped_column(String(100), primary_key=True)
     created_at: Mapped[datetime] = mapped_column(default=utc_now)
     spec: Mapped[dict[str, Any]]
+    created_by: Mapped[str] = created_by_column()
+    approved_at: Mapped[datetime | None]
+    approved_by: Mapped[str | None] = mapped_column(String(64))
+    deleted_at: Mapped[datetime | None]
+    deleted_by: Mapped[str | None] = mapped_column(String(64))
 
 
 class SimulationRecord(Base):
@@ -76,6 +88,7 @@ class SimulationRecord(Base):
     request: Mapped[dict[str, Any]]
     response: Mapped[dict[str, Any]]
     trajectory: Mapped[dict[str, Any]]
+    created_by: Mapped[str] = created_by_column()
 
 
 class StoredCase:
@@ -87,6 +100,10 @@ class StoredCase:
     status: Mapped[str] = mapped_column(String(16))
     request: Mapped[dict[str, Any]]
     response: Mapped[dict[str, Any]]
+    created_by: Mapped[str] = created_by_column()
+    #: Soft delete: a deleted case is gone from every read; the audit log says who deleted it.
+    deleted_at: Mapped[datetime | None]
+    deleted_by: Mapped[str | None] = mapped_column(String(64))
 
 
 class DesignCase(StoredCase, Base):
@@ -107,6 +124,7 @@ class Batch(Base):
     created_at: Mapped[datetime] = mapped_column(default=utc_now)
     name: Mapped[str | None] = mapped_column(String(200))
     total: Mapped[int] = mapped_column(Integer)
+    created_by: Mapped[str] = created_by_column()
     items: Mapped[list[BatchItem]] = relationship(
         back_populates="batch", order_by="BatchItem.position", cascade="all, delete-orphan")
 
@@ -165,3 +183,33 @@ class RobustDesignCase(StoredCase, Base):
 
     __tablename__ = "robust_designs"
     __table_args__ = (Index("ix_robust_designs_created_at_id", "created_at", "id"),)
+
+
+class ApiKey(Base):
+    """An API key: its public id, label and role; the secret only as a salted HMAC-SHA-256 digest."""
+
+    __tablename__ = "api_keys"
+
+    id: Mapped[str] = mapped_column(String(12), primary_key=True)
+    name: Mapped[str] = mapped_column(String(100))
+    role: Mapped[str] = mapped_column(String(16))
+    salt: Mapped[str] = mapped_column(String(32))
+    digest: Mapped[str] = mapped_column(String(64))
+    created_at: Mapped[datetime] = mapped_column(default=utc_now)
+    created_by: Mapped[str] = created_by_column()
+    revoked_at: Mapped[datetime | None]
+
+
+class AuditRecord(Base):
+    """Who did what to which resource, and when (deletes, approvals, keys made and revoked)."""
+
+    __tablename__ = "audit_log"
+    __table_args__ = (Index("ix_audit_log_at_id", "at", "id"),)
+
+    id: Mapped[str] = mapped_column(String(36), primary_key=True, default=new_id)
+    at: Mapped[datetime] = mapped_column(default=utc_now)
+    actor: Mapped[str] = mapped_column(String(64), default=current_actor)
+    action: Mapped[str] = mapped_column(String(32))
+    resource: Mapped[str] = mapped_column(String(32))
+    resource_id: Mapped[str] = mapped_column(String(100))
+    detail: Mapped[dict[str, Any] | None]

@@ -34,6 +34,8 @@ class ProblemDocument(ResponseModel):
 
 _DESCRIPTIONS = {
     400: "The body could not be read",
+    401: "No API key, or one that is not valid (WWW-Authenticate says how to send one)",
+    403: "The key's role is too low for this operation",
     404: "No such resource",
     409: "The id is taken",
     413: "The body exceeds the service's max_body_bytes",
