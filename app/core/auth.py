@@ -19,8 +19,6 @@ import hashlib
 import hmac
 import ipaddress
 import secrets
-from collections.abc import Iterator
-from contextlib import contextmanager
 from contextvars import ContextVar
 from dataclasses import dataclass
 from enum import Enum
@@ -81,14 +79,9 @@ def set_principal(principal: Principal) -> None:
     _current.set(principal)
 
 
-@contextmanager
-def acting_as(principal: Principal) -> Iterator[None]:
-    """Work done on someone's behalf outside their request (a batch item): they are the caller."""
-    token = _current.set(principal)
-    try:
-        yield
-    finally:
-        _current.reset(token)
+def owner(actor: str) -> Principal:
+    """Whoever ``created_by`` names, for work done on their behalf later (a queued batch item)."""
+    return NOBODY if actor == ANONYMOUS else Principal(actor, actor, Role.ENGINEER)
 
 
 # -- keys --------------------------------------------------------------------------------------------

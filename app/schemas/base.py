@@ -96,3 +96,5 @@ class StoredResource(ResponseModel):
 
     id: str
     created_at: datetime
+    created_by: str | None = Field(None, description="Key id of whoever created it, or anonymous (a server running "
+                                                     "open); null for what was stored before keys existed")

@@ -33,7 +33,9 @@ class BatchItem(ResponseModel):
     status: ItemStatus
     design_id: str | None = Field(description="The stored design case once succeeded (an infeasible design "
                                               "is a success: it is an answer)")
-    design_status: DesignStatus | None
+    design_status: DesignStatus | Literal["deleted"] | None = Field(
+        description="The design case's status; deleted: the case was deleted after this item made it (design_id "
+                    "names it still, but it is gone from every read)")
     error: dict[str, Any] | None = Field(description="Problem document when the case failed")
     attempts: int
 

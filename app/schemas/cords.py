@@ -11,6 +11,8 @@ from app.schemas.examples import CORD_EXAMPLE
 
 SLUG_PATTERN = r"^[a-z0-9]+(?:-[a-z0-9]+)*$"
 _POINTS = {"min_length": 2, "max_length": 200}
+#: Where a catalogue cord comes from, as every answer that uses one names it.
+CordProvenance = Literal["built-in", "user-approved", "user-own", "user-pending"]
 Strain = Annotated[float, Field(ge=0, le=10)]
 Force = Annotated[float, Field(ge=0, le=1e6)]
 
@@ -92,6 +94,13 @@ class CordEntry(ResponseModel):
                                                            "user-supplied), source, note")
     builtin: bool
     origin: str = Field(description="Where the entry came from (a catalogue file, or added with POST)")
+    provenance: CordProvenance = Field(
+        "built-in", description="built-in: the service's catalogue; user-approved: added by a user and approved by "
+                                "an admin (others' default searches use it); user-own: added by the caller, not "
+                                "approved (only the caller sees it); user-pending: another user's, awaiting approval "
+                                "(admins only)")
+    created_by: str | None = Field(None, description="For an added cord: key id of whoever added it, or anonymous")
+    approved_by: str | None = Field(None, description="For an approved cord: key id of the admin who approved it")
 
 
 class CordList(ResponseModel):

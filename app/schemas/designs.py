@@ -9,6 +9,7 @@ from pydantic import ConfigDict, Field, ValidationInfo, field_validator
 from app.schemas.base import RequestModel, ResponseModel, StoredResource, above_field, quantity
 from app.schemas.examples import DESIGN_EXAMPLE
 from app.schemas.field import EngineOutCheck, SensitivityReport
+from app.schemas.cords import CordProvenance
 from app.schemas.inputs import CORD_ID_PATTERN, Cradle, DesignUav, Environment, RailGeometry
 from app.schemas.performance import DesignPerformance
 from solver.sizing.problem import Objective
@@ -117,9 +118,11 @@ class SolverStats(ResponseModel):
 
 
 class DesignLinks(ResponseModel):
+    """Where the case's resources are; a case without a design (infeasible) links only to itself."""
+
     self: str
-    trajectory: str
-    plot: str
+    trajectory: str | None = None
+    plot: str | None = None
     setting_chart: str | None = None
     sensitivities: str | None = None
     engine_out: str | None = None
@@ -156,6 +159,10 @@ class DesignResponse(StoredResource):
                           "physical input. Null when there is no design")
     solver: SolverStats
     warnings: list[str]
+    cord_origins: dict[str, CordProvenance] | None = Field(
+        None, description="Each cord the answer names and where it comes from: built-in (the service's catalogue), "
+                          "user-approved (added by a user, approved by an admin), user-own (added by the caller, "
+                          "not approved)")
     links: DesignLinks
 
 

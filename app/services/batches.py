@@ -74,10 +74,22 @@ def status_of(counts: Counter, total: int) -> str:
     return "running"
 
 
+#: ``design_status`` of an item whose design case was deleted after it was solved.
+DELETED = "deleted"
+
+
+def _design_status(item: BatchItem, design_status: str | None, design_deleted: bool) -> str | None:
+    """The item's design's status; ``deleted`` once the case was deleted (or, before deletes were soft, removed)."""
+    if design_deleted or (item.status == "succeeded" and item.design_id is None):
+        return DELETED
+    return design_status
+
+
 def _document(batch: Batch, items: list[tuple[BatchItem, str | None]]) -> dict[str, Any]:
     counts = Counter(item.status for item, _ in items)
     return {
         "id": batch.id, "kind": "batch", "name": batch.name, "created_at": batch.created_at,
+        "created_by": batch.created_by,
         "status": status_of(counts, batch.total),
         "done": counts["succeeded"] + counts["failed"], "total": batch.total,
         "succeeded": counts["succeeded"], "failed": counts["failed"],
@@ -93,7 +105,7 @@ def get(session: Session, batch_id: str) -> dict[str, Any]:
         if batch is None:
             raise not_found("batch", batch_id)
         rows = session.execute(
-            select(BatchItem, DesignCase.status)
+            select(BatchItem, DesignCase.status, DesignCase.deleted_at.is_not(None))
             .outerjoin(DesignCase, DesignCase.id == BatchItem.design_id)
             .where(BatchItem.batch_id == batch_id).order_by(BatchItem.position)).all()
-    return _document(batch, [(item, design_status) for item, design_status in rows])
+    return _document(batch, [(item, _design_status(item, status, bool(deleted))) for item, status, deleted in rows])

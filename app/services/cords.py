@@ -2,7 +2,10 @@
 
 Added cords live in the database (the validated entry as JSON) and are
 merged with the base catalogue for each request, so every server sharing a
-database sees the same catalogue.
+database sees the same catalogue. Who sees an added cord: its owner (the key
+that added it) always; everyone once an admin has approved it; admins, in
+the cord listings, while it awaits approval. Every answer says which
+(``provenance``: built-in, user-approved, user-own, user-pending).
 """
 
 from __future__ import annotations
@@ -16,13 +19,18 @@ from sqlalchemy import select
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
+from app.core.auth import current_actor
 from app.core.db import read_transaction, write_transaction
-from app.core.errors import Problem
-from app.models import UserCord
+from app.core.errors import Problem, not_found
+from app.models import UserCord, utc_now
+from app.services import keys
 
 log = logging.getLogger(__name__)
 
-ADDED_ORIGIN = "added with POST /api/v1/cords"
+APPROVED_ORIGIN = "added with POST /api/v1/cords, approved by an admin"
+OWN_ORIGIN = "added with POST /api/v1/cords by the caller, not approved: no one else sees it"
+PENDING_ORIGIN = "added with POST /api/v1/cords by another user, awaiting an admin's approval"
+_PROVENANCE = {APPROVED_ORIGIN: "user-approved", OWN_ORIGIN: "user-own", PENDING_ORIGIN: "user-pending"}
 
 
 def base_catalog(user_cords_path: str | None) -> Catalog:
@@ -30,30 +38,101 @@ def base_catalog(user_cords_path: str | None) -> Catalog:
     return load_catalog(user_cords_path, use_env=False)
 
 
-def _merge(base: Catalog, stored: list[UserCord]) -> Catalog:
+def _origin(row: UserCord, actor: str, pending: bool) -> str | None:
+    """How ``actor`` sees a stored cord (its catalogue origin), or None when they do not see it."""
+    if row.deleted_at is not None:
+        return None
+    if row.approved_at is not None:
+        return APPROVED_ORIGIN
+    if row.created_by == actor:
+        return OWN_ORIGIN
+    return PENDING_ORIGIN if pending else None
+
+
+def _merge(base: Catalog, stored: list[tuple[UserCord, str]]) -> Catalog:
     """The base catalogue plus the stored cords. A stored cord whose id the base has taken since (a new built-in
     or user-file entry), or that today's rules refuse, is left out with a warning rather than failing requests."""
     catalog = base.copy()
-    for row in stored:
+    for row, origin in stored:
         try:
-            catalog.add(CordSpec.from_dict(row.spec, origin=f"stored cord {row.id}"), origin=ADDED_ORIGIN)
+            catalog.add(CordSpec.from_dict(row.spec, origin=f"stored cord {row.id}"), origin=origin)
         except (DuplicateCordError, CordSpecError) as exc:
             log.warning("stored cord %s left out of the catalogue: %s", row.id, exc)
     return catalog
 
 
-def catalog_for(session: Session, base: Catalog) -> Catalog:
-    """The catalogue now: the base plus every stored cord (one read transaction)."""
+def _stored_rows(session: Session) -> list[UserCord]:
     with read_transaction(session):
-        stored = list(session.scalars(select(UserCord).order_by(UserCord.created_at, UserCord.id)))
-    return _merge(base, stored)
+        return list(session.scalars(select(UserCord).where(UserCord.deleted_at.is_(None))
+                                    .order_by(UserCord.created_at, UserCord.id)))
 
 
-def cord_entry(catalog: Catalog, cord_id: str) -> dict[str, Any]:
-    """One cord as GET /api/v1/cords/{id} shows it: curve, limits, sources, builtin."""
+def catalog_for(session: Session, base: Catalog, *, pending: bool = False) -> Catalog:
+    """The catalogue as the caller sees it now: the base, approved cords, the caller's own, and (``pending``, for
+    an admin's listing) the cords awaiting approval. Searches never take ``pending``."""
+    actor = current_actor()
+    visible = [(row, origin) for row in _stored_rows(session) for origin in [_origin(row, actor, pending)] if origin]
+    return _merge(base, visible)
+
+
+def provenance(catalog: Catalog, cord_id: str) -> str:
+    """built-in, user-approved, user-own or user-pending."""
+    return _PROVENANCE.get(catalog.origin(cord_id), "built-in")
+
+
+def cord_entry(catalog: Catalog, cord_id: str, row: UserCord | None = None) -> dict[str, Any]:
+    """One cord as GET /api/v1/cords/{id} shows it: curve, limits, sources, builtin, provenance."""
     entry = catalog.api_dict(cord_id)
     entry["origin"] = catalog.origin(cord_id)
+    entry["provenance"] = provenance(catalog, cord_id)
+    if row is not None:
+        entry["created_by"], entry["approved_by"] = row.created_by, row.approved_by
     return entry
+
+
+def entries(session: Session, base: Catalog, pending: bool) -> list[dict[str, Any]]:
+    """Every cord the caller sees, each with who added and approved it where a user did."""
+    rows = {row.id: row for row in _stored_rows(session)}
+    catalog = catalog_for(session, base, pending=pending)
+    return [cord_entry(catalog, cord_id, rows.get(cord_id)) for cord_id in catalog.ids]
+
+
+def entry(session: Session, base: Catalog, cord_id: str, pending: bool) -> dict[str, Any]:
+    catalog = catalog_for(session, base, pending=pending)
+    if cord_id not in catalog:
+        raise not_found("cord", cord_id)
+    with read_transaction(session):
+        row = session.get(UserCord, cord_id)
+    return cord_entry(catalog, cord_id, row)
+
+
+def _stored_cord(session: Session, base: Catalog, cord_id: str, doing: str) -> UserCord:
+    """The live stored cord ``cord_id`` (inside a write transaction); 409 for a built-in one, 404 for none."""
+    if cord_id in base:
+        raise Problem(409, f"cord {cord_id!r} is built in ({base.origin(cord_id)}): only cords users added can be "
+                           f"{doing}", slug="conflict", title="A built-in cord", cord_id=cord_id)
+    row = session.get(UserCord, cord_id)
+    if row is None or row.deleted_at is not None:
+        raise not_found("added cord", cord_id)
+    return row
+
+
+def approve(session: Session, base: Catalog, cord_id: str) -> dict[str, Any]:
+    """An admin approves an added cord: from now on everyone's default searches may use it (audited)."""
+    with write_transaction(session):
+        row = _stored_cord(session, base, cord_id, "approved")
+        if row.approved_at is None:
+            row.approved_at, row.approved_by = utc_now(), current_actor()
+            keys.audit(session, "approve", "cord", cord_id, owner=row.created_by)
+    return entry(session, base, cord_id, pending=True)
+
+
+def delete(session: Session, base: Catalog, cord_id: str) -> None:
+    """Soft delete an added cord (audited): it leaves the catalogue; cases that used it keep their figures."""
+    with write_transaction(session):
+        row = _stored_cord(session, base, cord_id, "deleted")
+        row.deleted_at, row.deleted_by = utc_now(), current_actor()
+        keys.audit(session, "delete", "cord", cord_id, owner=row.created_by)
 
 
 def _invalid_cord(exc: CordSpecError) -> Problem:
@@ -77,14 +156,17 @@ def add_cord(session: Session, base: Catalog, body: dict[str, Any]) -> dict[str,
         raise _conflict(spec.id, base.origin(spec.id))
     try:
         with write_transaction(session):
-            if session.get(UserCord, spec.id) is not None:
-                raise _conflict(spec.id, ADDED_ORIGIN)
-            session.add(UserCord(id=spec.id, spec=spec.to_dict()))
+            existing = session.get(UserCord, spec.id)
+            if existing is not None:
+                raise _conflict(spec.id, "a cord added with POST /api/v1/cords"
+                                         + (", since deleted" if existing.deleted_at else ""))
+            row = UserCord(id=spec.id, spec=spec.to_dict(), created_by=current_actor())
+            session.add(row)
     except IntegrityError:                  # a concurrent POST of the same id won (PostgreSQL)
-        raise _conflict(spec.id, ADDED_ORIGIN) from None
+        raise _conflict(spec.id, "a cord added with POST /api/v1/cords") from None
     catalog = base.copy()
     try:
-        catalog.add(spec, origin=ADDED_ORIGIN)
+        catalog.add(spec, origin=OWN_ORIGIN)
     except DuplicateCordError as exc:       # pragma: no cover - checked above
         raise _conflict(spec.id, exc.existing_origin) from None
-    return cord_entry(catalog, spec.id)
+    return cord_entry(catalog, spec.id, row)

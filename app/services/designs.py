@@ -6,16 +6,17 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 from catalog.loader import Catalog
-from sqlalchemy import func, select
+from sqlalchemy import delete, func, select
 from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
 
+from app.core.auth import current_actor
 from app.core.config import Settings
 from app.core.db import read_transaction, write_transaction
 from app.core.errors import Problem, launch_problem, not_found
-from app.models import DesignCase, new_id, utc_now
+from app.models import DesignCase, FieldResult, new_id, utc_now
 from app.schemas.designs import DesignRequest
-from app.services import jobs, solver_inputs
+from app.services import cords, jobs, keys, solver_inputs
 from app.services.solver_pool import SolverPool
 from solver.sizing.problem import DesignProblem
 
@@ -62,8 +63,11 @@ async def solve(pool: SolverPool, prepared: PreparedDesign, timeout_s: float) ->
     return await run_job(pool, jobs.run_design, prepared.problem, timeout_s=timeout_s)
 
 
-def links(design_id: str) -> dict[str, str]:
+def links(design_id: str, has_design: bool = True) -> dict[str, str]:
+    """Where the case and its tools are; a case without a design (infeasible) has only itself to show."""
     base = f"{API_PREFIX}/{design_id}"
+    if not has_design:
+        return {"self": base}
     return {"self": base, "trajectory": f"{base}/trajectory", "plot": f"{base}/plot.svg",
             "setting_chart": f"{base}/setting-chart", "sensitivities": f"{base}/sensitivities",
             "engine_out": f"{base}/engine-out"}
@@ -74,17 +78,30 @@ async def create_case(session: Session, request: DesignRequest, catalog: Catalog
     """Solve a design request and store the case whole: the API's POST and the browser form both do this."""
     prepared = prepare(request, catalog, settings.solver_time_limit_s)
     solved = await solve(pool, prepared, settings.solver_deadline_s)
-    return await run_in_threadpool(store, session, new_case(prepared.request, solved))
+    return await run_in_threadpool(store, session, new_case(prepared.request, solved, catalog))
 
 
-def new_case(request: dict[str, Any], solved: dict[str, Any]) -> DesignCase:
-    """The row of a solved case; its ``response`` is the document the API answers, stored as answered."""
-    design_id, created_at = new_id(), utc_now()
+def new_case(request: dict[str, Any], solved: dict[str, Any], catalog: Catalog | None = None) -> DesignCase:
+    """The row of a solved case; its ``response`` is the document the API answers, stored as answered.
+
+    ``catalog``: the catalogue it was sized from, to name the origin of each cord the answer uses.
+    """
+    design_id, created_at, actor = new_id(), utc_now(), current_actor()
     outcome = solved["outcome"]
     response = {"id": design_id, "kind": "design", "name": request.get("name"), "created_at": created_at.isoformat(),
-                **outcome, "request": request, "links": links(design_id)}
+                "created_by": actor, **outcome, "request": request,
+                "links": links(design_id, outcome.get("design") is not None and solved.get("trajectory") is not None)}
+    if catalog is not None:
+        response["cord_origins"] = cord_origins(outcome, catalog)
     return DesignCase(id=design_id, created_at=created_at, name=request.get("name"), status=outcome["status"],
-                      request=request, response=response, trajectory=solved["trajectory"])
+                      request=request, response=response, trajectory=solved["trajectory"], created_by=actor)
+
+
+def cord_origins(outcome: dict[str, Any], catalog: Catalog) -> dict[str, str]:
+    """Each cord the answer names (best design, alternatives, free-length alternative) and where it comes from."""
+    candidates = [outcome, *outcome.get("alternatives", []), outcome.get("free_length_alternative") or {}]
+    used = {c["design"]["cord_id"] for c in candidates if c.get("design")}
+    return {cord_id: cords.provenance(catalog, cord_id) for cord_id in sorted(used) if cord_id in catalog}
 
 
 def store(session: Session, case: DesignCase) -> dict[str, Any]:
@@ -95,8 +112,8 @@ def store(session: Session, case: DesignCase) -> dict[str, Any]:
 
 def list_cases(session: Session, limit: int, offset: int) -> dict[str, Any]:
     with read_transaction(session):
-        total = session.scalar(select(func.count()).select_from(DesignCase))
-        rows = session.scalars(select(DesignCase.response)
+        total = session.scalar(select(func.count()).select_from(DesignCase).where(DesignCase.deleted_at.is_(None)))
+        rows = session.scalars(select(DesignCase.response).where(DesignCase.deleted_at.is_(None))
                                .order_by(DesignCase.created_at.desc(), DesignCase.id.desc())
                                .limit(limit).offset(offset)).all()
     following = offset + limit
@@ -107,17 +124,21 @@ def list_cases(session: Session, limit: int, offset: int) -> dict[str, Any]:
 def get_case(session: Session, design_id: str) -> DesignCase:
     with read_transaction(session):
         case = session.get(DesignCase, design_id)
-    if case is None:
+    if case is None or case.deleted_at is not None:
         raise not_found("design case", design_id)
     return case
 
 
 def delete_case(session: Session, design_id: str) -> None:
+    """Soft delete: the case leaves every read; the row stays, and the audit log says who deleted it and when."""
     with write_transaction(session):
         case = session.get(DesignCase, design_id)
-        if case is None:
+        if case is None or case.deleted_at is not None:
             raise not_found("design case", design_id)
-        session.delete(case)
+        case.deleted_at, case.deleted_by = utc_now(), current_actor()
+        # Field results are recomputable derivations, not records: they go with the case.
+        session.execute(delete(FieldResult).where(FieldResult.design_id == design_id))
+        keys.audit(session, "delete", "design", design_id, name=case.name, status=case.status)
 
 
 def trajectory_of(case: DesignCase) -> dict[str, Any]:

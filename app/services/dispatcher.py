@@ -27,6 +27,7 @@ from sqlalchemy import or_, select, update
 from sqlalchemy.orm import Session, sessionmaker
 from starlette.concurrency import run_in_threadpool
 
+from app.core import auth
 from app.core.config import Settings
 from app.core.db import write_transaction
 from app.core.errors import Problem, launch_problem, validation_problem
@@ -48,6 +49,8 @@ class ClaimedItem:
     id: str
     request: dict[str, Any]
     attempts: int
+    #: Who queued the batch: the item runs on their behalf (their cords, their name on the design).
+    created_by: str = auth.ANONYMOUS
 
 
 def server_identity() -> str:
@@ -138,13 +141,14 @@ class BatchDispatcher:
 
     async def _run(self, item: ClaimedItem) -> None:
         settings = self.settings
+        auth.set_principal(auth.owner(item.created_by))          # this task's own context
         try:
             request = DesignRequest.model_validate(item.request)
             with self.sessions() as session:
                 catalog = await run_in_threadpool(catalog_for, session, self.base)
             prepared = designs.prepare(request, catalog, settings.solver_time_limit_s)
             solved = await designs.solve(self.pool, prepared, settings.solver_deadline_s)
-            await run_in_threadpool(self.succeed, item, designs.new_case(prepared.request, solved))
+            await run_in_threadpool(self.succeed, item, designs.new_case(prepared.request, solved, catalog))
         except asyncio.CancelledError:
             raise
         except Problem as problem:
@@ -178,7 +182,7 @@ class BatchDispatcher:
                                 started_at=now, lease_expires_at=now + self.lease)
                         .execution_options(synchronize_session=False)).rowcount
                     if claimed == 1:
-                        return ClaimedItem(item.id, item.request, item.attempts + 1)
+                        return ClaimedItem(item.id, item.request, item.attempts + 1, item.batch.created_by)
             return None                           # lost every race: try again on the next tick
 
     def _owned(self, session: Session, item_id: str) -> BatchItem | None:

@@ -21,6 +21,7 @@ from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
 
+from app.core.auth import current_actor
 from app.core.db import read_transaction, write_transaction
 from app.core.errors import Problem, launch_problem, not_found
 from app.models import DesignCase, FieldResult, RobustDesignCase, new_id, utc_now
@@ -125,7 +126,8 @@ def _store(session: Session, design_id: str, kind: str, key: str, params: dict[s
     """Write the row whole; if another request stored the same one meanwhile, answer that one."""
     try:
         with write_transaction(session):
-            if session.get(DesignCase, design_id) is None:        # deleted while we computed
+            case = session.get(DesignCase, design_id)
+            if case is None or case.deleted_at is not None:      # deleted while we computed
                 raise not_found("design case", design_id)
             session.add(FieldResult(design_id=design_id, kind=kind, params_key=key, params=params, result=result))
     except IntegrityError:
@@ -205,7 +207,7 @@ def prepare_robust(body: RobustDesignRequest, catalog: Catalog, time_limit_s: fl
 def new_robust_case(request: dict[str, Any], solved: dict[str, Any]) -> RobustDesignCase:
     case_id, created_at = new_id(), utc_now()
     response = {"id": case_id, "kind": "robust_design", "name": request.get("name"),
-                "created_at": created_at.isoformat(), **solved, "request": request,
+                "created_at": created_at.isoformat(), "created_by": current_actor(), **solved, "request": request,
                 "links": {"self": f"{ROBUST_PREFIX}/{case_id}"}}
     return RobustDesignCase(id=case_id, created_at=created_at, name=request.get("name"), status=solved["status"],
                             request=request, response=response)
@@ -214,6 +216,6 @@ def new_robust_case(request: dict[str, Any], solved: dict[str, Any]) -> RobustDe
 def get_robust(session: Session, case_id: str) -> dict[str, Any]:
     with read_transaction(session):
         case = session.get(RobustDesignCase, case_id)
-    if case is None:
+    if case is None or case.deleted_at is not None:
         raise not_found("robust design case", case_id)
     return case.response

@@ -8,6 +8,7 @@ from catalog.cord import Cord
 from catalog.loader import Catalog
 from sqlalchemy.orm import Session
 
+from app.core.auth import current_actor
 from app.core.db import read_transaction, write_transaction
 from app.core.errors import launch_problem, not_found
 from app.models import SimulationRecord, new_id, utc_now
@@ -50,6 +51,7 @@ def store(session: Session, request: SimulationRequest, cord: Cord, solved: dict
     simulation_id, created_at = new_id(), utc_now()
     performance = solved["performance"]
     response = {"id": simulation_id, "kind": "simulation", "created_at": created_at.isoformat(),
+                "created_by": current_actor(),
                 "request": request.model_dump(mode="json"), "cord_id": cord.id, "performance": performance,
                 "warnings": [*performance["warnings"], *service_notes(request, cord, performance)]}
     with write_transaction(session):
