@@ -23,6 +23,7 @@ from app.core.body_limit import BodySizeLimit
 from app.core.config import Settings
 from app.core.db import create_db_engine, session_factory
 from app.core.errors import install_problem_handlers
+from app.core.head import HeadAsGet
 from app.services.cords import base_catalog
 from app.services.dispatcher import BatchDispatcher
 from app.services.solver_pool import SolverPool
@@ -83,6 +84,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app = FastAPI(title="Bungee catapult sizing service", version=API_VERSION, description=description(settings),
                   lifespan=lifespan, dependencies=[Depends(authorize)])
     app.add_middleware(BodySizeLimit, max_body_bytes=settings.max_body_bytes)
+    app.add_middleware(HeadAsGet)
     app.state.settings = settings
     app.state.engine = engine
     app.state.sessions = session_factory(engine)

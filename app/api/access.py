@@ -125,8 +125,9 @@ async def authorize(request: Request,
             auth.set_principal(principal)
         return principal
     if principal is None:
+        browser = "" if request.url.path.startswith("/api/") else " (in a browser: sign in at /login)"
         raise unauthorized(f"{request.method} {request.url.path} needs an API key with role {needed.value} or "
-                           "higher: send it as Authorization: Bearer <key>")
+                           f"higher: send it as Authorization: Bearer <key>{browser}")
     if not principal.role.allows(needed):
         raise Problem(403, f"{request.method} {request.url.path} needs role {needed.value}; the key "
                            f"{principal.key_id} ({principal.name}) has role {principal.role.value}",

@@ -61,6 +61,9 @@ class Settings(BaseSettings):
         None,
         description="Path of a user cord file (CATAPULT_USER_CORDS), passed through to the catalogue")
     log_level: str = Field("info", description="Log level of the service and uvicorn")
+    secret_key: str | None = Field(
+        None, min_length=32, description="Signs the HTML forms' CSRF tokens (CATAPULT_SECRET_KEY); the same on every "
+                                         "server sharing a database. Omitted: random per process")
 
     @property
     def solver_deadline_s(self) -> float:

@@ -10,6 +10,7 @@ how much.
 
 from __future__ import annotations
 
+import json
 import logging
 from http import HTTPStatus
 from typing import Any
@@ -32,6 +33,11 @@ PROBLEM_TYPE_PREFIX = "/problems/"
 
 class ProblemResponse(JSONResponse):
     media_type = PROBLEM_MEDIA_TYPE
+
+    def render(self, content: Any) -> bytes:
+        # A problem may echo what it was sent; text that is not Unicode (a lone surrogate) is escaped, not a 500.
+        return json.dumps(content, ensure_ascii=False, allow_nan=False, separators=(",", ":")) \
+            .encode("utf-8", "backslashreplace")
 
 
 class Problem(Exception):
@@ -145,11 +151,15 @@ async def _validation_handler(request: Request, exc: RequestValidationError) -> 
 
 
 def _allowed_methods(request: Request) -> set[str]:
-    """Methods of every operation on this path (Starlette's Allow names only the first route's)."""
-    methods: set[str] = set()
-    for path, operations in request.app.openapi().get("paths", {}).items():
-        if compile_path(path)[0].match(request.url.path):
-            methods |= {method.upper() for method in operations}
+    """Methods of every operation on this path (Starlette's Allow names only the first route's).
+
+    Where a fixed path and a template both match (``/designs/robust`` and ``/designs/{design_id}``), the
+    fixed one is what the path names: only the paths with the fewest parameters count.
+    """
+    matching = [(path.count("{"), operations) for path, operations in request.app.openapi().get("paths", {}).items()
+                if compile_path(path)[0].match(request.url.path)]
+    fewest = min((count for count, _ in matching), default=0)
+    methods = {method.upper() for count, operations in matching if count == fewest for method in operations}
     return methods | ({"HEAD"} if "GET" in methods else set())
 
 

@@ -12,6 +12,9 @@ from app.schemas.base import RequestModel, above_field, quantity
 CORD_ID_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$"
 MAX_CURVE_POINTS = 200
 MAX_FORCE_N = 1e6
+#: Lightest UAV mass accepted [kg]: 1 g, below any aircraft launched from a rail, and far from the subnormal
+#: numbers (5e-324) that "> 0" alone would let through.
+MIN_UAV_MASS_KG = 1e-3
 
 
 class ConstantThrust(RequestModel):
@@ -37,7 +40,7 @@ Thrust = Annotated[ConstantThrust | LinearThrust, Field(discriminator="kind")]
 class Uav(RequestModel):
     """The aircraft. Omitted aerodynamic figures mean no aerodynamic force; omitted thrust means none."""
 
-    mass_kg: float = quantity(description="UAV mass (without the cradle)", unit="kg", gt=0, le=5000)
+    mass_kg: float = quantity(description="UAV mass (without the cradle)", unit="kg", ge=MIN_UAV_MASS_KG, le=5000)
     stall_speed_m_s: float | None = quantity(
         None, description="Stall speed; designs require exit speed >= (1 + speed_margin) × this. "
                           "Optional for a simulation", unit="m/s", gt=0, le=200)

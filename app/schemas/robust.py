@@ -10,6 +10,7 @@ from app.schemas.base import RequestModel, ResponseModel, StoredResource, quanti
 from app.schemas.designs import DesignRequest, DesignStatus, SolverStats
 from app.schemas.examples import DESIGN_EXAMPLE
 from app.schemas.field import EngineOutCheck
+from app.schemas.inputs import MIN_UAV_MASS_KG
 from solver.field.robust import MAX_SCENARIOS
 
 MAX_SCENARIO_VALUES = 8
@@ -22,7 +23,7 @@ ROBUST_EXAMPLE = {**DESIGN_EXAMPLE, "name": "paper rail, 55–75 kg, −10…30 
 class Scenarios(RequestModel):
     """The cases the one catapult must launch: every mass × every temperature (× thrust on and lost)."""
 
-    uav_mass_kg: list[Annotated[float, Field(gt=0, le=5000)]] = quantity(
+    uav_mass_kg: list[Annotated[float, Field(ge=MIN_UAV_MASS_KG, le=5000)]] = quantity(
         description="UAV masses; the range's ends [min, max] suffice where the response is monotone, interior "
                     "points may be added", unit="kg", min_length=1, max_length=MAX_SCENARIO_VALUES)
     temperature_c: list[Annotated[float, Field(ge=-60, le=60)]] | None = quantity(

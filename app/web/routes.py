@@ -12,18 +12,19 @@ from pathlib import Path
 from typing import Any
 
 from catalog.loader import Catalog
-from fastapi import APIRouter, Query, Request, Response
+from fastapi import APIRouter, Depends, Query, Request, Response
 from fastapi.responses import FileResponse, HTMLResponse, RedirectResponse
 from fastapi.templating import Jinja2Templates
 from pydantic import ValidationError
 from starlette.concurrency import run_in_threadpool
 
+from app.api.access import KEY_COOKIE
 from app.api.deps import BaseCatalogDep, PoolDep, SessionDep, SettingsDep
 from app.core.errors import Problem, launch_problem, validation_problem
 from app.schemas.designs import DesignRequest
 from app.services import designs
 from app.services.cords import catalog_for
-from app.web import forms, plots, views
+from app.web import csrf, forms, plots, views
 from solver.config import G, LaunchError
 
 HERE = Path(__file__).parent
@@ -32,7 +33,7 @@ templates = Jinja2Templates(directory=HERE / "templates")
 templates.env.filters.update(views.FILTERS)
 templates.env.globals.update(views.CONTEXT, G=G)
 
-router = APIRouter(include_in_schema=False)
+router = APIRouter(include_in_schema=False, dependencies=[Depends(csrf.protect)])
 PAGE_SIZE = 20
 
 
@@ -71,7 +72,7 @@ async def submit_design(request: Request, session: SessionDep, base: BaseCatalog
 def _form(request: Request, catalog: Catalog, values: dict[str, Any], problem: Problem | None = None) -> Response:
     errors = forms.errors_by_field(problem.errors or []) if problem else {}
     context = {"values": values, "errors": errors, "problem": problem, "groups": forms.GROUPS,
-               "cords": [catalog.get(cord_id) for cord_id in catalog.ids]}
+               "cords": [catalog.get(cord_id) for cord_id in catalog.ids], "csrf_token": csrf.token(request)}
     return templates.TemplateResponse(request, "form.html", context, status_code=problem.status if problem else 200)
 
 
@@ -99,6 +100,26 @@ def cord_plot(design_id: str, session: SessionDep, base: BaseCatalogDep) -> Resp
     design = case["design"]
     title = f"{cord.name or cord.id}: {design['count']} cords of b = {design['cord_length_m']:.2f} m"
     return Response(plots.cord_force_svg(cord, views.operating_span(case, cord), title), media_type="image/svg+xml")
+
+
+@router.get("/login", response_class=HTMLResponse)
+def login_page(request: Request) -> Response:
+    return templates.TemplateResponse(request, "login.html", {"csrf_token": csrf.token(request)})
+
+
+@router.post("/login", response_class=HTMLResponse)
+async def login(request: Request) -> Response:
+    """Keep a valid key in an HttpOnly cookie, so the pages can be used from a browser on a server with keys."""
+    presented = str((await request.form()).get("key", "")).strip()
+    principal = await run_in_threadpool(request.app.state.access.principal_of, presented) if presented else None
+    if principal is None:
+        problem = Problem(401, "that is not a valid API key (unknown, revoked or mistyped)", slug="unauthorized")
+        return templates.TemplateResponse(request, "login.html", {"csrf_token": csrf.token(request),
+                                                                  "problem": problem}, status_code=401)
+    response = RedirectResponse("/", status_code=303)
+    response.set_cookie(KEY_COOKIE, presented, httponly=True, samesite="strict", secure=request.url.scheme == "https",
+                        max_age=30 * 86_400)
+    return response
 
 
 @router.get("/static/{name}")

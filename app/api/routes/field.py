@@ -11,10 +11,11 @@ from pydantic import Field
 from starlette.concurrency import run_in_threadpool
 
 from app.api.deps import BaseCatalogDep, PoolDep, SessionDep, SettingsDep
-from app.core.errors import PROBLEM_MEDIA_TYPE
+from app.core.errors import PROBLEM_MEDIA_TYPE, Problem
 from app.core.strict_json import StrictJSONRoute
 from app.models import DesignCase
 from app.schemas.field import EngineOutCheck, SensitivityReport, SettingChart
+from app.schemas.inputs import MIN_UAV_MASS_KG
 from app.schemas.problem import ProblemDocument, problem_responses
 from app.schemas.robust import RobustDesignRequest, RobustDesignResponse
 from app.services import designs, field, jobs
@@ -35,16 +36,19 @@ NO_DESIGN = {409: {"model": ProblemDocument, "content": {PROBLEM_MEDIA_TYPE: {}}
                                   "catalogue"}}
 TOOL_RESPONSES = {**problem_responses(404, 422, 503, 504), **NO_DESIGN}
 
-MassQuery = Annotated[float | None, Query(gt=0, le=5000, description="UAV mass; omitted = the design's [kg]")]
+MassQuery = Annotated[float | None, Query(ge=MIN_UAV_MASS_KG, le=5000,
+                                          description="UAV mass; omitted = the design's [kg]")]
 TemperatureQuery = Annotated[float | None, Query(ge=-60, le=60, description="Cord temperature; omitted = the "
                                                                              "design's [°C]")]
 
 
 def chart_query(
-        uav_mass_min_kg: Annotated[float | None, Query(gt=0, le=5000, description="Lightest UAV mass charted; "
-                                                       "omitted = the design's mass − 20 % [kg]")] = None,
-        uav_mass_max_kg: Annotated[float | None, Query(gt=0, le=5000, description="Heaviest UAV mass charted; "
-                                                       "omitted = the design's mass + 20 % [kg]")] = None,
+        uav_mass_min_kg: Annotated[float | None, Query(ge=MIN_UAV_MASS_KG, le=5000,
+                                                       description="Lightest UAV mass charted; omitted = the "
+                                                                   "design's mass − 20 % [kg]")] = None,
+        uav_mass_max_kg: Annotated[float | None, Query(ge=MIN_UAV_MASS_KG, le=5000,
+                                                       description="Heaviest UAV mass charted; omitted = the "
+                                                                   "design's mass + 20 % [kg]")] = None,
         mass_steps: Annotated[int, Query(ge=1, le=MAX_MASS_STEPS, description="Masses from min to max, evenly "
                                          "spaced (odd: the design's own mass is in the middle of the default "
                                          "range) [-]")] = 9,
@@ -57,6 +61,29 @@ def chart_query(
 
 
 ChartQuery = Annotated[dict[str, Any], Depends(chart_query)]
+
+
+#: The solver's names of what the tools' query parameters set → the parameter.
+QUERY_FIELDS = {"uav.mass_kg": "uav_mass_kg", "chart.uav_masses_kg": "uav_mass_min_kg",
+                "environment.temperature_c": "temperature_c", "chart.temperatures_c": "temperature_c"}
+
+
+def _in_query(problem: Problem) -> Problem:
+    """A solver input error of a tool names the query parameter that set the value, not a body the GET has none
+    of."""
+    for error in problem.errors or []:
+        parameter = QUERY_FIELDS.get(error.get("field", ""))
+        if parameter:
+            error["location"], error["field"] = ["query", parameter], parameter
+    return problem
+
+
+async def _computed(session, pool: SolverPool, timeout_s: float, case: DesignCase, kind: str, params, job,
+                    *args) -> dict[str, Any]:
+    try:
+        return await field.computed(session, pool, timeout_s, case, kind, params, job, *args)
+    except Problem as problem:
+        raise _in_query(problem) from None
 
 
 async def _field_design(session, base, case: DesignCase) -> FieldDesign:
@@ -72,8 +99,8 @@ async def _chart(design_id: str, query: dict[str, Any], session, base, pool: Sol
     grid = field.chart_grid(case, query["mass_min_kg"], query["mass_max_kg"], query["steps"],
                             query["temperatures_c"])
     design = await _field_design(session, base, case)
-    return case, await field.computed(session, pool, timeout_s, case, kind, grid.params(), job, design,
-                                      grid.uav_masses_kg, grid.temperatures_c)
+    return case, await _computed(session, pool, timeout_s, case, kind, grid.params(), job, design,
+                                 grid.uav_masses_kg, grid.temperatures_c)
 
 
 async def _point_tool(design_id: str, uav_mass_kg: float | None, temperature_c: float | None, session, base,
@@ -84,8 +111,8 @@ async def _point_tool(design_id: str, uav_mass_kg: float | None, temperature_c: 
     if field.is_default_point(case, params) and case.response.get(kind) is not None:
         return case.response[kind]
     design = await _field_design(session, base, case)
-    return await field.computed(session, pool, timeout_s, case, kind, params, job, design, params["uav_mass_kg"],
-                                params["temperature_c"])
+    return await _computed(session, pool, timeout_s, case, kind, params, job, design, params["uav_mass_kg"],
+                           params["temperature_c"])
 
 
 @router.post("/robust", status_code=201, response_model=RobustDesignResponse,
