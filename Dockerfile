@@ -1,6 +1,9 @@
 # Bungee catapult sizing service.
 #   docker build -t catapult .
+#   docker run --rm -v catapult-data:/data catapult python -m app keys create --role admin --name ops
 #   docker run -p 8000:8000 -v catapult-data:/data catapult
+# It listens on 0.0.0.0, so it refuses to start until an API key exists: the first
+# command makes the first admin key (printed once) in the volume's database.
 # The SQLite database lives in the /data volume; set DATABASE_URL for PostgreSQL
 # (postgresql+psycopg://user:password@host/db). `python -m app` upgrades the
 # schema (Alembic) and then serves with uvicorn.
