@@ -15,7 +15,7 @@ from contextlib import asynccontextmanager
 from fastapi import Depends, FastAPI
 from starlette.concurrency import run_in_threadpool
 
-from app.api.access import AccessGate, authorize
+from app.api.access import AccessGate, authorize, document_access
 from app.api.router import api_router
 from app.api.routes import health
 from app.core import auth, migrate
@@ -91,6 +91,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.access = AccessGate(app.state.sessions, settings.host)
     app.state.base_catalog = base_catalog(settings.user_cords)
     install_problem_handlers(app)
+    document_access(app)
     app.include_router(health.router)
     app.include_router(api_router)
     app.include_router(web_router)

@@ -14,9 +14,9 @@ every request needs one, whatever the address.
 from __future__ import annotations
 
 import logging
-from typing import Annotated
+from typing import Annotated, Any
 
-from fastapi import Depends, Request
+from fastapi import Depends, FastAPI, Request
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 from sqlalchemy.orm import Session, sessionmaker
 from starlette.concurrency import run_in_threadpool
@@ -24,7 +24,7 @@ from starlette.routing import compile_path
 
 from app.core import auth
 from app.core.auth import Principal, Role
-from app.core.errors import Problem
+from app.core.errors import PROBLEM_MEDIA_TYPE, Problem
 from app.services import keys
 
 log = logging.getLogger(__name__)
@@ -139,3 +139,29 @@ async def authorize(request: Request,
 
 #: The caller in a route (the same call as the application's dependency: FastAPI runs it once per request).
 PrincipalDep = Annotated[Principal | None, Depends(authorize)]
+
+
+def document_access(app: FastAPI) -> None:
+    """Say in the OpenAPI document what :func:`authorize` answers: 401 (with its challenge) on every operation that
+    needs a key, 403 on those that need more than a viewer's."""
+    generate = app.openapi
+
+    def openapi() -> dict[str, Any]:
+        schema = generate()
+        problem = {PROBLEM_MEDIA_TYPE: {"schema": {"$ref": "#/components/schemas/ProblemDocument"}}}
+        for path, operations in schema.get("paths", {}).items():
+            for method, operation in operations.items():
+                needed = required_role(method.upper(), path)
+                if needed is None:
+                    continue
+                responses = operation.setdefault("responses", {})
+                responses.setdefault("401", {
+                    "description": "No API key, or one that is not valid", "content": problem,
+                    "headers": {"WWW-Authenticate": {"description": "Bearer: how to send the key",
+                                                     "schema": {"type": "string"}}}})
+                if needed is not Role.VIEWER:
+                    responses.setdefault("403", {"description": f"The key's role is below {needed.value}",
+                                                 "content": problem})
+        return schema
+
+    app.openapi = openapi  # type: ignore[method-assign]

@@ -59,19 +59,18 @@ def _valid(request: Request, presented: str) -> bool:
     return 0 <= time.time() - int(issued) <= TOKEN_LIFETIME_S
 
 
-def _own_origin(request: Request) -> str:
-    return f"{request.url.scheme}://{request.headers.get('host', request.url.netloc)}".lower()
+def _own_host(request: Request) -> str:
+    # The host, not the scheme: behind a proxy that ends TLS the server sees http for the browser's https.
+    return request.headers.get("host", request.url.netloc).lower()
 
 
-def _sender_origin(request: Request) -> str | None:
+def _sender_host(request: Request) -> str | None:
+    """The host (and port) of the page that sent the request, ``null`` for an opaque origin, None if unnamed."""
     origin = request.headers.get("origin")
-    if origin and origin != "null":
-        return origin.lower().rstrip("/")
-    referer = request.headers.get("referer")
-    if referer:
-        parts = urlsplit(referer)
-        return f"{parts.scheme}://{parts.netloc}".lower()
-    return "null" if origin == "null" else None
+    if origin == "null":
+        return "null"
+    sender = origin or request.headers.get("referer")
+    return urlsplit(sender).netloc.lower() if sender else None
 
 
 def forbidden(detail: str) -> Problem:
@@ -82,8 +81,8 @@ async def protect(request: Request) -> None:
     """Refuse an unsafe page request that another site sent, or a browser's without a valid form token."""
     if request.method not in UNSAFE_METHODS:
         return
-    sender = _sender_origin(request)
-    if sender is not None and sender != _own_origin(request):
+    sender = _sender_host(request)
+    if sender is not None and sender != _own_host(request):
         raise forbidden(f"a form posted from {sender} is refused: forms are accepted only from this site's own "
                         "pages")
     fetch_site = request.headers.get("sec-fetch-site")

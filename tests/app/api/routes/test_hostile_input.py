@@ -112,3 +112,15 @@ def test_a_query_parameters_error_names_the_query_parameter(client, tool):
     document = assert_problem(client.get(f"/api/v1/designs/{answer['id']}/{tool}", params={"uav_mass_kg": 1e-300}),
                               422)
     assert [e["location"] for e in document["errors"]] == [["query", "uav_mass_kg"]]
+
+
+def test_a_tools_solver_input_error_is_moved_to_the_query_parameter_that_set_it():
+    """Values the query accepts but the solver refuses (none known today: the query's own bounds come first) name
+    the parameter, not a body the GET has none of."""
+    from app.api.routes.field import _in_query
+    from app.core.errors import launch_problem
+
+    problem = _in_query(launch_problem("invalid_input", "uav.mass_kg: must be > 0", {"field": "uav.mass_kg"}))
+    assert [(e["location"], e["field"]) for e in problem.errors] == [(["query", "uav_mass_kg"], "uav_mass_kg")]
+    other = _in_query(launch_problem("invalid_input", "rail.stroke_m: too short", {"field": "rail.stroke_m"}))
+    assert other.errors[0]["location"] == ["body", "rail", "stroke_m"]       # from the stored case: left as it is
