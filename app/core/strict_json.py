@@ -4,15 +4,17 @@ Python's :func:`json.loads` accepts ``NaN`` and ``Infinity`` (not JSON) and
 turns ``1e400`` into ``inf``; a physics service must not compute with
 either. The refusal is a ``json_invalid`` validation error (422) that says
 where the number stands. So are the documents Python cannot hold or answer:
-nesting deeper than :data:`MAX_DEPTH`, integers longer than Python converts
-(4300 digits), and strings with a lone UTF-16 surrogate (``"\\ud800"``: valid
-JSON escapes, but no Unicode text, so no answer could echo them).
+nesting deeper than its parser follows (about a thousand levels), integers
+longer than Python converts (4300 digits), and strings with a lone UTF-16
+surrogate (``"\\ud800"``: a valid JSON escape, but no Unicode text, so no
+answer could echo it).
 """
 
 from __future__ import annotations
 
 import json
 import math
+import re
 from collections.abc import Callable, Coroutine
 from typing import Any
 
@@ -37,42 +39,33 @@ def _finite_float(text: str) -> float:
     return value
 
 
-#: Deepest nesting of arrays and objects accepted (no request of this service nests more than a few levels).
-MAX_DEPTH = 64
+#: A JSON escape of a UTF-16 surrogate (``\\ud800`` ... ``\\udfff``): only these can make a lone one (UTF-8 text
+#: cannot hold one), so documents without any skip the search for them.
+_SURROGATE_ESCAPE = re.compile(r"\\u[dD][89a-fA-F]")
 
 
-def _unicode_text(value: str) -> bool:
-    try:
-        value.encode("utf-8")
-    except UnicodeEncodeError:
-        return False
-    return True
-
-
-def _unreadable(value: Any) -> str | None:
-    """Why a parsed document cannot be taken: nesting past :data:`MAX_DEPTH`, or the dotted path of the first string
-    (or key) holding a lone surrogate; None when it can. One pass over the values, without recursion."""
-    pending: list[tuple[Any, str, int]] = [(value, "body", 0)]
+def _lone_surrogate(value: Any) -> str | None:
+    """The dotted path of the first string (or key) holding a lone surrogate, or None. Without recursion."""
+    pending: list[tuple[Any, str]] = [(value, "body")]
     while pending:
-        item, path, depth = pending.pop()
+        item, path = pending.pop()
         if isinstance(item, str):
-            if not _unicode_text(item):
-                return f"{path} holds a lone UTF-16 surrogate (an escape such as \\ud800 without its pair): strings " \
-                       "must be Unicode text"
+            try:
+                item.encode("utf-8")
+            except UnicodeEncodeError:
+                return path
         elif isinstance(item, (dict, list)):
-            if depth >= MAX_DEPTH:
-                return f"arrays and objects nest more than {MAX_DEPTH} deep (at {path})"
             entries = item.items() if isinstance(item, dict) else enumerate(item)
             for key, child in entries:
-                if isinstance(key, str) and not _unicode_text(key):
-                    return f"a key in {path} holds a lone UTF-16 surrogate: keys must be Unicode text"
-                pending.append((child, f"{path}.{key}", depth + 1))
+                pending.append((child, f"{path}.{key}"))
+                if isinstance(key, str):
+                    pending.append((key, f"{path} (a key)"))
     return None
 
 
 def loads_strict(document: bytes | str) -> Any:
-    """:func:`json.loads` that raises :class:`json.JSONDecodeError` on non-finite numbers, nesting deeper than
-    :data:`MAX_DEPTH`, integers too long to convert and lone surrogates."""
+    """:func:`json.loads` that raises :class:`json.JSONDecodeError` on non-finite numbers, nesting deeper than it
+    follows, integers too long to convert and lone surrogates."""
     try:
         text = document.decode("utf-8") if isinstance(document, bytes) else document
     except UnicodeDecodeError as exc:                 # JSON is UTF-8 (RFC 8259): a 422 like any unreadable JSON
@@ -85,12 +78,13 @@ def loads_strict(document: bytes | str) -> Any:
     except json.JSONDecodeError:
         raise
     except RecursionError:                            # nested deeper than the parser can follow
-        raise json.JSONDecodeError(f"arrays and objects nest more than {MAX_DEPTH} deep", text, 0) from None
+        raise json.JSONDecodeError("arrays and objects nest deeper than the parser follows", text, 0) from None
     except ValueError as exc:                         # an integer longer than Python converts (4300 digits)
         raise json.JSONDecodeError(f"a number cannot be read: {exc}", text, 0) from None
-    reason = _unreadable(value)
-    if reason is not None:
-        raise json.JSONDecodeError(reason, text, 0)
+    where = _lone_surrogate(value) if _SURROGATE_ESCAPE.search(text) else None
+    if where is not None:
+        raise json.JSONDecodeError(f"{where} holds a lone UTF-16 surrogate (an escape such as \\ud800 without its "
+                                   "pair): strings must be Unicode text", text, 0)
     return value
 
 

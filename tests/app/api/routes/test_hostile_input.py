@@ -8,7 +8,6 @@ import json
 
 import pytest
 
-from app.core.strict_json import MAX_DEPTH
 from app.schemas.examples import DESIGN_EXAMPLE
 from app.schemas.inputs import MIN_UAV_MASS_KG
 from tests.app.helpers import assert_problem, error_fields
@@ -45,13 +44,17 @@ def test_a_paired_surrogate_escape_is_ordinary_text(client):
     assert response.json()["name"] == "\U0001F680 launch"
 
 
-@pytest.mark.parametrize("raw", [
-    b"[" * 10_000 + b"]" * 10_000,                            # deeper than the parser can follow
-    b'{"name": ' + b"[" * (MAX_DEPTH + 1) + b"]" * (MAX_DEPTH + 1) + b"}",   # parsed, but deeper than the limit
-])
-def test_deep_nesting_is_a_422_problem(client, raw):
+@pytest.mark.parametrize("depth", [10_000, 100_000])
+def test_nesting_deeper_than_the_parser_follows_is_a_422_problem(client, depth):
+    raw = b'{"name": ' + b"[" * depth + b"]" * depth + b"}"
     document = assert_problem(client.post("/api/v1/designs", content=raw, headers=JSON), 422)
     assert document["type"] == "/problems/validation-error" and "nest" in document["detail"]
+
+
+def test_nesting_the_parser_follows_is_an_ordinary_422(client):
+    raw = b'{"name": ' + b"[" * 900 + b"]" * 900 + b"}"
+    document = assert_problem(client.post("/api/v1/designs", content=raw, headers=JSON), 422)
+    assert "name" in error_fields(document)
 
 
 def test_an_integer_of_5000_digits_is_a_422_problem(client):
