@@ -10,7 +10,7 @@ import uuid
 from datetime import datetime, timezone
 from typing import Any
 
-from sqlalchemy import JSON, DateTime, ForeignKey, Index, Integer, MetaData, String, UniqueConstraint
+from sqlalchemy import JSON, DateTime, Float, ForeignKey, Index, Integer, MetaData, String, Text, UniqueConstraint
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
 from sqlalchemy.types import TypeDecorator
 
@@ -165,3 +165,22 @@ class RobustDesignCase(StoredCase, Base):
 
     __tablename__ = "robust_designs"
     __table_args__ = (Index("ix_robust_designs_created_at_id", "created_at", "id"),)
+
+
+class CordTest(Base):
+    """One tensile test of a cord specimen (POST /api/v1/cord-tests): the samples as given, the fit and the answer.
+
+    The cord entry it made (or refined, with a test at another temperature) is a ``user_cords`` row.
+    """
+
+    __tablename__ = "cord_tests"
+    __table_args__ = (Index("ix_cord_tests_cord_id_created_at", "cord_id", "created_at"),)
+
+    id: Mapped[str] = mapped_column(String(36), primary_key=True, default=new_id)
+    cord_id: Mapped[str] = mapped_column(String(100))
+    created_at: Mapped[datetime] = mapped_column(default=utc_now)
+    temperature_c: Mapped[float] = mapped_column(Float)
+    request: Mapped[dict[str, Any]]
+    raw_text: Mapped[str | None] = mapped_column(Text)
+    fit: Mapped[dict[str, Any]]
+    response: Mapped[dict[str, Any]]

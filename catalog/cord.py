@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from catalog.curves import ForceCurve
+from catalog.quality import force_band
 
 #: Working window recommended by cord makers (the paper, "Dynamic System Description").
 DEFAULT_MIN_ELONGATION = 0.20
@@ -44,6 +45,13 @@ class Cord:
     sources: dict[str, dict[str, str]] = field(default_factory=dict)
     #: Caveats a designer should see with any result using this cord (e.g. hysteresis, derived data).
     notes: tuple[str, ...] = ()
+    #: ``published``, ``measured`` or ``estimated`` (:mod:`catalog.quality`); None: not stated (an inline cord).
+    data_quality: str | None = None
+
+    @property
+    def force_band(self) -> tuple[float, float] | None:
+        """Factors (low, high) on the force that bracket the real cord's, for an estimated cord [-]."""
+        return force_band(self.data_quality)
 
     @property
     def launch_branch(self) -> str:

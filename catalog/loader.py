@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from catalog.cord import Cord
+from catalog.quality import ESTIMATE_FORCE_BAND_SOURCE, force_band
 from catalog.schema import FIGURES, CordSpec, CordSpecError, LinearCurveSpec, PointsCurveSpec
 
 __all__ = [
@@ -193,8 +194,15 @@ class Catalog:
         return self._read_only
 
     def api_dict(self, cord_id: str) -> dict[str, Any]:
-        """A cord as ``GET /api/v1/cords/{id}`` shows it (see :func:`cord_spec_to_api_dict`)."""
-        return cord_spec_to_api_dict(self.spec(cord_id), builtin=self.get(cord_id).builtin)
+        """A cord as ``GET /api/v1/cords/{id}`` shows it (see :func:`cord_spec_to_api_dict`), with its data
+        quality, why, and (estimated cords) the factors on its force that bracket the real cord's."""
+        spec = self.spec(cord_id)
+        out = cord_spec_to_api_dict(spec, builtin=self.get(cord_id).builtin)
+        out["data_quality"], out["data_quality_source"] = spec.data_quality()
+        band = force_band(out["data_quality"])
+        out["force_uncertainty"] = None if band is None else {
+            "low_factor": band[0], "high_factor": band[1], "source": ESTIMATE_FORCE_BAND_SOURCE}
+        return out
 
     def __contains__(self, cord_id: object) -> bool:
         return cord_id in self._cords

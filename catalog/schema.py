@@ -44,6 +44,7 @@ from pydantic_core import PydanticCustomError
 
 from catalog.cord import DEFAULT_MAX_ELONGATION, DEFAULT_MIN_ELONGATION, DEFAULT_STRAIN_LIMIT, Cord
 from catalog.curves import RANGE_TOLERANCE, ForceCurve
+from catalog.quality import data_quality
 
 __all__ = [
     "STATUSES",
@@ -62,9 +63,10 @@ __all__ = [
 #: Where a figure comes from. ``published``: printed by its maker, a standard
 #: or a paper; ``second-hand``: quoted by someone else, not checked against the
 #: original; ``derived``: computed here from other figures (the note says how);
-#: ``user-supplied``: given by a user of the service without a stated source.
-STATUSES = ("published", "second-hand", "derived", "user-supplied")
-Status = Literal["published", "second-hand", "derived", "user-supplied"]
+#: ``user-supplied``: given by a user of the service without a stated source; ``measured``: fitted
+#: here to a tensile test of the cord (the source names the test).
+STATUSES = ("published", "second-hand", "derived", "user-supplied", "measured")
+Status = Literal["published", "second-hand", "derived", "user-supplied", "measured"]
 
 #: The figures of a cord: each one given needs an entry in ``sources``.
 FIGURES = (
@@ -507,7 +509,12 @@ class CordSpec(BaseModel):
             builtin=builtin,
             sources={name: src.model_dump() for name, src in self.sources.items()},
             notes=tuple(self.notes),
+            data_quality=self.data_quality()[0],
         )
+
+    def data_quality(self) -> tuple[str, str]:
+        """``(quality, why)``: published, measured or estimated, from the loading curve's source."""
+        return data_quality(self.sources)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data in the file format (``from_dict(spec.to_dict())`` gives the spec back)."""

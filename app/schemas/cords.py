@@ -65,6 +65,12 @@ class CordCreate(RequestModel):
     sources: dict[str, Source] | None = Field(None, description="Where each figure comes from, keyed by field name")
 
 
+class ForceUncertainty(ResponseModel):
+    low_factor: float = quantity(description="Lowest factor on the force the real cord may have", unit="-")
+    high_factor: float = quantity(description="Highest factor on the force the real cord may have", unit="-")
+    source: str
+
+
 class CordEntry(ResponseModel):
     """A catalogue cord: the fields of POST /api/v1/cords, every source, and whether it is built in."""
 
@@ -92,6 +98,12 @@ class CordEntry(ResponseModel):
                                                            "user-supplied), source, note")
     builtin: bool
     origin: str = Field(description="Where the entry came from (a catalogue file, or added with POST)")
+    data_quality: Literal["published", "measured", "estimated"] = Field(
+        description="published (maker, standard or paper), measured (fitted to a tensile test, or a user's own "
+                    "data), estimated (derived from another cord: searched only with search.allow_estimated_cords)")
+    data_quality_source: str = Field(description="Why: the loading curve's source")
+    force_uncertainty: ForceUncertainty | None = Field(
+        None, description="Estimated cords: factors on the force that bracket the real cord's")
 
 
 class CordList(ResponseModel):

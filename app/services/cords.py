@@ -23,6 +23,7 @@ from app.models import UserCord
 log = logging.getLogger(__name__)
 
 ADDED_ORIGIN = "added with POST /api/v1/cords"
+MEASURED_ORIGIN = "fitted to tensile tests with POST /api/v1/cord-tests"
 
 
 def base_catalog(user_cords_path: str | None) -> Catalog:
@@ -36,7 +37,8 @@ def _merge(base: Catalog, stored: list[UserCord]) -> Catalog:
     catalog = base.copy()
     for row in stored:
         try:
-            catalog.add(CordSpec.from_dict(row.spec, origin=f"stored cord {row.id}"), origin=ADDED_ORIGIN)
+            spec = CordSpec.from_dict(row.spec, origin=f"stored cord {row.id}")
+            catalog.add(spec, origin=MEASURED_ORIGIN if spec.sources["loading"].status == "measured" else ADDED_ORIGIN)
         except (DuplicateCordError, CordSpecError) as exc:
             log.warning("stored cord %s left out of the catalogue: %s", row.id, exc)
     return catalog

@@ -10,7 +10,7 @@ from app.core import migrate
 from app.models import Base
 from tests.app.helpers import sqlite_url
 
-TABLES = {"user_cords", "simulations", "designs", "batches", "batch_items", "field_results", "robust_designs"}
+TABLES = {"cord_tests", "user_cords", "simulations", "designs", "batches", "batch_items", "field_results", "robust_designs"}
 
 
 def tables(url: str) -> set[str]:
@@ -29,7 +29,7 @@ def test_upgrade_head_then_downgrade_base(tmp_path):
     with engine.connect() as connection:
         context = MigrationContext.configure(connection, opts={"render_as_batch": True, "compare_type": True})
         assert compare_metadata(context, Base.metadata) == []          # the models and the migrations agree
-        assert context.get_current_revision() == "0002"
+        assert context.get_current_revision() == "0004"
     engine.dispose()
 
     migrate.downgrade(url)
