@@ -50,6 +50,9 @@ class Search(RequestModel):
     include_cord_mass: bool = Field(True, description="Accelerate a third of the cords' mass with the cradle")
     derating: float = quantity(1.0, description="Factor on every cord's force for ageing (1 = as catalogued)",
                                unit="-", gt=0, le=1.5)
+    allow_estimated_cords: bool = Field(False, description="Search estimated cords too (curves derived from another "
+                                                           "cord's, not measured); a design using one is re-checked "
+                                                           "at both ends of its force band")
 
     @field_validator("cord_ids")
     @classmethod
@@ -116,6 +119,13 @@ class SolverStats(ResponseModel):
     timed_out: bool = Field(description="The search stopped at the time limit; the answer is the best found")
 
 
+class Assumption(ResponseModel):
+    cord_id: str
+    field: str = Field(description="The cord figure the assumption is about (data_quality, unloading, mass_kg_per_m "
+                                   "...)")
+    text: str
+
+
 class DesignLinks(ResponseModel):
     self: str
     trajectory: str
@@ -156,6 +166,12 @@ class DesignResponse(StoredResource):
                           "physical input. Null when there is no design")
     solver: SolverStats
     warnings: list[str]
+    assumptions: list[Assumption] = Field(default_factory=list, description="What the answer rests on, per cord "
+                                                                            "(data quality, missing branches, "
+                                                                            "estimated figures)")
+    data_checks: dict[str, Any] | None = Field(
+        None, description="The best design re-simulated where its cord data are uncertain: on the loading branch "
+                          "(no unloading branch known) and at both ends of an estimated cord's force band")
     links: DesignLinks
 
 

@@ -9,6 +9,7 @@ from pydantic import ConfigDict, Field
 from app.schemas.base import RequestModel, StoredResource, quantity
 from app.schemas.examples import SIMULATION_EXAMPLE
 from app.schemas.inputs import CordChoice, Cradle, Environment, RailGeometry, Uav
+from app.schemas.designs import Assumption
 from app.schemas.performance import Performance
 
 
@@ -45,3 +46,6 @@ class SimulationResponse(StoredResource):
     performance: Performance
     warnings: list[str] = Field(description="The performance warnings and anything the service adds "
                                             "(temperature not applied, stall speed not reached ...)")
+    assumptions: list[Assumption] = Field(default_factory=list, description="What the answer rests on: the cord's "
+                                                                            "data quality, missing branches, "
+                                                                            "estimated figures")

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable
 
+from catalog.cord import Cord
 from catalog.loader import Catalog
 from sqlalchemy import func, select
 from sqlalchemy.orm import Session
@@ -15,7 +16,7 @@ from app.core.db import read_transaction, write_transaction
 from app.core.errors import Problem, launch_problem, not_found
 from app.models import DesignCase, new_id, utc_now
 from app.schemas.designs import DesignRequest
-from app.services import jobs, solver_inputs
+from app.services import cord_quality, jobs, solver_inputs
 from app.services.solver_pool import SolverPool
 from solver.sizing.problem import DesignProblem
 
@@ -33,20 +34,25 @@ class PreparedDesign:
 
     problem: DesignProblem
     request: dict[str, Any]
+    #: The catalogue's cords as searched, and the ids sized on a conservative launch branch (none measured).
+    cords: tuple[Cord, ...] = ()
+    hysteresis_reduced: frozenset[str] = frozenset()
 
 
 def prepare(request: DesignRequest, catalog: Catalog, time_limit_s: float,
             location: tuple[str | int, ...] = ()) -> PreparedDesign:
     """Resolve the cords and build the solver problem (422 problems for what cannot be)."""
-    cord_ids = request.search.cord_ids or list(catalog.ids)
+    cord_ids = cord_quality.searchable_cord_ids(catalog, request.search, [*location, "search", "cord_ids"])
     if not cord_ids:
-        raise Problem(422, "the catalogue holds no cords: add one with POST /api/v1/cords or give search.cord_ids",
+        raise Problem(422, "the catalogue holds no published or measured cords: add one with POST /api/v1/cords or "
+                           "POST /api/v1/cord-tests, give search.cord_ids, or set search.allow_estimated_cords",
                       slug="unknown-cord", title="No cords to choose from")
     cords = solver_inputs.catalog_cords(catalog, cord_ids, [*location, "search", "cord_ids"])
-    problem = solver_inputs.design_problem(request, cords, time_limit_s)
+    sized_cords, reduced = cord_quality.launch_cords(cords)
+    problem = solver_inputs.design_problem(request, sized_cords, time_limit_s)
     filled = request.model_dump(mode="json")
     filled["search"]["cord_ids"] = cord_ids
-    return PreparedDesign(problem, filled)
+    return PreparedDesign(problem, filled, cords, reduced)
 
 
 async def run_job(pool: SolverPool, job: Callable[..., Any], *args: Any, timeout_s: float) -> Any:
@@ -59,7 +65,8 @@ async def run_job(pool: SolverPool, job: Callable[..., Any], *args: Any, timeout
 
 async def solve(pool: SolverPool, prepared: PreparedDesign, timeout_s: float) -> dict[str, Any]:
     """Run the sizing in the pool: ``{"outcome": ..., "trajectory": ...}``."""
-    return await run_job(pool, jobs.run_design, prepared.problem, timeout_s=timeout_s)
+    return await run_job(pool, jobs.run_design, prepared.problem, prepared.cords, prepared.hysteresis_reduced,
+                         timeout_s=timeout_s)
 
 
 def links(design_id: str) -> dict[str, str]:

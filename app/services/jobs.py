@@ -54,7 +54,9 @@ def run_simulation(launch: Launch, working_window: tuple[float, float]) -> dict[
     return {"performance": results.performance(result), "trajectory": results.trajectory(result)}
 
 
-def run_design(problem) -> dict[str, Any]:
+def run_design(problem, cords: Sequence[Cord] = (), hysteresis_reduced: frozenset[str] = frozenset()) -> dict[str, Any]:
+    """Size; ``cords`` are the catalogue's cords as searched (``problem.cords`` may hold their conservative
+    stand-ins, for the ids in ``hysteresis_reduced``)."""
     with _rejecting():
         answer = _size_catapult()(problem)
     best = answer.best
@@ -63,10 +65,55 @@ def run_design(problem) -> dict[str, Any]:
         from solver.field import FieldDesign
 
         outcome.update(design_checks(FieldDesign.from_sizing(problem, best.design)))
+    outcome.update(cord_data_checks(problem, outcome, cords or problem.cords, hysteresis_reduced))
     return {
         "outcome": outcome,
         "trajectory": results.trajectory(best.performance) if best is not None else None,
     }
+
+
+def cord_data_checks(problem, outcome: dict[str, Any], cords: Sequence[Cord],
+                     hysteresis_reduced: frozenset[str]) -> dict[str, Any]:
+    """``assumptions`` (of the cords the answer uses, or of every cord searched when none works) and
+    ``data_checks``: the best design on its loading branch and across an estimate's force band."""
+    from catalog.assumptions import assumptions_for
+    from solver.cord_checks import force_band_check, loading_branch_check
+    from solver.field import FieldDesign
+
+    by_id = {c.id: c for c in cords}
+    chosen = [c["design"]["cord_id"] for c in (outcome, *outcome["alternatives"],
+                                                outcome.get("free_length_alternative") or {}) if c.get("design")]
+    used = [by_id[i] for i in dict.fromkeys(chosen) if i in by_id] or list(cords)
+    out: dict[str, Any] = {
+        "assumptions": assumptions_for(used, hysteresis_reduced, temperature_c=problem.temperature_c,
+                                       include_cord_mass=problem.include_cord_mass, design_check=True),
+        "data_checks": None,
+    }
+    design = outcome.get("design")
+    if design is None:
+        return out
+    cord = by_id.get(design["cord_id"])
+    band = cord.force_band if cord is not None else None
+    reduced = cord is not None and cord.id in hysteresis_reduced
+    if not (band or reduced):
+        return out
+    from solver.sizing.problem import DesignChoice
+
+    field = FieldDesign.from_sizing(problem, DesignChoice(**design))
+    checks: dict[str, Any] = {"cord_id": cord.id, "loading_branch": None, "force_band": None}
+    warnings = outcome.setdefault("warnings", [])
+    if reduced:
+        checks["loading_branch"] = loading_branch_check(field, cord.loading)
+        if not checks["loading_branch"]["meets_acceleration"]:
+            warnings.append(f"on the loading branch (no unloading branch is known) the peak acceleration is "
+                            f"{checks['loading_branch']['peak_acceleration_g']:.2f} g, above the "
+                            f"{problem.requirements.max_acceleration_g:g} g limit")
+    if band:
+        checks["force_band"] = force_band_check(field, band, cord.loading if reduced else None)
+        if not checks["force_band"]["meets_limits"]:
+            warnings.append(checks["force_band"]["message"])
+    out["data_checks"] = json_safe(checks)
+    return out
 
 
 # -- field tools (issue 7) ---------------------------------------------------------------------------

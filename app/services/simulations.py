@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from catalog.assumptions import assumptions
 from catalog.cord import Cord
 from catalog.loader import Catalog
 from sqlalchemy.orm import Session
@@ -51,7 +52,9 @@ def store(session: Session, request: SimulationRequest, cord: Cord, solved: dict
     performance = solved["performance"]
     response = {"id": simulation_id, "kind": "simulation", "created_at": created_at.isoformat(),
                 "request": request.model_dump(mode="json"), "cord_id": cord.id, "performance": performance,
-                "warnings": [*performance["warnings"], *service_notes(request, cord, performance)]}
+                "warnings": [*performance["warnings"], *service_notes(request, cord, performance)],
+                "assumptions": assumptions(cord, temperature_c=request.environment.temperature_c,
+                                           include_cord_mass=request.configuration.include_cord_mass)}
     with write_transaction(session):
         session.add(SimulationRecord(id=simulation_id, created_at=created_at, request=response["request"],
                                      response=response, trajectory=solved["trajectory"]))
