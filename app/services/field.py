@@ -26,7 +26,7 @@ from app.core.errors import Problem, launch_problem, not_found
 from app.models import DesignCase, FieldResult, RobustDesignCase, new_id, utc_now
 from app.schemas.designs import DesignRequest
 from app.schemas.robust import RobustDesignRequest
-from app.services import designs, solver_inputs
+from app.services import cord_quality, designs, solver_inputs
 from app.services.solver_pool import SolverPool
 from solver.config import LaunchError
 from solver.field import FieldDesign, RobustProblem
@@ -63,6 +63,7 @@ def field_design(case: DesignCase, catalog: Catalog) -> FieldDesign:
         raise Problem(409, f"design case {case.id} uses cord {choice['cord_id']!r}, which is no longer in the "
                            "catalogue: add it again (POST /api/v1/cords) to use the field tools",
                       slug="unknown-cord", title="The design's cord is gone") from exc
+    cords, _ = cord_quality.launch_cords(cords)          # the launch branch the design was sized on
     problem = solver_inputs.design_problem(request, cords, time_limit_s=1.0)
     return FieldDesign.from_sizing(problem, DesignChoice(**{f.name: choice[f.name]
                                                             for f in dataclasses.fields(DesignChoice)}))

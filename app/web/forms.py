@@ -123,6 +123,7 @@ GROUPS: tuple[tuple[str, tuple[FormField, ...]], ...] = (
         FormField("search.max_cords", "Most cords", Search),
         FormField("search.include_cord_mass", "Accelerate cord mass", Search, kind="select", options=YES_NO),
         FormField("search.derating", "Force derating", Search),
+        FormField("search.allow_estimated_cords", "Search estimated cords", Search, kind="select", options=YES_NO),
     )),
     ("Objective", (
         FormField("search.objective", "Objective", Search, kind="select",

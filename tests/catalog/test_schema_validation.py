@@ -159,7 +159,7 @@ BAD = [
     ("source for absent figure", _set("sources.rated_load_n", src()), "sources.rated_load_n",
      "does not give"),
     ("source for no figure", _set("sources.colour", src()), "sources.colour", "names no figure"),
-    ("unknown status", _set("sources.loading.status", "measured"), "sources.loading.status", "not a status"),
+    ("unknown status", _set("sources.loading.status", "guessed"), "sources.loading.status", "not a status"),
     ("derived without note", _set("sources.mass_kg_per_m", src("derived")), "sources.mass_kg_per_m.note",
      "how it was derived"),
     ("empty source", _set("sources.loading.source", " "), "sources.loading.source", "empty"),
@@ -322,7 +322,7 @@ def test_api_body_with_unloading_and_sources():
     ({"colour": "red"}, "colour", "unknown field"),
     ({"builtin": True}, "builtin", "set by the service"),
     ({"max_elongation": 0.9}, "max_elongation", "above the loading curve"),
-    ({"sources": {"force_n": {"status": "measured", "source": "x"}}}, "sources.force_n.status", "not a status"),
+    ({"sources": {"force_n": {"status": "guessed", "source": "x"}}}, "sources.force_n.status", "not a status"),
     ({"mass_kg_per_m": -1}, "mass_kg_per_m", "negative"),
 ])
 def test_api_errors_use_the_body_field_names(change, field, words):
