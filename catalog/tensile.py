@@ -186,6 +186,9 @@ def read_samples(rows: Sequence[Mapping[str, Any]], *, gauge_length_m: float,
                 raise TensileDataError(f"{d!r} is not a direction: use load or unload", column="direction",
                                        row=number)
             directions[i] = d
+    if not force.max() > 0:
+        raise TensileDataError("every force is zero: check that the load cell's column is force_n in N",
+                               column="force_n")
     strain = x if x_key == "strain" else x * extension_to_m / gauge_length_m
     top = float(strain.max())
     lo_ok, hi_ok = PLAUSIBLE_MAX_STRAIN
@@ -398,6 +401,11 @@ def fit_test(samples: TensileSamples, *, discard_first_cycle: bool = True, knots
     if not used:
         raise TensileDataError(f"the test has one cycle only and the first (Mullins) cycle is discarded: test "
                                "at least two cycles, or set discard_first_cycle to false", column="cycle")
+    notes = []
+    last = used[-1]
+    if len(used) > 1 and min(len(_branch_indices(samples, last, b)) for b in (True, False)) < 2:
+        used = used[:-1]                    # the test stopped inside its last cycle
+        notes.append(f"cycle {last} was not completed (no loading and unloading branch both): left out")
     ranges = []
     for c in used:
         for is_loading in (True, False):
@@ -430,7 +438,6 @@ def fit_test(samples: TensileSamples, *, discard_first_cycle: bool = True, knots
                                    f"{max(MIN_POINTS_PER_BRANCH, knots + 2)}", column="force_n")
         fits[is_loading] = _branch(eps, force, grid)
     loading, unloading = fits[True], fits[False]
-    notes = []
     unloading, lowered = _below_loading(loading, unloading, grid)
     if lowered > 0:
         notes.append(f"the fitted unloading branch touched the loading branch near the turning point; it was "

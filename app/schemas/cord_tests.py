@@ -39,10 +39,10 @@ class Specimen(RequestModel):
 class Sample(RequestModel):
     """One reading. Give strain or extension_m; cycle and direction are inferred when left out."""
 
-    strain: float | None = quantity(None, description="Elongation / gauge length", unit="-")
-    extension_m: float | None = quantity(None, description="Elongation of the gauge length", unit="m")
-    force_n: float = quantity(description="Force on the specimen", unit="N")
-    cycle: int | None = quantity(None, description="Cycle number, from 1", unit="-")
+    strain: float | None = quantity(None, description="Elongation / gauge length", unit="-", le=10)
+    extension_m: float | None = quantity(None, description="Elongation of the gauge length", unit="m", le=1000)
+    force_n: float = quantity(description="Force on the specimen (never negative)", unit="N", le=1e6)
+    cycle: int | None = quantity(None, description="Cycle number, from 1", unit="-", ge=1, le=1_000_000)
     direction: Literal["load", "unload"] | None = Field(None, description="load or unload")
 
 

@@ -73,6 +73,8 @@ def add_test(session: Session, base: Catalog, request: CordTestRequest, *, rows:
         fit = fit_test(samples, discard_first_cycle=request.discard_first_cycle)
     except TensileDataError as exc:
         raise invalid_test(exc, location) from None
+    except ValueError as exc:              # data that pass every check but still defeat the fit (all one value...)
+        raise invalid_test(TensileDataError(f"cannot be fitted: {exc}", column="force_n"), location) from None
 
     cord_id = request.cord.id
     if cord_id in base:
