@@ -31,8 +31,26 @@ _FORM_FIELDS = {
 }
 _NUMBERS = {"diameter_mm", "gauge_length_m", "temperature_c", "mass_kg", "length_m"}
 
+def _inlined(schema: dict[str, Any]) -> dict[str, Any]:
+    """A model's JSON schema with its ``$defs`` put in place (the body is read by hand, so FastAPI does not
+    register the model under ``components``)."""
+    defs = schema.pop("$defs", {})
+
+    def walk(node: Any) -> Any:
+        if isinstance(node, dict):
+            ref = node.get("$ref", "")
+            if ref.startswith("#/$defs/"):
+                return walk(dict(defs[ref.removeprefix("#/$defs/")]))
+            return {k: walk(v) for k, v in node.items()}
+        if isinstance(node, list):
+            return [walk(v) for v in node]
+        return node
+
+    return walk(schema)
+
+
 _OPENAPI_BODY = {"requestBody": {"required": True, "content": {
-    "application/json": {"schema": {"$ref": "#/components/schemas/CordTestRequest"}},
+    "application/json": {"schema": _inlined(CordTestRequest.model_json_schema())},
     "multipart/form-data": {"schema": {"type": "object", "required": ["file"], "properties": {
         "file": {"type": "string", "format": "binary",
                  "description": "CSV with a header: strain or extension_mm, force_n, and optionally cycle, direction"},

@@ -243,3 +243,17 @@ def test_simulations_list_their_assumptions(client, simulation_body):
     assert response.status_code == 201
     assumptions = response.json()["assumptions"]
     assert assumptions[0]["field"] == "data_quality" and assumptions[0]["cord_id"] == response.json()["cord_id"]
+
+
+def test_the_whole_catalogue_with_the_flag_reports_the_band_of_an_estimate_it_picks(client, design_body):
+    design_body["search"].pop("cord_ids")
+    design_body["search"]["allow_estimated_cords"] = True
+    body = client.post("/api/v1/designs", json=design_body).json()
+    catalog = {c["id"]: c for c in client.get("/api/v1/cords").json()["items"]}
+    searched = body["request"]["search"]["cord_ids"]
+    assert "shock-cord-10mm-derived" in searched and "sandow-18" in searched
+    chosen = catalog[body["design"]["cord_id"]]
+    if chosen["data_quality"] == "estimated":
+        assert body["data_checks"]["force_band"]["low_factor"] == ESTIMATE_FORCE_BAND[0]
+    else:
+        assert body["data_checks"] is None
