@@ -262,12 +262,15 @@ def read_csv(text: str, *, gauge_length_m: float) -> TensileSamples:
 
     Numbers use a decimal point; ``extension_mm`` is in millimetres over ``gauge_length_m`` [m].
     """
-    reader = csv.reader(io.StringIO(text.lstrip("\ufeff")))
     try:
-        header = [h.strip() for h in next(reader)]
-    except StopIteration:
+        table = list(csv.reader(io.StringIO(text.lstrip("\ufeff"))))
+    except csv.Error as exc:
+        raise TensileDataError(f"is not a CSV table: {exc}", column="file") from None
+    if not table:
         raise TensileDataError("the file is empty: the first line names the columns "
-                               f"({', '.join(COLUMNS)})", column="file") from None
+                               f"({', '.join(COLUMNS)})", column="file")
+    header = [h.strip() for h in table[0]]
+    reader = iter(table[1:])
     for name in header:
         if name not in COLUMNS:
             raise TensileDataError(f"unknown column {name!r} in the header: the columns are "

@@ -40,7 +40,8 @@ class Search(RequestModel):
 
     cord_ids: list[Annotated[str, Field(pattern=CORD_ID_PATTERN)]] | None = Field(
         None, min_length=1, max_length=100,
-        description="Catalogue cords to choose from; omitted = the whole catalogue (filled in the stored request)")
+        description="Catalogue cords to choose from; omitted = every published and measured cord (the estimated ones "
+                    "too with allow_estimated_cords), filled in the stored request")
 
     max_cords: int = quantity(16, description="Most cords the design may use", unit="-", ge=1, le=64)
     cord_length_m: float | None = quantity(None, description="Fixed un-stretched cord length; omitted = chosen "

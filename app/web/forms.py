@@ -118,7 +118,7 @@ GROUPS: tuple[tuple[str, tuple[FormField, ...]], ...] = (
         FormField("rail.roller_travel_m", "Roller travel", RailGeometry),
     )),
     ("Cords", (
-        FormField(CORD_IDS, "Cords to choose from", Search, kind="cords", blank="whole catalogue"),
+        FormField(CORD_IDS, "Cords to choose from", Search, kind="cords", blank="whole catalogue (estimated cords only if allowed)"),
         FormField("search.cord_length_m", "Fixed cord length b", Search, blank="free (chosen by the optimiser)"),
         FormField("search.max_cords", "Most cords", Search),
         FormField("search.include_cord_mass", "Accelerate cord mass", Search, kind="select", options=YES_NO),
