@@ -42,7 +42,8 @@ class Search(RequestModel):
 
     cord_ids: list[Annotated[str, Field(pattern=CORD_ID_PATTERN)]] | None = Field(
         None, min_length=1, max_length=100,
-        description="Catalogue cords to choose from; omitted = the whole catalogue (filled in the stored request)")
+        description="Catalogue cords to choose from; omitted = every published and measured cord (the estimated ones "
+                    "too with allow_estimated_cords), filled in the stored request")
 
     max_cords: int = quantity(16, description="Most cords the design may use", unit="-", ge=1, le=limits.MAX_CORD_COUNT)
     cord_length_m: float | None = quantity(None, description="Fixed un-stretched cord length; omitted = chosen "
@@ -53,6 +54,9 @@ class Search(RequestModel):
     include_cord_mass: bool = Field(True, description="Accelerate a third of the cords' mass with the cradle")
     derating: float = quantity(1.0, description="Factor on every cord's force for ageing (1 = as catalogued)",
                                unit="-", gt=0, le=limits.MAX_DERATING)
+    allow_estimated_cords: bool = Field(False, description="Search estimated cords too (curves derived from another "
+                                                           "cord's, not measured); a design using one is re-checked "
+                                                           "at both ends of its force band")
 
     @field_validator("cord_ids")
     @classmethod
@@ -119,6 +123,13 @@ class SolverStats(ResponseModel):
     timed_out: bool = Field(description="The search stopped at the time limit; the answer is the best found")
 
 
+class Assumption(ResponseModel):
+    cord_id: str
+    field: str = Field(description="The cord figure the assumption is about (data_quality, unloading, mass_kg_per_m "
+                                   "...)")
+    text: str
+
+
 class DesignLinks(ResponseModel):
     """Where the case's resources are; a case without a design (infeasible) links only to itself."""
 
@@ -165,6 +176,12 @@ class DesignResponse(StoredResource):
         None, description="Each cord the answer names and where it comes from: built-in (the service's catalogue), "
                           "user-approved (added by a user, approved by an admin), user-own (added by the caller, "
                           "not approved)")
+    assumptions: list[Assumption] = Field(default_factory=list, description="What the answer rests on, per cord "
+                                                                            "(data quality, missing branches, "
+                                                                            "estimated figures)")
+    data_checks: dict[str, Any] | None = Field(
+        None, description="The best design re-simulated where its cord data are uncertain: on the loading branch "
+                          "(no unloading branch known) and at both ends of an estimated cord's force band")
     links: DesignLinks
 
 

@@ -31,6 +31,8 @@ APPROVED_ORIGIN = "added with POST /api/v1/cords, approved by an admin"
 OWN_ORIGIN = "added with POST /api/v1/cords by the caller, not approved: no one else sees it"
 PENDING_ORIGIN = "added with POST /api/v1/cords by another user, awaiting an admin's approval"
 _PROVENANCE = {APPROVED_ORIGIN: "user-approved", OWN_ORIGIN: "user-own", PENDING_ORIGIN: "user-pending"}
+ADDED_ORIGIN = "added with POST /api/v1/cords"
+MEASURED_ORIGIN = "fitted to tensile tests with POST /api/v1/cord-tests"
 
 
 def base_catalog(user_cords_path: str | None) -> Catalog:

@@ -12,7 +12,7 @@ from app.models import Base
 from tests.app.helpers import sqlite_url
 
 TABLES = {"user_cords", "simulations", "designs", "batches", "batch_items", "field_results", "robust_designs",
-          "trade_studies", "api_keys", "audit_log"}
+          "trade_studies", "api_keys", "audit_log", "cord_tests"}
 
 
 def tables(url: str) -> set[str]:
