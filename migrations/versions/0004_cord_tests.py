@@ -1,7 +1,7 @@
 """Tensile tests of cords: the samples as given, the fit and the answer.
 
 Revision ID: 0004
-Revises: 0002
+Revises: 0003
 Create Date: 2026-12-14
 
 ``cord_tests``: one row per POST /api/v1/cord-tests. The catalogue entry a
