@@ -90,11 +90,14 @@ class Reference:
     peak_cord_force_per_cord_n: float
     lift_off_travel_m: float | None
     peak_acceleration_m_s2: float
+    #: travel [m] and acceleration [m/s²] at the ``sample_times_s`` asked for (from the dense solution)
+    sampled_travel_m: np.ndarray | None = None
+    sampled_acceleration_m_s2: np.ndarray | None = None
 
 
 def reference_launch(case: Case, include_cord_mass: bool | None = None,
-                     strain_points=None, force_points_n=None) -> Reference:
-    """Brief section 2, integrated by DOP853 to s = L (terminal event)."""
+                     strain_points=None, force_points_n=None, sample_times_s=None) -> Reference:
+    """Brief section 2, integrated by DOP853 to s = L (terminal event); optionally sampled at times before it."""
     include = case.include_cord_mass if include_cord_mass is None else include_cord_mass
     strain_pts = np.asarray(case.launch_strain if strain_points is None else strain_points, dtype=float)
     force_pts = np.asarray(case.launch_force_n if force_points_n is None else force_points_n, dtype=float)
@@ -186,7 +189,18 @@ def reference_launch(case: Case, include_cord_mass: bool | None = None,
         peak_cord_force_per_cord_n=case.force_scale * float(np.max(pchip(np.linspace(eps_end, eps0, 2001)))),
         lift_off_travel_m=lift_off,
         peak_acceleration_m_s2=peak,
+        **_samples(sol, acceleration, t_end, sample_times_s),
     )
+
+
+def _samples(sol, acceleration, t_end: float, sample_times_s) -> dict:
+    if sample_times_s is None:
+        return {}
+    times = np.asarray(sample_times_s, dtype=float)
+    assert np.all(times <= t_end), "reference samples must lie before the rail end"
+    states = [sol.sol(t)[:2] for t in times]
+    return {"sampled_travel_m": np.array([s for s, _ in states]),
+            "sampled_acceleration_m_s2": np.array([acceleration(s, v) for s, v in states])}
 
 
 # --- cord point sets -----------------------------------------------------------------------
