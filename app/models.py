@@ -165,3 +165,17 @@ class RobustDesignCase(StoredCase, Base):
 
     __tablename__ = "robust_designs"
     __table_args__ = (Index("ix_robust_designs_created_at_id", "created_at", "id"),)
+
+
+class CalibrationRecord(Base):
+    """One POST /api/v1/calibrations: the request with defaults filled, the answer, and what its plot draws."""
+
+    __tablename__ = "calibrations"
+
+    id: Mapped[str] = mapped_column(String(36), primary_key=True, default=new_id)
+    created_at: Mapped[datetime] = mapped_column(default=utc_now, index=True)
+    name: Mapped[str | None] = mapped_column(String(200))
+    cord_id: Mapped[str] = mapped_column(String(100))
+    request: Mapped[dict[str, Any]]
+    response: Mapped[dict[str, Any]]
+    plot: Mapped[dict[str, Any]]

@@ -46,9 +46,9 @@ from solver.simulate import DEFAULT_STEPS, simulate
 
 #: The parameters a calibration can estimate, in this order inside the solver.
 ESTIMABLE = ("friction_coefficient", "force_factor", "drag_area_m2")
-#: Bounds of each parameter during the fit [-, -, m²]: μ as the model allows it, k well past any ageing or
-#: temperature effect, a drag area larger than any UAV's.
-BOUNDS = {"friction_coefficient": (0.0, 2.0), "force_factor": (0.05, 3.0), "drag_area_m2": (0.0, 10.0)}
+#: Bounds of each parameter during the fit [-, -, m²]: μ as the model allows it, k as far as a cord's
+#: derating may go (a factor the sizing accepts), a drag area larger than any UAV's.
+BOUNDS = {"friction_coefficient": (0.0, 2.0), "force_factor": (0.05, 1.5), "drag_area_m2": (0.0, 10.0)}
 #: Typical size of each parameter: the scale of the NLP's variables and of the prior that fixes a
 #: direction the shots cannot see.
 TYPICAL = {"friction_coefficient": 0.1, "force_factor": 1.0, "drag_area_m2": 0.1}

@@ -7,6 +7,7 @@ from typing import Annotated, Any, Literal
 from pydantic import ConfigDict, Field, ValidationInfo, field_validator
 
 from app.schemas.base import RequestModel, ResponseModel, StoredResource, above_field, quantity
+from app.schemas.calibrations import CALIBRATION_ID_FIELD, CalibrationCheck
 from app.schemas.examples import DESIGN_EXAMPLE
 from app.schemas.field import EngineOutCheck, SensitivityReport
 from app.schemas.inputs import CORD_ID_PATTERN, Cradle, DesignUav, Environment, RailGeometry
@@ -70,6 +71,7 @@ class DesignRequest(RequestModel):
     environment: Environment = Field(default_factory=Environment)
     requirements: Requirements = Field(default_factory=Requirements)
     search: Search = Field(default_factory=Search)
+    calibration_id: str | None = Field(**CALIBRATION_ID_FIELD)
 
 
 class DesignChoice(ResponseModel):
@@ -156,6 +158,8 @@ class DesignResponse(StoredResource):
                           "physical input. Null when there is no design")
     solver: SolverStats
     warnings: list[str]
+    calibration_check: CalibrationCheck | None = Field(
+        None, description="With calibration_id: the best design at the fitted values ± 2 standard errors")
     links: DesignLinks
 
 

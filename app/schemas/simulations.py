@@ -7,6 +7,7 @@ from typing import Any, Literal
 from pydantic import ConfigDict, Field
 
 from app.schemas.base import RequestModel, StoredResource, quantity
+from app.schemas.calibrations import CALIBRATION_ID_FIELD
 from app.schemas.examples import SIMULATION_EXAMPLE
 from app.schemas.inputs import CordChoice, Cradle, Environment, RailGeometry, Uav
 from app.schemas.performance import Performance
@@ -36,6 +37,7 @@ class SimulationRequest(RequestModel):
     rail: RailGeometry
     environment: Environment = Field(default_factory=Environment)
     configuration: Configuration
+    calibration_id: str | None = Field(**CALIBRATION_ID_FIELD)
 
 
 class SimulationResponse(StoredResource):

@@ -15,7 +15,7 @@ from app.core.db import read_transaction, write_transaction
 from app.core.errors import Problem, launch_problem, not_found
 from app.models import DesignCase, new_id, utc_now
 from app.schemas.designs import DesignRequest
-from app.services import jobs, solver_inputs
+from app.services import calibrations, jobs, solver_inputs
 from app.services.solver_pool import SolverPool
 from solver.sizing.problem import DesignProblem
 
@@ -36,8 +36,18 @@ class PreparedDesign:
 
 
 def prepare(request: DesignRequest, catalog: Catalog, time_limit_s: float,
-            location: tuple[str | int, ...] = ()) -> PreparedDesign:
-    """Resolve the cords and build the solver problem (422 problems for what cannot be)."""
+            location: tuple[str | int, ...] = (), calibrated: bool = False) -> PreparedDesign:
+    """Resolve the cords and build the solver problem (422 problems for what cannot be).
+
+    ``calibrated``: the request's ``calibration_id`` has been applied (:func:`create_case` does it).
+    """
+    if request.calibration_id is not None and not calibrated:
+        raise Problem(422, "calibration_id: a calibration is applied by POST /api/v1/designs (and simulations) only",
+                      slug="invalid-input", title="Invalid input",
+                      errors=[{"location": ["body", *location, "calibration_id"],
+                               "field": ".".join(str(p) for p in (*location, "calibration_id")),
+                               "reason": "not supported here: size each calibrated case with POST /api/v1/designs",
+                               "type": "invalid_calibration"}])
     cord_ids = request.search.cord_ids or list(catalog.ids)
     if not cord_ids:
         raise Problem(422, "the catalogue holds no cords: add one with POST /api/v1/cords or give search.cord_ids",
@@ -72,8 +82,17 @@ def links(design_id: str) -> dict[str, str]:
 async def create_case(session: Session, request: DesignRequest, catalog: Catalog, pool: SolverPool,
                       settings: Settings) -> dict[str, Any]:
     """Solve a design request and store the case whole: the API's POST and the browser form both do this."""
-    prepared = prepare(request, catalog, settings.solver_time_limit_s)
+    calibration = await run_in_threadpool(calibrations.for_request, session, request.calibration_id)
+    base_derating = request.search.derating
+    if calibration is not None:
+        request, note = calibrations.apply_to_design(request, calibration)
+    prepared = prepare(request, catalog, settings.solver_time_limit_s, calibrated=calibration is not None)
     solved = await solve(pool, prepared, settings.solver_deadline_s)
+    if calibration is not None:
+        outcome = solved["outcome"]
+        outcome["warnings"].append(note)
+        outcome["calibration_check"] = await calibrations.check_design(
+            pool, prepared.problem, outcome, calibration, base_derating, settings.solver_deadline_s)
     return await run_in_threadpool(store, session, new_case(prepared.request, solved))
 
 

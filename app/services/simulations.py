@@ -12,7 +12,7 @@ from app.core.db import read_transaction, write_transaction
 from app.core.errors import launch_problem, not_found
 from app.models import SimulationRecord, new_id, utc_now
 from app.schemas.simulations import SimulationRequest
-from app.services import jobs, solver_inputs
+from app.services import calibrations, jobs, solver_inputs
 from app.services.solver_pool import SolverPool
 from solver.config import Launch
 
@@ -34,8 +34,12 @@ def service_notes(request: SimulationRequest, cord: Cord, performance: dict[str,
     return notes
 
 
-def prepare(request: SimulationRequest, catalog: Catalog) -> tuple[Cord, Launch]:
+def prepare(request: SimulationRequest, catalog: Catalog,
+            calibration: dict[str, Any] | None = None) -> tuple[Cord, Launch]:
+    """The cord and the launch; with a ``calibration``, its fitted friction and force factor in them."""
     cord = solver_inputs.resolve_cord(request.configuration.cord, catalog)
+    if calibration is not None:
+        request = calibrations.apply_to_simulation(request, cord, calibration)
     return cord, solver_inputs.launch(request, cord)
 
 
@@ -46,12 +50,13 @@ async def simulate(pool: SolverPool, cord: Cord, launch: Launch, timeout_s: floa
         raise launch_problem(exc.reason, exc.message, exc.details) from None
 
 
-def store(session: Session, request: SimulationRequest, cord: Cord, solved: dict[str, Any]) -> dict[str, Any]:
+def store(session: Session, request: SimulationRequest, cord: Cord, solved: dict[str, Any],
+          notes: list[str] = ()) -> dict[str, Any]:
     simulation_id, created_at = new_id(), utc_now()
     performance = solved["performance"]
     response = {"id": simulation_id, "kind": "simulation", "created_at": created_at.isoformat(),
                 "request": request.model_dump(mode="json"), "cord_id": cord.id, "performance": performance,
-                "warnings": [*performance["warnings"], *service_notes(request, cord, performance)]}
+                "warnings": [*performance["warnings"], *service_notes(request, cord, performance), *notes]}
     with write_transaction(session):
         session.add(SimulationRecord(id=simulation_id, created_at=created_at, request=response["request"],
                                      response=response, trajectory=solved["trajectory"]))

@@ -9,7 +9,7 @@ from app.api.deps import BaseCatalogDep, PoolDep, SessionDep, SettingsDep
 from app.core.strict_json import StrictJSONRoute
 from app.schemas.problem import problem_responses
 from app.schemas.simulations import SimulationRequest, SimulationResponse
-from app.services import simulations
+from app.services import calibrations, simulations
 from app.services.cords import catalog_for
 
 router = APIRouter(prefix="/simulations", tags=["simulations"], route_class=StrictJSONRoute)
@@ -24,9 +24,11 @@ router = APIRouter(prefix="/simulations", tags=["simulations"], route_class=Stri
 async def create_simulation(body: SimulationRequest, response: Response, session: SessionDep,
                             base: BaseCatalogDep, pool: PoolDep, settings: SettingsDep) -> dict[str, Any]:
     catalog = await run_in_threadpool(catalog_for, session, base)
-    cord, launch = simulations.prepare(body, catalog)
+    calibration = await run_in_threadpool(calibrations.for_request, session, body.calibration_id)
+    cord, launch = simulations.prepare(body, catalog, calibration)
     solved = await simulations.simulate(pool, cord, launch, settings.solver_deadline_s)
-    stored = await run_in_threadpool(simulations.store, session, body, cord, solved)
+    notes = [calibrations.applied_note(calibration, body)] if calibration else []
+    stored = await run_in_threadpool(simulations.store, session, body, cord, solved, notes)
     response.headers["Location"] = f"/api/v1/simulations/{stored['id']}"
     return stored
 

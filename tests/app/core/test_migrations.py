@@ -10,7 +10,8 @@ from app.core import migrate
 from app.models import Base
 from tests.app.helpers import sqlite_url
 
-TABLES = {"user_cords", "simulations", "designs", "batches", "batch_items", "field_results", "robust_designs"}
+TABLES = {"user_cords", "simulations", "designs", "batches", "batch_items", "field_results", "robust_designs",
+          "calibrations"}
 
 
 def tables(url: str) -> set[str]:
@@ -29,7 +30,7 @@ def test_upgrade_head_then_downgrade_base(tmp_path):
     with engine.connect() as connection:
         context = MigrationContext.configure(connection, opts={"render_as_batch": True, "compare_type": True})
         assert compare_metadata(context, Base.metadata) == []          # the models and the migrations agree
-        assert context.get_current_revision() == "0002"
+        assert context.get_current_revision() == "0005"
     engine.dispose()
 
     migrate.downgrade(url)
