@@ -32,6 +32,8 @@ answer then says which extra shot would.
 from __future__ import annotations
 
 import math
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass, field, replace
 
 import casadi as ca
@@ -40,8 +42,7 @@ import numpy as np
 from catalog.curves import ForceCurve
 from solver.config import G, CordSet, Launch, LaunchError, Rail, Vehicle, _finite
 from solver.forces import INDEX, pack_parameters
-from solver.integrator import GRID_OUTPUTS, launch_function
-from solver.per_thread import per_thread
+from solver.integrator import GRID_OUTPUTS, launch_function, sampled_launch_function
 from solver.simulate import DEFAULT_STEPS, simulate
 
 #: The parameters a calibration can estimate, in this order inside the solver.
@@ -60,6 +61,13 @@ CONDITION_LIMIT = 1e4
 PRIOR_WEIGHT = 1e-6
 
 SUCCESS_STATUSES = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
+#: A launch's field names, as the shots' fields.
+SHOT_FIELDS = {"configuration.roller_displacement_m": "shots.{}.roller_displacement_m",
+               "uav.mass_kg": "shots.{}.uav_mass_kg", "cord.force_scale": "shots.{}.temperature_c"}
+#: Calibration NLPs kept per thread (each data shape builds its own; the oldest unused one goes first).
+NLP_CACHE_SIZE = 16
+#: The time series a shot may carry, and the name of their measurement noise.
+SERIES_KINDS = {"travel": "travel_m", "acceleration": "acceleration_m_s2"}
 _TRAVEL, _SPEED, _ACCELERATION = (GRID_OUTPUTS.index(name) for name in ("travel_m", "speed_m_s", "acceleration_m_s2"))
 
 
@@ -205,11 +213,7 @@ def shot_launch(launcher: Launcher, shot: Shot, values: dict[str, float]) -> Lau
                       drag_coefficient=values["drag_area_m2"], air_density_kg_m3=lau.air_density_kg_m3)
     cords = CordSet(lau.curve, lau.count, lau.cord_length_m, lau.cord_mass_kg_per_m,
                     force_scale=shot.force_scale * values["force_factor"], strain_limit=lau.strain_limit)
-    try:
-        return Launch(vehicle, lau.rail, cords, shot.roller_displacement_m, lau.include_cord_mass)
-    except LaunchError as exc:
-        raise _invalid(str(exc.details.get("field", "shots")).replace("configuration.", "shots."),
-                       exc.message) from None
+    return Launch(vehicle, lau.rail, cords, shot.roller_displacement_m, lau.include_cord_mass)
 
 
 def _check_series(where: str, series: TimeSeries, limit: float | None) -> None:
@@ -271,18 +275,17 @@ class CalibrationNLP:
 
     Decision ``[θ / typical (3), t_F / guess (shots)]``; parameters: every shot's
     force-model vector, its temperature factor and guessed launch time, the
-    exit speeds and their weights, the time series' samples (time, value,
-    weight, and their shot's model vector), the prior and its weight.
+    exit speeds and their weights, each time series' times, values and weight,
+    the prior and its weight. ``series`` is the data shape of the time series:
+    ``(shot index, "travel" | "acceleration", samples)`` each.
     """
 
-    def __init__(self, segment_slots: int, shots: int, travel_samples: int, acceleration_samples: int):
+    def __init__(self, segment_slots: int, shots: int, series: tuple[tuple[int, str, int], ...]):
         fn = launch_function(DEFAULT_STEPS, segment_slots)
         n_par = fn.size1_in(1)
-        self.sizes = (shots, travel_samples, acceleration_samples)
         x = ca.MX.sym("x", 3 + shots)
         typical = np.array([TYPICAL[name] for name in ESTIMABLE])
         theta = x[:3] * typical
-        self.p_layout = {}
         pieces = []
 
         def param(name, rows, cols=1):
@@ -295,49 +298,52 @@ class CalibrationNLP:
         t_guess = param("launch_time_guess_s", shots)
         speed = param("exit_speed_m_s", shots)
         speed_w = param("exit_speed_weight", shots)
-        travel = [param(f"travel_{k}", travel_samples) for k in ("time", "value", "weight", "scale")]
-        travel_base = param("travel_shot_parameters", n_par, travel_samples)
-        accel = [param(f"acceleration_{k}", acceleration_samples) for k in ("time", "value", "weight", "scale")]
-        accel_base = param("acceleration_shot_parameters", n_par, acceleration_samples)
+        series_p = [[param(f"series_{j}_{k}", n if k != "weight" else 1) for k in ("time", "value", "weight")]
+                    for j, (_, _, n) in enumerate(series)]
         prior = param("prior", 3)
         prior_w = param("prior_weight", 1)
         p = ca.vertcat(*pieces)
 
-        def with_theta(columns, force_scale, count):
-            """The model vectors of ``count`` launches at θ: μ, k × temperature factor and drag area set."""
-            unit = np.zeros((n_par, 3))
-            unit[INDEX["friction_coefficient"], 0] = 1.0
-            unit[INDEX["drag_coefficient"], 2] = 1.0
-            fs = np.zeros((n_par, 1))
-            fs[INDEX["force_scale"]] = 1.0
-            ones = ca.DM.ones(1, count)
-            return (columns + ca.mtimes(ca.mtimes(unit, ca.vertcat(theta[0], 0, theta[2])), ones)
-                    + ca.mtimes(fs, (theta[1] * force_scale).T))
+        # The model vectors of the shots at θ: μ and the drag area set, k times each shot's temperature factor.
+        unit = np.zeros((n_par, 3))
+        unit[INDEX["friction_coefficient"], 0] = 1.0
+        unit[INDEX["drag_coefficient"], 2] = 1.0
+        fs = np.zeros((n_par, 1))
+        fs[INDEX["force_scale"]] = 1.0
+        columns = (base + ca.mtimes(ca.mtimes(unit, ca.vertcat(theta[0], 0, theta[2])), ca.DM.ones(1, shots))
+                   + ca.mtimes(fs, (theta[1] * scale).T))
 
         t_final = x[3:] * t_guess
-        out = fn.map(shots)(t_final.T, with_theta(base, scale, shots))
+        out = fn.map(shots)(t_final.T, columns)
         s_end, v_end = out[_TRAVEL][-1, :].T, out[_SPEED][-1, :].T
         residuals = [speed_w * (v_end - speed)]
-        if travel_samples:
-            at = fn.map(travel_samples)(travel[0].T, with_theta(travel_base, travel[3], travel_samples))
-            residuals.append(travel[2] * (at[_TRAVEL][-1, :].T - travel[1]))
-        if acceleration_samples:
-            at = fn.map(acceleration_samples)(accel[0].T, with_theta(accel_base, accel[3], acceleration_samples))
-            residuals.append(accel[2] * (at[_ACCELERATION][-1, :].T - accel[1]))
+        for (shot, kind, n), (times, values, weight) in zip(series, series_p):
+            # At least the simulator's step count over the series, however few its samples.
+            sampled = sampled_launch_function(n, max(2, math.ceil(DEFAULT_STEPS / n)), segment_slots)
+            predicted = sampled(times, columns[:, shot])[0 if kind == "travel" else 1]
+            residuals.append(weight * (predicted - values))
         r = ca.vertcat(*residuals)
         stroke = base[INDEX["stroke_m"], 0] if shots else 1.0
         g = (s_end.T - base[INDEX["stroke_m"], :]).T / stroke
         prior_r = (theta - prior) / typical
         objective = 0.5 * ca.sumsqr(r) + 0.5 * prior_w * ca.sumsqr(prior_r)
         self.p_size = p.numel()
-        self._parts = ca.Function("calibration_parts", [x, p],
-                                  [r, ca.jacobian(r, x), g, ca.jacobian(g, x), v_end, t_final])
+        jr = ca.jacobian(r, x)
+        self._parts = ca.Function("calibration_parts", [x, p], [r, jr, g, ca.jacobian(g, x), v_end, t_final])
+        # Gauss–Newton: the Hessian of the Lagrangian without the residuals' and constraints' curvature. Exact
+        # at a zero-residual optimum, positive semi-definite everywhere, and it needs first derivatives only
+        # (the exact Hessian through the RK4 costs several times more to build and to evaluate).
+        lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", shots)
+        prior_curvature = ca.diag(ca.vertcat(ca.DM.ones(3), ca.DM.zeros(shots)))
+        hessian = ca.triu(lam_f * (ca.mtimes(jr.T, jr) + prior_w * prior_curvature))
+        gauss_newton = ca.Function("calibration_gauss_newton", [x, p, lam_f, lam_g], [hessian],
+                                   ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
         options = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-12,
                    "ipopt.acceptable_tol": 1e-8, "ipopt.max_iter": 200, "ipopt.max_wall_time": 20.0,
                    "ipopt.fixed_variable_treatment": "make_parameter", "error_on_fail": False,
                    "ipopt.mu_init": 1e-4,
-                   "ipopt.honor_original_bounds": "yes"}
-        self._solver = ca.nlpsol(f"calibration_{segment_slots}_{shots}_{travel_samples}_{acceleration_samples}",
+                   "ipopt.honor_original_bounds": "yes", "hess_lag": gauss_newton}
+        self._solver = ca.nlpsol(f"calibration_{segment_slots}_{shots}_{len(series)}",
                                  "ipopt", {"x": x, "p": p, "f": objective, "g": g}, options)
 
     def parts(self, x, p):
@@ -351,8 +357,22 @@ class CalibrationNLP:
         return np.asarray(sol["x"]).ravel(), success, status, int(stats.get("iter_count", -1))
 
 
-calibration_nlp = per_thread(CalibrationNLP)
-"""``calibration_nlp(segment_slots, shots, travel_samples, acceleration_samples)``: the thread's NLP."""
+_thread_nlps = threading.local()
+
+
+def calibration_nlp(segment_slots: int, shots: int, series: tuple[tuple[int, str, int], ...]) -> CalibrationNLP:
+    """The thread's NLP for that data shape, built on first use; at most :data:`NLP_CACHE_SIZE` are kept."""
+    cache = getattr(_thread_nlps, "cache", None)
+    if cache is None:
+        cache = _thread_nlps.cache = OrderedDict()
+    key = (segment_slots, shots, series)
+    if key in cache:
+        cache.move_to_end(key)
+    else:
+        cache[key] = CalibrationNLP(*key)
+        while len(cache) > NLP_CACHE_SIZE:
+            cache.popitem(last=False)
+    return cache[key]
 
 
 class _Packed:
@@ -368,17 +388,15 @@ class _Packed:
         for column in base:
             column[INDEX["force_scale"]] = 0.0
         base = np.array(base).T
-        self.nlp = calibration_nlp(slots, len(shots), *(sum(len(getattr(s, kind).time_s) for s in shots
-                                                            if getattr(s, kind)) for kind in ("travel", "acceleration")))
+        series = tuple((i, kind, len(getattr(shot, kind).time_s)) for kind in SERIES_KINDS
+                       for i, shot in enumerate(shots) if getattr(shot, kind) is not None)
+        self.nlp = calibration_nlp(slots, len(shots), series)
         pieces = [base.ravel(order="F"), [s.force_scale for s in shots], launch_times,
                   [s.exit_speed_m_s or 0.0 for s in shots],
                   [weights["exit_speed_m_s"] if s.exit_speed_m_s is not None else 0.0 for s in shots]]
-        for kind, weight in (("travel", weights.get("travel_m", 0.0)),
-                             ("acceleration", weights.get("acceleration_m_s2", 0.0))):
-            rows = [(t, y, weight, s.force_scale, base[:, i]) for i, s in enumerate(shots) if getattr(s, kind)
-                    for t, y in zip(getattr(s, kind).time_s, getattr(s, kind).values)]
-            columns = np.array([row[4] for row in rows]).T if rows else np.zeros((base.shape[0], 0))
-            pieces += [[row[k] for row in rows] for k in range(4)] + [columns.ravel(order="F")]
+        for i, kind, _ in series:
+            data = getattr(shots[i], kind)
+            pieces += [data.time_s, data.values, [weights[SERIES_KINDS[kind]]]]
         pieces += [[prior[name] for name in ESTIMABLE], [prior_weight]]
         self.vector = np.concatenate([np.asarray(piece, dtype=float).ravel() for piece in pieces])
         assert self.vector.size == self.nlp.p_size
@@ -402,7 +420,10 @@ def _simulate_all(problem: CalibrationProblem, values: dict[str, float], what: s
             results.append(simulate(problem.launch(shot, values), compare_without_cord_mass=False))
         except LaunchError as exc:
             if exc.reason == "invalid_input":
-                raise
+                # The launch names its own fields: those of a shot go under the shot's index.
+                field_name = str(exc.details.get("field", ""))
+                field_name = SHOT_FIELDS.get(field_name, field_name).format(i)
+                raise LaunchError("invalid_input", f"shots.{i}: {exc.message}", field=field_name) from None
             raise LaunchError(
                 "invalid_input",
                 f"shots.{i}: the model cannot launch this shot {what} ({_describe(values)}): {exc.message}",

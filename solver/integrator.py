@@ -30,6 +30,21 @@ def _physical_acceleration(forces: Forces):
     return forces.acceleration_m_s2
 
 
+def _state_derivative(x, p, segment_slots: int, acceleration: Callable[[Forces], ca.SX]):
+    """d/dt of (travel, speed, thrust work, friction work, drag work), and the forces at state ``x``."""
+    v = x[1]
+    f = forces_at(x[0], v, p, segment_slots)
+    return ca.vertcat(v, acceleration(f), f.thrust_n * v, f.friction_n * v, f.drag_n * v), f
+
+
+def _rk4_step(state, k1, h, p, segment_slots: int, acceleration: Callable[[Forces], ca.SX]):
+    """One classical RK4 step of length ``h`` from ``state``, whose derivative ``k1`` is known."""
+    k2, _ = _state_derivative(state + 0.5 * h * k1, p, segment_slots, acceleration)
+    k3, _ = _state_derivative(state + 0.5 * h * k2, p, segment_slots, acceleration)
+    k4, _ = _state_derivative(state + h * k3, p, segment_slots, acceleration)
+    return state + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
 def trajectory_expressions(final_time_s, p, n_steps: int, segment_slots: int,
                            acceleration: Callable[[Forces], ca.SX] = _physical_acceleration) -> dict[str, list]:
     """RK4 trajectory from rest at s = 0 over ``[0, final_time_s]``, as lists of expressions.
@@ -42,9 +57,7 @@ def trajectory_expressions(final_time_s, p, n_steps: int, segment_slots: int,
     out = {name: [] for name in GRID_OUTPUTS}
 
     def _rhs(x, p, segment_slots):
-        v = x[1]
-        f = forces_at(x[0], v, p, segment_slots)
-        return ca.vertcat(v, acceleration(f), f.thrust_n * v, f.friction_n * v, f.drag_n * v), f
+        return _state_derivative(x, p, segment_slots, acceleration)
 
     def record(i, x, f):
         out["time_s"].append(i * h)
@@ -58,10 +71,7 @@ def trajectory_expressions(final_time_s, p, n_steps: int, segment_slots: int,
     k1, f = _rhs(state, p, segment_slots)
     for i in range(n_steps):
         record(i, state, f)  # the first stage's forces are those at the grid point
-        k2, _ = _rhs(state + 0.5 * h * k1, p, segment_slots)
-        k3, _ = _rhs(state + 0.5 * h * k2, p, segment_slots)
-        k4, _ = _rhs(state + h * k3, p, segment_slots)
-        state = state + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+        state = _rk4_step(state, k1, h, p, segment_slots, acceleration)
         k1, f = _rhs(state, p, segment_slots)
     record(n_steps, state, f)
     out["thrust_work_j"] = [state[2]]
@@ -79,3 +89,28 @@ def launch_function(n_steps: int, segment_slots: int) -> ca.Function:
     names = GRID_OUTPUTS + END_OUTPUTS
     return ca.Function(f"launch_{n_steps}_{segment_slots}", [t_final, p], [ca.vertcat(*ex[n]) for n in names],
                        ["t_final", "p"], list(names))
+
+
+@per_thread
+def sampled_launch_function(samples: int, steps_per_interval: int, segment_slots: int) -> ca.Function:
+    """CasADi function ``(times, p) -> (travel_m, acceleration_m_s2)`` at ``samples`` increasing times (cached per thread).
+
+    One RK4 integration from rest through every time, each interval between
+    consecutive times (the first from 0) in ``steps_per_interval`` equal
+    steps: measured time series are compared with it (calibration).
+    """
+    times = ca.SX.sym("times", samples)
+    p = ca.SX.sym("p", parameter_count(segment_slots))
+    state, previous = ca.SX.zeros(5), 0.0
+    travel, accel = [], []
+    k1, f = _state_derivative(state, p, segment_slots, _physical_acceleration)
+    for j in range(samples):
+        h = (times[j] - previous) / steps_per_interval
+        for _ in range(steps_per_interval):
+            state = _rk4_step(state, k1, h, p, segment_slots, _physical_acceleration)
+            k1, f = _state_derivative(state, p, segment_slots, _physical_acceleration)
+        travel.append(state[0])
+        accel.append(f.acceleration_m_s2)
+        previous = times[j]
+    return ca.Function(f"sampled_launch_{samples}_{steps_per_interval}_{segment_slots}", [times, p],
+                       [ca.vertcat(*travel), ca.vertcat(*accel)], ["times", "p"], ["travel_m", "acceleration_m_s2"])

@@ -10,8 +10,8 @@ from app.schemas.base import RequestModel, ResponseModel, StoredResource, quanti
 from app.schemas.inputs import CordChoice, Cradle, RailGeometry
 
 EstimateName = Literal["friction_coefficient", "force_factor", "drag_area_m2"]
-MAX_SHOTS = 50
-MAX_SAMPLES = 500
+MAX_SHOTS = 30
+MAX_SAMPLES = 200
 Time = Annotated[float, Field(ge=0, le=60)]
 
 

@@ -127,6 +127,7 @@ def test_one_setting_is_not_identifiable_and_names_the_extra_shot(client, calibr
     (lambda b: b.update(shots=b["shots"][:1]), "shots"),
     (lambda b: b["shots"][1].update(uav_mass_kg=4000.0), "shots.1"),
     (lambda b: b["shots"][1].update(roller_displacement_m=0.1), "shots.1"),
+    (lambda b: b["shots"][1].update(roller_displacement_m=1.5), "shots.1.roller_displacement_m"),
     (lambda b: b["shots"][0].update(travel={"time_s": [0.1, 0.2], "travel_m": [0.2]}), "shots.0.travel.travel_m"),
     (lambda b: b["shots"][0].update(travel={"time_s": [0.1], "travel_m": [0.2]}), "noise.travel_m"),
     (lambda b: b["launcher"].update(cord={"id": "no-such-cord"}), "launcher.cord.id"),
