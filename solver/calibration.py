@@ -491,6 +491,9 @@ def calibrate(problem: CalibrationProblem) -> CalibrationResult:
     ubx = np.concatenate([[BOUNDS[n][1] / TYPICAL[n] if n in estimate else prior[n] / TYPICAL[n] for n in ESTIMABLE],
                           np.full(len(problem.shots), 20.0)])
     x, success, status, iterations = packed.nlp.solve(x0, lbx, ubx, packed.vector)
+    if not np.all(np.isfinite(x)):
+        raise _invalid("shots", f"the fit broke down (IPOPT: {status}): the model cannot follow these shots "
+                                "from the starting values; check the shots' figures and units")
     typical = np.array([TYPICAL[n] for n in ESTIMABLE])
     fitted = {n: float(v) for n, v in zip(ESTIMABLE, x[:3] * typical)}
     for n in ESTIMABLE:

@@ -4,14 +4,17 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import Field, ValidationInfo, field_validator
+from pydantic import ConfigDict, Field, ValidationInfo, field_validator
 
 from app.schemas.base import RequestModel, ResponseModel, StoredResource, quantity
+from app.schemas.examples import CALIBRATION_EXAMPLE
 from app.schemas.inputs import CordChoice, Cradle, RailGeometry
 
 EstimateName = Literal["friction_coefficient", "force_factor", "drag_area_m2"]
 MAX_SHOTS = 30
-MAX_SAMPLES = 200
+MAX_SAMPLES = 100
+#: Most time-series samples in one request: each is a residual of the fit, and the NLP grows with them.
+MAX_TOTAL_SAMPLES = 400
 Time = Annotated[float, Field(ge=0, le=60)]
 
 
@@ -81,6 +84,8 @@ class MeasurementNoise(RequestModel):
 
 
 class CalibrationRequest(RequestModel):
+    model_config = ConfigDict(json_schema_extra={"examples": [CALIBRATION_EXAMPLE]})
+
     name: str | None = Field(None, max_length=200, description="A label for the calibration")
     launcher: CalibrationLauncher
     cradle: Cradle = Field(description="The cradle; its friction_coefficient is the value held when friction is "
@@ -93,6 +98,14 @@ class CalibrationRequest(RequestModel):
                                          description="What to estimate; the answer's correlation matrix follows "
                                                      "this order")
     noise: MeasurementNoise = Field(default_factory=MeasurementNoise)
+
+    @field_validator("shots")
+    @classmethod
+    def _samples_within_limit(cls, shots: list[CalibrationShot]) -> list[CalibrationShot]:
+        total = sum(len(series.time_s) for shot in shots for series in (shot.travel, shot.acceleration) if series)
+        if total > MAX_TOTAL_SAMPLES:
+            raise ValueError(f"hold {total} time-series samples in all, more than {MAX_TOTAL_SAMPLES}: thin the series")
+        return shots
 
     @field_validator("estimate")
     @classmethod

@@ -32,3 +32,18 @@ CORD_EXAMPLE = {
     "elongation": [0.2, 0.5, 0.8], "force_n": [420, 650, 880],
     "mass_kg_per_m": 0.23, "min_elongation": 0.2, "max_elongation": 0.8, "rated_load_n": 1500,
 }
+
+#: Four dummy-mass shots on the paper's rail with 5 × sandow-18 cut to 9 m. Synthetic: the exit speeds of
+#: the tests' independent integration at μ = 0.16, k = 0.85, plus seeded 0.02 m/s noise
+#: (tests/app/api/routes/test_calibrations.py), rounded to the millimetre per second.
+CALIBRATION_EXAMPLE = {
+    "name": "dummy shots, paper rail",
+    "launcher": {"rail": PAPER_RAIL, "cord": {"id": "sandow-18"}, "count": 5, "cord_length_m": 9.0},
+    "cradle": PAPER_CRADLE,
+    "shots": [{"uav_mass_kg": 50, "roller_displacement_m": 0.65, "exit_speed_m_s": 23.093},
+              {"uav_mass_kg": 70, "roller_displacement_m": 0.65, "exit_speed_m_s": 19.733},
+              {"uav_mass_kg": 90, "roller_displacement_m": 0.80, "exit_speed_m_s": 17.757},
+              {"uav_mass_kg": 70, "roller_displacement_m": 0.72, "exit_speed_m_s": 19.962}],
+    "estimate": ["friction_coefficient", "force_factor"],
+    "noise": {"exit_speed_m_s": 0.02},
+}

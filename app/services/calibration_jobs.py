@@ -72,12 +72,12 @@ def run_calibration_check(vehicle: Vehicle, rail: Rail, cord: Cord, design: dict
         ranges[name] = [max(fitted["value"] - spread, 0.0), fitted["value"] + spread]
     corners = []
     for mu, k in itertools.product(ranges["friction_coefficient"], ranges["force_factor"]):
-        cords = CordSet(cord.launch_curve(), design["count"], design["cord_length_m"], cord.mass_kg_per_m or 0.0,
-                        force_scale=base_force_scale * k, strain_limit=cord.strain_limit)
-        launch = Launch(replace(vehicle, friction_coefficient=min(mu, 2.0)), rail, cords,
-                        design["roller_displacement_m"], include_cord_mass)
         corner: dict[str, Any] = {"friction_coefficient": mu, "force_factor": k}
         try:
+            cords = CordSet(cord.launch_curve(), design["count"], design["cord_length_m"], cord.mass_kg_per_m or 0.0,
+                            force_scale=base_force_scale * k, strain_limit=cord.strain_limit)
+            launch = Launch(replace(vehicle, friction_coefficient=min(mu, 2.0)), rail, cords,
+                            design["roller_displacement_m"], include_cord_mass)
             result = simulate(launch, compare_without_cord_mass=False)
         except LaunchError as exc:
             corners.append({**corner, "launches": False, "exit_speed_m_s": None, "peak_acceleration_g": None,

@@ -36,7 +36,7 @@ from schemathesis.specs.openapi.checks import (content_type_conformance, negativ
 
 from app.core.config import Settings
 from app.main import create_app
-from app.schemas.examples import CORD_EXAMPLE, DESIGN_EXAMPLE, SIMULATION_EXAMPLE
+from app.schemas.examples import CALIBRATION_EXAMPLE, CORD_EXAMPLE, DESIGN_EXAMPLE, SIMULATION_EXAMPLE
 from tests.app.helpers import live_server, sqlite_url
 from tests.reliability.conftest import record
 
@@ -59,9 +59,11 @@ def fuzz_server(tmp_path_factory):
             simulation = http.post("/api/v1/simulations", json=SIMULATION_EXAMPLE)
             cord = http.post("/api/v1/cords", json={**CORD_EXAMPLE, "id": "fuzz-seed"})
             batch = http.post("/api/v1/batches", json={"cases": [DESIGN_EXAMPLE]})
-            assert [r.status_code for r in (design, simulation, cord, batch)] == [201, 201, 201, 202]
+            calibration = http.post("/api/v1/calibrations", json=CALIBRATION_EXAMPLE)
+            assert [r.status_code for r in (design, simulation, cord, batch, calibration)] == [201, 201, 201, 202, 201]
             known = {"design_id": design.json()["id"], "simulation_id": simulation.json()["id"],
-                     "cord_id": "fuzz-seed", "batch_id": batch.json()["id"]}
+                     "cord_id": "fuzz-seed", "batch_id": batch.json()["id"],
+                     "calibration_id": calibration.json()["id"]}
         yield base, known
 
 
