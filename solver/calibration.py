@@ -506,7 +506,8 @@ def calibrate(problem: CalibrationProblem) -> CalibrationResult:
     r, jac, v_end, t_final = _reduced_jacobian(packed.nlp, x, packed.vector, columns)
     condition = _condition(jac)
     identifiable = condition <= CONDITION_LIMIT
-    m, k = len(r), len(estimate)
+    # Shots without an exit speed hold a zero-weight row in the residuals: count what was measured.
+    m, k = sum(shot.measurement_count for shot in problem.shots), len(estimate)
     dof = m - k
     rss = float(r @ r)
     residual_sd = math.sqrt(rss / dof) if dof > 0 else None

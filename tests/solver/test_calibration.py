@@ -184,3 +184,16 @@ def test_a_shot_the_model_cannot_launch_names_the_shot(shot, why):
     with pytest.raises(LaunchError) as caught:
         calibrate(problem)
     assert caught.value.details["field"] == "shots.1" and why in caught.value.message
+
+
+def test_a_travel_only_shot_counts_its_samples(true_speeds):
+    times = (0.05, 0.1, 0.15, 0.2, 0.25)        # well before the rail end (t_F ≈ 0.45 s at 70 kg)
+    ref = reference_launch(case(*SETTINGS[1]), sample_times_s=times)
+    shots = (Shot(*SETTINGS[0], exit_speed_m_s=true_speeds[0]), Shot(*SETTINGS[2], exit_speed_m_s=true_speeds[2]),
+             Shot(*SETTINGS[1], travel=TimeSeries(times, tuple(ref.sampled_travel_m))))
+    result = calibrate(CalibrationProblem(LAUNCHER, shots, prior=PRIOR,
+                                          noise=MeasurementNoise(exit_speed_m_s=0.05, travel_m=0.005)))
+    assert result.identifiable and result.degrees_of_freedom == 2 + 5 - 2
+    assert result.shots[2].residual_m_s is None and len(result.shots[2].travel_residuals_m) == 5
+    assert abs(result.value("friction_coefficient") - TRUE_MU) < 1e-6
+    assert abs(result.value("force_factor") - TRUE_K) < 1e-6
