@@ -190,6 +190,8 @@ class TradeStudy(StoredCase, Base):
 
     __tablename__ = "trade_studies"
     __table_args__ = (Index("ix_trade_studies_created_at_id", "created_at", "id"),)
+
+
 class ApiKey(Base):
     """An API key: its public id, label and role; the secret only as a salted HMAC-SHA-256 digest."""
 
@@ -218,6 +220,8 @@ class AuditRecord(Base):
     resource: Mapped[str] = mapped_column(String(32))
     resource_id: Mapped[str] = mapped_column(String(100))
     detail: Mapped[dict[str, Any] | None]
+
+
 class CordTest(Base):
     """One tensile test of a cord specimen (POST /api/v1/cord-tests): the samples as given, the fit and the answer.
 
@@ -235,3 +239,17 @@ class CordTest(Base):
     raw_text: Mapped[str | None] = mapped_column(Text)
     fit: Mapped[dict[str, Any]]
     response: Mapped[dict[str, Any]]
+
+
+class CalibrationRecord(Base):
+    """One POST /api/v1/calibrations: the request with defaults filled, the answer, and what its plot draws."""
+
+    __tablename__ = "calibrations"
+
+    id: Mapped[str] = mapped_column(String(36), primary_key=True, default=new_id)
+    created_at: Mapped[datetime] = mapped_column(default=utc_now, index=True)
+    name: Mapped[str | None] = mapped_column(String(200))
+    cord_id: Mapped[str] = mapped_column(String(100))
+    request: Mapped[dict[str, Any]]
+    response: Mapped[dict[str, Any]]
+    plot: Mapped[dict[str, Any]]

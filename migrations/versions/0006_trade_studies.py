@@ -1,7 +1,7 @@
 """Trade studies: weighted scoring of launcher types, stored whole.
 
 Revision ID: 0006
-Revises: 0004
+Revises: 0005
 Create Date: 2026-12-14
 
 ``trade_studies``: POST /api/v1/trade-studies, the request as understood and
@@ -17,7 +17,7 @@ import sqlalchemy as sa
 from alembic import op
 
 revision: str = "0006"
-down_revision: str | None = "0004"
+down_revision: str | None = "0005"
 branch_labels: str | Sequence[str] | None = None
 depends_on: str | Sequence[str] | None = None
 
