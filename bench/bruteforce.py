@@ -10,6 +10,9 @@ length ``b`` with the rear roller displaced by ``d``::
     m_eff · a = n·k·F1(ε(s)) + T(v) − m·g·sin α − μ·max(m·g·cos α − ½ρv²S·Cz, 0) − ½ρv²S·Cx
     T(v)  = T0·(1 − v/vs) (or constant T0),   m_eff = m + n·b·μc/3 with the cord mass, else m
 
+At release the cords are at rest, so the first acceleration is the net force
+over ``m`` alone; the peak acceleration is at least that.
+
 where ``F1`` is scipy's ``PchipInterpolator`` through the tabulated points (or
 a straight line) and ``k`` is the force scale (temperature × derating).
 
@@ -259,7 +262,7 @@ def launch_batch(request: RefRequest, batch: Batch, roller_m: np.ndarray, n_step
     u = np.zeros(len(n))
     k1 = accel(0, u)
     a0 = k1.copy()
-    peak = k1.copy()
+    peak = np.maximum(k1, a0 * m_eff / m)          # the release, over UAV + cradle alone
     u_min = np.full(len(n), np.inf)
     for i in range(n_steps):
         j = 2 * i

@@ -143,6 +143,8 @@ class CordSet:
     cord has one); ``force_scale`` multiplies it (temperature, ageing).
     ``mass_kg_per_m`` enables the cord-mass correction ``m_eff = m + m_cords/3``.
     ``strain_limit`` is the absolute elongation limit (never above 1.0).
+    ``loading_curve`` is the branch the winch stretches the cords along (what a
+    tension gauge reads at lock); None: the same as ``curve``.
     """
 
     curve: ForceCurve
@@ -151,6 +153,7 @@ class CordSet:
     mass_kg_per_m: float = 0.0
     force_scale: float = 1.0
     strain_limit: float = 1.0
+    loading_curve: ForceCurve | None = None
 
     def __post_init__(self) -> None:
         _require(_whole(self.count) and self.count >= 1, "configuration.count", "must be an integer >= 1", self.count)
@@ -164,6 +167,11 @@ class CordSet:
     @property
     def cords_mass_kg(self) -> float:
         return self.count * self.length_m * self.mass_kg_per_m
+
+    def lock_tension_per_cord_n(self, strain: float) -> float:
+        """Force of one cord at ``strain`` on the loading branch, scaled like the launch branch [N]."""
+        curve = self.curve if self.loading_curve is None else self.loading_curve
+        return self.force_scale * float(curve.force_n(min(max(strain, curve.strain_min), curve.strain_max)))
 
 
 @dataclass(frozen=True)

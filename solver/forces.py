@@ -95,6 +95,7 @@ class Forces:
     friction_n: ca.SX
     drag_n: ca.SX
     effective_mass_kg: ca.SX
+    rest_mass_kg: ca.SX
 
     @property
     def net_n(self):
@@ -103,6 +104,16 @@ class Forces:
     @property
     def acceleration_m_s2(self):
         return self.net_n / self.effective_mass_kg
+
+    @property
+    def release_acceleration_m_s2(self):
+        """Acceleration the instant the lock opens [m/s²]: net force over the UAV + cradle alone.
+
+        The cords are at rest then and join the motion only as the release wave
+        runs down them, so the lumped ``m_eff`` (an average over the stroke)
+        under-states the first acceleration; a peak limit is checked against this.
+        """
+        return self.net_n / self.rest_mass_kg
 
 
 def strain_at(travel_m, p):
@@ -138,4 +149,5 @@ def forces_at(travel_m, speed_m_s, p, segment_slots: int) -> Forces:
         friction_n=P["friction_coefficient"] * normal,
         drag_n=dynamic_pressure * P["drag_coefficient"],
         effective_mass_kg=effective_mass(p),
+        rest_mass_kg=P["mass_kg"],
     )

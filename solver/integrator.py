@@ -7,6 +7,11 @@ sizing NLP carries it as a decision variable with ``s(t_F) = L`` as a
 constraint. Both call the functions built here, which are built once per
 process and thread for each (steps, curve segments) pair.
 
+The first grid point's acceleration is the one at release, over the UAV and
+cradle alone (the cords are still at rest: :attr:`Forces.release_acceleration_m_s2`);
+the integration itself uses ``m_eff``. So the simulator's peak and the NLP's
+acceleration limit both include the release.
+
 The state carries the works of thrust, friction and drag, so the work–energy
 balance of the paper (eq. 18–23) comes out of the same integration.
 """
@@ -50,7 +55,8 @@ def trajectory_expressions(final_time_s, p, n_steps: int, segment_slots: int,
         out["time_s"].append(i * h)
         out["travel_m"].append(x[0])
         out["speed_m_s"].append(x[1])
-        out["acceleration_m_s2"].append(acceleration(f))
+        at_release = i == 0 and acceleration is _physical_acceleration
+        out["acceleration_m_s2"].append(f.release_acceleration_m_s2 if at_release else acceleration(f))
         out["cord_force_per_cord_n"].append(f.cord_force_per_cord_n)
         out["normal_force_n"].append(f.normal_n)
         out["strain"].append(f.strain)

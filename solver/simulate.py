@@ -25,6 +25,9 @@ DEFAULT_STEPS = 120
 #: Work–energy residual above which the integration is not trusted [-].
 RESIDUAL_LIMIT = 1e-6
 
+#: Mechanical advantage of the winch when none is stated: the crew hauls the cradle line directly [-].
+DEFAULT_WINCH_MECHANICAL_ADVANTAGE = 1.0
+
 
 @dataclass
 class EnergyBalance:
@@ -81,6 +84,20 @@ class LaunchResult:
     trajectory: Trajectory
     exit_speed_without_cord_mass_m_s: float | None = None
     warnings: list[str] = field(default_factory=list)
+    #: Net force at release over the UAV + cradle alone (the cords are at rest then) [g]; the peak is at least this.
+    release_acceleration_g: float = 0.0
+    #: One cord's tension at lock on the loading branch (what a tension gauge reads after winching) [N].
+    lock_tension_per_cord_n: float = 0.0
+    #: The whole set's tension at lock, n × the per-cord figure [N].
+    lock_tension_total_n: float = 0.0
+    #: Load on the rear-roller carriage: both legs of every cord pull on it, 2·n·F at lock [N].
+    rear_carriage_load_n: float = 0.0
+    #: Force the crew applies at the winch to hold the cradle at lock (quasi-static haul: cords,
+    #: less gravity's pull down the rail, plus friction) divided by ``winch_mechanical_advantage`` [N].
+    winch_force_n: float = 0.0
+    winch_mechanical_advantage: float = DEFAULT_WINCH_MECHANICAL_ADVANTAGE
+    #: Travel at which an unlatched UAV's own lift exceeds its own weight's normal component [m]; None: not on the rail.
+    separation_travel_m: float | None = None
 
 
 @per_thread
@@ -129,14 +146,19 @@ def linearised_launch_time(net0: float, net_end_static: float, stroke: float, ma
 def simulate(launch: Launch, n_steps: int = DEFAULT_STEPS,
              working_window: tuple[float, float] | None = None,
              compare_without_cord_mass: bool = True,
-             launch_time_guess_s: float | None = None) -> LaunchResult:
+             launch_time_guess_s: float | None = None,
+             winch_mechanical_advantage: float = DEFAULT_WINCH_MECHANICAL_ADVANTAGE) -> LaunchResult:
     """Integrate one launch from rest to the rail end.
 
     ``working_window`` (min, max elongation) only adds warnings;
-    ``launch_time_guess_s`` (e.g. from the sizing NLP) saves Newton steps. Raises
+    ``launch_time_guess_s`` (e.g. from the sizing NLP) saves Newton steps;
+    ``winch_mechanical_advantage`` [-] divides the haul force into ``winch_force_n``. Raises
     :class:`LaunchError` when the cords cannot start the cradle, the cradle
     stops on the rail or the elongation leaves the curve or its limit.
     """
+    if not (math.isfinite(winch_mechanical_advantage) and winch_mechanical_advantage > 0):
+        raise LaunchError("invalid_input", f"winch_mechanical_advantage: must be finite and > 0 "
+                          f"(got {winch_mechanical_advantage!r})", field="winch_mechanical_advantage")
     check_elongation(launch)
     slots = launch.cords.curve.segment_count
     p = pack_parameters(launch, slots)
@@ -159,8 +181,57 @@ def simulate(launch: Launch, n_steps: int = DEFAULT_STEPS,
     if final_time is None:
         final_time = find_launch_time(fn, p, stroke, linearised_launch_time(net0, net_end_static, stroke, m_eff))
     grid = dict(zip(GRID_OUTPUTS + END_OUTPUTS, (np.asarray(x).ravel() for x in fn(final_time, p))))
-    peak_g = peak_acceleration_between_grid_points(grid, lambda s, v: float(net_fn(s, v, p)[0]) / m_eff) / G
-    return _result(launch, grid, final_time, m_eff, peak_g, working_window, n_steps, compare_without_cord_mass)
+    # The grid's first acceleration is the release's (over UAV + cradle); the interpolation between grid
+    # points needs the integrated one (over m_eff) as the speed's slope there.
+    integrated = dict(grid, acceleration_m_s2=np.concatenate([[net0 / m_eff], grid["acceleration_m_s2"][1:]]))
+    release_g = net0 / launch.vehicle.mass_kg / G
+    peak_g = max(release_g, peak_acceleration_between_grid_points(
+        integrated, lambda s, v: float(net_fn(s, v, p)[0]) / m_eff) / G)
+    result = _result(launch, grid, final_time, m_eff, peak_g, working_window, n_steps, compare_without_cord_mass)
+    result.release_acceleration_g = release_g
+    add_crew_figures(result, launch, winch_mechanical_advantage)
+    return result
+
+
+def add_crew_figures(result: LaunchResult, launch: Launch, winch_mechanical_advantage: float) -> None:
+    """Fill in what the crew sets and sees: lock tensions, carriage load, winch force, separation."""
+    cords, vehicle, rail = launch.cords, launch.vehicle, launch.rail
+    per_cord = cords.lock_tension_per_cord_n(launch.start_strain)
+    total = cords.count * per_cord
+    alpha = rail.elevation_rad
+    weight = vehicle.mass_kg * G
+    # Hauled back slowly to the lock: gravity helps (down the rail), friction resists (up the rail).
+    haul = max(total - weight * math.sin(alpha) + vehicle.friction_coefficient * weight * math.cos(alpha), 0.0)
+    result.lock_tension_per_cord_n = per_cord
+    result.lock_tension_total_n = total
+    result.rear_carriage_load_n = 2.0 * total
+    result.winch_mechanical_advantage = float(winch_mechanical_advantage)
+    result.winch_force_n = haul / winch_mechanical_advantage
+    result.separation_travel_m = separation_travel(result.trajectory, vehicle, alpha)
+    if result.separation_travel_m is not None:
+        result.warnings.append(
+            f"an unlatched UAV leaves the cradle {result.separation_travel_m:.2f} m along the "
+            f"{rail.stroke_m:.2f} m stroke: its own lift exceeds its own weight's normal component there")
+
+
+def separation_travel(trajectory: Trajectory, vehicle, elevation_rad: float) -> float | None:
+    """Travel [m] where the UAV's own lift first reaches its own weight's normal component, or None.
+
+    The UAV alone (not UAV + cradle): an unlatched UAV leaves the cradle when
+    ``½·ρ·v²·S·Cz ≥ m_UAV·g·cos α``. Linear in ``v²`` between grid points.
+    """
+    lift_per_v2 = 0.5 * vehicle.air_density_kg_m3 * vehicle.wing_area_m2 * vehicle.lift_coefficient
+    if lift_per_v2 <= 0.0:
+        return None
+    v2_separation = vehicle.uav_mass_kg * G * math.cos(elevation_rad) / lift_per_v2
+    v2, s = trajectory.speed_m_s**2, trajectory.travel_m
+    past = np.flatnonzero(v2 >= v2_separation)
+    if not past.size:
+        return None
+    j = int(past[0])
+    if j == 0:
+        return 0.0
+    return float(s[j - 1] + (s[j] - s[j - 1]) * (v2_separation - v2[j - 1]) / (v2[j] - v2[j - 1]))
 
 
 def peak_acceleration_between_grid_points(grid: dict, acceleration) -> float:

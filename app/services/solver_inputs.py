@@ -94,6 +94,7 @@ def cord_set(cord: Cord, configuration: Configuration, temperature_c: float | No
     return CordSet(
         curve=cord.launch_curve(), count=configuration.count, length_m=configuration.cord_length_m,
         mass_kg_per_m=cord.mass_kg_per_m or 0.0, force_scale=force_scale, strain_limit=cord.strain_limit,
+        loading_curve=cord.loading,
     )
 
 

@@ -212,7 +212,8 @@ class FieldDesign:
         """The cords at ``temperature_c`` [°C] (None: the design's)."""
         return CordSet(self.cord.launch_curve(), self.count, self.cord_length_m,
                        mass_kg_per_m=self.cord.mass_kg_per_m or 0.0,
-                       force_scale=self.force_scale(temperature_c), strain_limit=self.cord.strain_limit)
+                       force_scale=self.force_scale(temperature_c), strain_limit=self.cord.strain_limit,
+                       loading_curve=self.cord.loading)
 
     def launch(self, uav_mass_kg: float | None = None, temperature_c: float | None = None,
                roller_displacement_m: float | None = None, thrust: Thrust | None = None,

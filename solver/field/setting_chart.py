@@ -308,11 +308,12 @@ def roller_setting(design: FieldDesign, uav_mass_kg: float | None = None, temper
             f"{where} peaks at {result.peak_acceleration_g:.2f} g, {excess:.2f} g over the {a_max:g} g limit: "
             "these cords are too strong for this payload (fewer or longer cords, or a higher limit)"))
     rated = design.cord.rated_load_n
-    if rated is not None and result.max_cord_force_n > rated * (1 + LIMIT_RTOL):
-        excess = result.max_cord_force_n - rated
+    # At lock, on the loading branch: the highest force the cords carry.
+    if rated is not None and result.lock_tension_per_cord_n > rated * (1 + LIMIT_RTOL):
+        excess = result.lock_tension_per_cord_n - rated
         violations.append(LimitViolation(
-            "rated_load", result.max_cord_force_n, rated, "N", excess,
-            f"each cord pulls {result.max_cord_force_n:.0f} N at release, {excess:.0f} N over its rated "
+            "rated_load", result.lock_tension_per_cord_n, rated, "N", excess,
+            f"each cord holds {result.lock_tension_per_cord_n:.0f} N at lock, {excess:.0f} N over its rated "
             f"{rated:.0f} N: more or stronger cords"))
     return _cell(base, not violations, d, set_by, result, ev.launch(d), None, tuple(violations))
 

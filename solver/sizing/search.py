@@ -433,7 +433,9 @@ class SizingRun:
 
     def _launch(self, space: CordSpace, n: int, b: float, d: float) -> Launch:
         p = self.problem
-        cords = CordSet(space.curve, n, b, mass_kg_per_m=space.mass_kg_per_m, strain_limit=space.cord.strain_limit)
+        loading = None if space.cord.unloading is None else space.cord.loading.scaled(space.force_scale)
+        cords = CordSet(space.curve, n, b, mass_kg_per_m=space.mass_kg_per_m, strain_limit=space.cord.strain_limit,
+                        loading_curve=loading)
         return Launch(p.vehicle, p.rail, cords, d, include_cord_mass=p.include_cord_mass)
 
     def verify(self, space: CordSpace, n: int, b: float, d: float, objective: Objective,
@@ -499,7 +501,8 @@ def launch_margins(space: CordSpace, launch: Launch, result: LaunchResult, requi
         ("roller_travel", launch.roller_displacement_m, roller_travel_m, "m", -1),
     ]
     if space.cord.rated_load_n is not None:
-        rows.append(("rated_load", result.max_cord_force_n, space.cord.rated_load_n, "N", -1))
+        # At lock, on the loading branch: the highest force the cords carry.
+        rows.append(("rated_load", result.lock_tension_per_cord_n, space.cord.rated_load_n, "N", -1))
     out = []
     for name, value, limit, unit, sense in rows:
         margin = sense * (value - limit)

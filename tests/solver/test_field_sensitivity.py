@@ -82,11 +82,12 @@ RELEASE_PEAK = Inputs(uav_mass_kg=60.0, cradle_mass_kg=6.0, elevation_deg=12.0, 
                       strain=(0.1, 0.3, 0.5, 0.7, 0.9), force_n=(300.0, 560.0, 760.0, 990.0, 1300.0))
 
 #: A nearly flat cord, high friction relieved by lift, no thrust: the acceleration grows along
-#: the stroke and peaks at the rail end, so the peak's derivative carries the dt_F/dθ term.
+#: the stroke and peaks at the rail end, so the peak's derivative carries the dt_F/dθ term. Light cords:
+#: with heavy ones the release (over UAV + cradle alone, the cords at rest) would out-pull the rail end.
 END_PEAK = Inputs(uav_mass_kg=60.0, cradle_mass_kg=6.0, elevation_deg=10.0, friction_coefficient=0.3,
                   thrust_static_n=40.0, zero_thrust_speed_m_s=None, wing_area_m2=1.5, drag_coefficient=0.04,
                   lift_coefficient=1.1, cord_path_length_m=16.0, roller_displacement_m=1.4, temperature_c=25.0,
-                  strain=(0.1, 0.5, 0.9), force_n=(700.0, 710.0, 720.0))
+                  strain=(0.1, 0.5, 0.9), force_n=(700.0, 710.0, 720.0), mass_kg_per_m=0.05)
 
 #: (report name, field of Inputs perturbed, step)
 PERTURBATIONS = (

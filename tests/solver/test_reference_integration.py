@@ -173,11 +173,14 @@ def reference_launch(case: Case, include_cord_mass: bool | None = None,
     around = (times[max(i - 1, 0)], times[min(i + 1, len(times) - 1)])
     refined = minimize_scalar(lambda t: -acceleration(*sol.sol(t)[:2]), bounds=around, method="bounded",
                               options={"xatol": 1e-12})
-    peak = max(samples[i], -float(refined.fun))
+    # At release the cords are at rest: the first acceleration is over the UAV + cradle alone,
+    # and the peak is at least that.
+    release = acceleration(0.0, 0.0) * m_eff / m
+    peak = max(samples[i], -float(refined.fun), release)
     return Reference(
         exit_speed_m_s=v_end,
         launch_time_s=t_end,
-        initial_acceleration_m_s2=acceleration(0.0, 0.0),
+        initial_acceleration_m_s2=release,
         final_acceleration_m_s2=acceleration(L, v_end),
         thrust_work_j=float(y_end[2]),
         friction_work_j=float(y_end[3]),
