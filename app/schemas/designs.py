@@ -78,8 +78,11 @@ class DesignChoice(ResponseModel):
     count: int = quantity(description="Number of cords", unit="-")
     cord_length_m: float = quantity(description="Un-stretched length of each cord", unit="m")
     roller_displacement_m: float = quantity(description="Rear-roller setting back from home", unit="m")
-    preload_force_n: float = quantity(description="Force of the whole set at the rail end (the pre-tension "
-                                                  "the roller setting leaves)", unit="N")
+    preload_force_n: float = quantity(description="Force of the WHOLE SET (all cords together, not one cord) at the "
+                                                  "rail end, on the launch branch: the pre-tension the roller "
+                                                  "setting leaves after the stroke. Per-cord figures are "
+                                                  "performance.max_cord_force_n and lock_tension_per_cord_n",
+                                      unit="N")
 
 
 class ConstraintMargin(ResponseModel):

@@ -29,7 +29,8 @@ class Performance(ResponseModel):
     initial_acceleration_g: float = quantity(description="Acceleration at release (the paper's initial jerk)",
                                              unit="g")
     final_acceleration_g: float = quantity(description="Acceleration just before the damper", unit="g")
-    peak_acceleration_g: float = quantity(description="Largest acceleration along the stroke", unit="g")
+    peak_acceleration_g: float = quantity(description="Largest acceleration along the stroke, the release's included",
+                                          unit="g")
     start_elongation: float = quantity(description="Cord strain at the locked start", unit="-")
     end_elongation: float = quantity(description="Cord strain at the rail end", unit="-")
     max_cord_force_n: float = quantity(description="Largest force of one cord", unit="N")
@@ -45,6 +46,27 @@ class Performance(ResponseModel):
     exit_speed_without_cord_mass_m_s: float | None = quantity(
         None, description="Exit speed of the same launch with cord mass neglected (the paper's Assumption 2)",
         unit="m/s")
+    # Figures added later than the rest: null in cases stored before them.
+    release_acceleration_g: float | None = quantity(
+        None, description="Acceleration the instant the lock opens: net force over the UAV + cradle alone (the "
+                          "cords are at rest then and join the motion as the release wave runs down them). The peak "
+                          "is at least this, and the acceleration limit is checked against it", unit="g")
+    lock_tension_per_cord_n: float | None = quantity(
+        None, description="Tension of ONE cord at lock, on the loading branch: what a tension gauge reads after "
+                          "winching", unit="N")
+    lock_tension_total_n: float | None = quantity(
+        None, description="Tension of the whole set at lock (count × the per-cord figure), loading branch", unit="N")
+    rear_carriage_load_n: float | None = quantity(
+        None, description="Load on the rear-roller carriage at lock: both legs of every cord pull on it, "
+                          "2 × count × per-cord tension", unit="N")
+    winch_force_n: float | None = quantity(
+        None, description="Force at the winch holding the cradle at lock: (set tension − gravity's pull down the "
+                          "rail + friction) / the winch's mechanical advantage (1, a direct haul, unless the "
+                          "requirements sheet states winch_mechanical_advantage)", unit="N")
+    separation_travel_m: float | None = quantity(
+        None, description="Travel at which an unlatched UAV leaves the cradle: its own lift exceeds its own weight's "
+                          "normal component (the UAV alone, not UAV + cradle). Null when it does not separate on the "
+                          "rail", unit="m")
     energy: EnergyBalance
     warnings: list[str] = quantity([], description="What the solver noticed about this launch")
 

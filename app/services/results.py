@@ -14,7 +14,9 @@ TRAJECTORY_SERIES = ("time_s", "travel_m", "speed_m_s", "acceleration_g", "cord_
 _SCALARS = ("exit_speed_m_s", "launch_time_s", "initial_acceleration_g", "final_acceleration_g",
             "peak_acceleration_g", "start_elongation", "end_elongation", "max_cord_force_n", "stored_energy_j",
             "lift_off_before_rail_end", "lift_off_travel_m", "effective_mass_kg", "cords_mass_kg",
-            "cord_mass_included", "exit_speed_without_cord_mass_m_s")
+            "cord_mass_included", "exit_speed_without_cord_mass_m_s", "release_acceleration_g",
+            "lock_tension_per_cord_n", "lock_tension_total_n", "rear_carriage_load_n", "winch_force_n",
+            "separation_travel_m")
 
 
 def performance(result: LaunchResult, required_speed_m_s: float | None = None) -> dict[str, Any]:
