@@ -11,6 +11,7 @@ from app.schemas.examples import DESIGN_EXAMPLE
 from app.schemas.field import EngineOutCheck, SensitivityReport
 from app.schemas.inputs import CORD_ID_PATTERN, Cradle, DesignUav, Environment, RailGeometry
 from app.schemas.performance import DesignPerformance
+from app.schemas.requirements_sheet import ComplianceRow, CornerSetting, RequirementsSheet
 from solver.sizing.problem import Objective
 
 
@@ -70,6 +71,9 @@ class DesignRequest(RequestModel):
     environment: Environment = Field(default_factory=Environment)
     requirements: Requirements = Field(default_factory=Requirements)
     search: Search = Field(default_factory=Search)
+    requirements_sheet: RequirementsSheet | None = Field(
+        None, description="The launcher's requirements (ranges and limits); the design is sized to meet it whole and "
+                          "the answer carries a compliance matrix")
 
 
 class DesignChoice(ResponseModel):
@@ -159,6 +163,11 @@ class DesignResponse(StoredResource):
                           "physical input. Null when there is no design")
     solver: SolverStats
     warnings: list[str]
+    compliance: list[ComplianceRow] | None = Field(
+        None, description="With a requirements_sheet: one row per requirement, met / not_met / not_checkable")
+    settings: list[CornerSetting] | None = Field(
+        None, description="With a range in the requirements_sheet: the roller setting and launch at every corner of "
+                          "the ranges. The design's own figures are at the corner needing the most energy")
     links: DesignLinks
 
 

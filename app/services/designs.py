@@ -17,6 +17,7 @@ from app.models import DesignCase, new_id, utc_now
 from app.schemas.designs import DesignRequest
 from app.services import jobs, solver_inputs
 from app.services.solver_pool import SolverPool
+from solver.field.compliance import RequirementsSheet
 from solver.sizing.problem import DesignProblem
 
 API_PREFIX = "/api/v1/designs"
@@ -33,6 +34,8 @@ class PreparedDesign:
 
     problem: DesignProblem
     request: dict[str, Any]
+    #: The request's requirements sheet (None: size for the single values alone).
+    sheet: RequirementsSheet | None = None
 
 
 def prepare(request: DesignRequest, catalog: Catalog, time_limit_s: float,
@@ -46,7 +49,7 @@ def prepare(request: DesignRequest, catalog: Catalog, time_limit_s: float,
     problem = solver_inputs.design_problem(request, cords, time_limit_s)
     filled = request.model_dump(mode="json")
     filled["search"]["cord_ids"] = cord_ids
-    return PreparedDesign(problem, filled)
+    return PreparedDesign(problem, filled, solver_inputs.requirements_sheet(request))
 
 
 async def run_job(pool: SolverPool, job: Callable[..., Any], *args: Any, timeout_s: float) -> Any:
@@ -59,6 +62,8 @@ async def run_job(pool: SolverPool, job: Callable[..., Any], *args: Any, timeout
 
 async def solve(pool: SolverPool, prepared: PreparedDesign, timeout_s: float) -> dict[str, Any]:
     """Run the sizing in the pool: ``{"outcome": ..., "trajectory": ...}``."""
+    if prepared.sheet is not None:
+        return await run_job(pool, jobs.run_sheet_design, prepared.problem, prepared.sheet, timeout_s=timeout_s)
     return await run_job(pool, jobs.run_design, prepared.problem, timeout_s=timeout_s)
 
 

@@ -7,6 +7,7 @@ built. The answers are converted to JSON-ready dicts here, in the worker.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import time
 from contextlib import contextmanager
@@ -66,6 +67,26 @@ def run_design(problem) -> dict[str, Any]:
     return {
         "outcome": outcome,
         "trajectory": results.trajectory(best.performance) if best is not None else None,
+    }
+
+
+def run_sheet_design(problem, sheet) -> dict[str, Any]:
+    """A design request with a requirements sheet: sized whole by the robust sizing, answered row by row."""
+    from solver.field.compliance import size_to_sheet
+
+    with _rejecting():
+        answer = size_to_sheet(problem, sheet)
+    outcome = results.sheet_outcome(answer, problem.objective.value)
+    hardest = answer.hardest
+    if hardest is not None:
+        design = answer.design
+        at_corner = dataclasses.replace(
+            design, vehicle=design.vehicle_at(hardest.uav_mass_kg), temperature_c=hardest.temperature_c,
+            roller_displacement_m=hardest.roller_displacement_m)
+        outcome.update(design_checks(at_corner))
+    return {
+        "outcome": outcome,
+        "trajectory": results.trajectory(hardest.performance) if hardest is not None else None,
     }
 
 

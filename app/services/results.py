@@ -69,3 +69,59 @@ def outcome(answer: DesignOutcome, objective: str) -> dict[str, Any]:
         "solver": json_safe(asdict(answer.stats)),
         "warnings": list(answer.warnings),
     }
+
+
+SETTING_FIELDS = ("elevation_deg", "uav_mass_kg", "temperature_c", "roller_displacement_m", "exit_speed_m_s",
+                  "peak_acceleration_g")
+
+
+def sheet_outcome(answer, objective: str) -> dict[str, Any]:
+    """The design response to a request with a requirements sheet (:class:`solver.field.compliance.SheetOutcome`).
+
+    The design's own figures are those at the corner of the ranges that needs the most energy.
+    """
+    sized, hardest, problem = answer.sized, answer.hardest, answer.problem
+    required = problem.required_speed_m_s(problem.uav_masses_kg[-1])
+    design = performance_block = None
+    margins: list[dict[str, Any]] = []
+    if hardest is not None and sized.best is not None:
+        best, result = sized.best, hardest.performance
+        required = hardest.required_speed_m_s
+        design = json_safe({
+            "cord_id": best.cord_id, "diameter_mm": best.diameter_mm, "count": best.count,
+            "cord_length_m": best.cord_length_m, "roller_displacement_m": hardest.roller_displacement_m,
+            "preload_force_n": best.count * float(result.trajectory.cord_force_per_cord_n[-1])})
+        performance_block = performance(result, required)
+        scenario = next((s for s in best.settings if s.scenario.uav_mass_kg == hardest.uav_mass_kg
+                         and s.scenario.temperature_c == hardest.temperature_c), None)
+        margins = [json_safe(asdict(m)) for m in scenario.margins] if scenario is not None else []
+    failing = [row for row in answer.compliance if row.status == "not_met"]
+    diagnosis = None
+    if failing:
+        diagnosis = {"binding": [row.requirement for row in failing], "message": answer.message,
+                     "suggestions": [row.detail for row in failing],
+                     "quantities": {f"{row.requirement}_margin": float(row.margin) for row in failing
+                                    if row.margin is not None}}
+    if answer.success:
+        status = sized.status
+    else:
+        status = "time_limit" if sized.status == "time_limit" else "infeasible"
+    return {
+        "status": status,
+        "success": bool(answer.success),
+        "message": answer.message,
+        "required_speed_m_s": float(required),
+        "objective": objective,
+        "objective_value": float(sized.best.objective_value) if sized.best is not None else None,
+        "design": design,
+        "performance": performance_block,
+        "margins": margins,
+        "alternatives": [],
+        "diagnosis": diagnosis,
+        "free_length_alternative": None,
+        "solver": json_safe(asdict(sized.stats)),
+        "warnings": list(sized.warnings),
+        "compliance": [json_safe(asdict(row)) for row in answer.compliance],
+        "settings": ([json_safe({name: getattr(s, name) for name in SETTING_FIELDS}) for s in answer.settings]
+                     if answer.ranges_asked else None),
+    }

@@ -18,6 +18,7 @@ from app.schemas.designs import DesignRequest
 from app.schemas.inputs import CatalogCordRef, CordChoice, Cradle, Environment, LinearCord, RailGeometry, Uav
 from app.schemas.simulations import Configuration, SimulationRequest
 from solver.config import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
+from solver.field.compliance import RequirementsSheet
 from solver.sizing.problem import DesignProblem, Objective, Requirements
 
 INLINE_CORD_ID = "inline"
@@ -127,3 +128,12 @@ def design_problem(request: DesignRequest, cords: tuple[Cord, ...], time_limit_s
         derating=search.derating,
         time_limit_s=time_limit_s,
     )
+
+
+def requirements_sheet(request: DesignRequest) -> RequirementsSheet | None:
+    """The request's requirements sheet for the solver, or None when it has none."""
+    sheet = request.requirements_sheet
+    if sheet is None:
+        return None
+    return RequirementsSheet(**{name: tuple(value) if isinstance(value, list) else value
+                                for name, value in sheet.model_dump().items()})

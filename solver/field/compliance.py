@@ -150,6 +150,12 @@ class SheetOutcome:
     #: The corner the design's own figures are given at: the one needing the most energy.
     hardest: CornerSetting | None = None
     design: FieldDesign | None = None
+    sheet: RequirementsSheet | None = None
+
+    @property
+    def ranges_asked(self) -> bool:
+        s = self.sheet
+        return s is not None and any((s.launch_angle_range_deg, s.take_off_mass_range_kg, s.temperature_range_c))
 
 
 def _hardest_angle(angles: tuple[float, ...], friction: float) -> float:
@@ -400,7 +406,7 @@ def size_to_sheet(problem: DesignProblem, sheet: RequirementsSheet) -> SheetOutc
     sized = size_robust(robust)
     if sized.best is None:
         rows = _unsized_rows(problem, sheet, robust, sized)
-        return SheetOutcome(False, _message(rows, sized.message), sized, robust, rows, [])
+        return SheetOutcome(False, _message(rows, sized.message), sized, robust, rows, [], sheet=sheet)
     best = sized.best
     cord = next(c for c in robust.cords if c.id == best.cord_id)
     design = FieldDesign(problem.vehicle, robust.rail, cord, best.count, best.cord_length_m, problem.stall_speed_m_s,
@@ -411,7 +417,7 @@ def size_to_sheet(problem: DesignProblem, sheet: RequirementsSheet) -> SheetOutc
     candidates = [s for s in settings if math.isclose(s.elevation_deg, hardest_angle) and s.performance is not None]
     hardest = min(candidates, key=lambda s: s.exit_speed_m_s - s.required_speed_m_s, default=None)
     success = all(r.status != "not_met" for r in rows)
-    return SheetOutcome(success, _message(rows, sized.message), sized, robust, rows, settings, hardest, design)
+    return SheetOutcome(success, _message(rows, sized.message), sized, robust, rows, settings, hardest, design, sheet)
 
 
 def _message(rows: list[ComplianceRow], sizing_message: str) -> str:
