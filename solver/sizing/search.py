@@ -23,6 +23,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import brentq
 
 from solver.config import CordSet, G, Launch, LaunchError
 from solver.forces import CORD_MASS_FRACTION, pack_parameters
@@ -172,7 +173,7 @@ class SizingRun:
         cord_mass_lb = CORD_MASS_FRACTION * counts * b_lo * space.mass_kg_per_m if p.include_cord_mass else 0 * counts
         energy_needed = demand.lower_bound_j + 0.5 * cord_mass_lb * self.required_speed**2
         accel_lb = start_acceleration_lower_bound_g(space, counts, p.vehicle, p.rail, demand, p.include_cord_mass)
-        rated = space.cord.rated_load_n
+        rated = rated_load_on_launch_branch(space)
         over_rated = rated is not None and float(
             space.curve.force_n(min(space.lowest_start_strain, space.curve.strain_max))) > rated
         if objective is Objective.MIN_PEAK_ACCELERATION:
@@ -250,7 +251,7 @@ class SizingRun:
         launch = self._launch(space, n, space.strongest_length_m, space.strongest_roller_m)
         extra = np.zeros(len(EXTRA_PARAMETERS))
         extra[EXTRA["required_speed_m_s"]] = self.required_speed * (1 + BACKOFF)
-        rated = space.cord.rated_load_n
+        rated = rated_load_on_launch_branch(space)
         extra[EXTRA["rated_load_n"]] = rated if rated is not None else 0.0
         extra[EXTRA["energy_scale_j"]] = max(self.demand.estimate_j, 1.0)
         extra[EXTRA["mass_scale_kg"]] = max(n * b_lo * space.mass_kg_per_m, 1e-3)
@@ -487,6 +488,28 @@ class SizingRun:
         p = self.problem
         a_max = p.requirements.max_acceleration_g if a_limit is None else a_limit
         return launch_margins(space, launch, result, self.required_speed, a_max, p.rail.roller_travel_m)
+
+
+def rated_load_on_launch_branch(space: CordSpace) -> float | None:
+    """The rated load [N] carried over to the launch branch, where the NLP and the bounds take the start force.
+
+    The rated load holds at lock, on the loading branch. Both branches rise with
+    strain, so ``loading(ε0) ≤ R`` exactly when ``launch(ε0) ≤ launch(ε*)`` with
+    ``loading(ε*) = R``. None when the cord has no rated load.
+    """
+    rated, cord = space.cord.rated_load_n, space.cord
+    if rated is None or cord.unloading is None:
+        return rated
+    loading = cord.loading
+    target = rated / space.force_scale
+    lo = max(loading.strain_min, space.curve.strain_min)
+    hi = min(loading.strain_max, space.curve.strain_max)
+    if float(loading.force_n(hi)) <= target:
+        return float(space.curve.force_n(hi)) + rated      # never reached inside the data: no bound
+    if float(loading.force_n(lo)) >= target:
+        return 0.0                                        # exceeded everywhere
+    strain = brentq(lambda e: float(loading.force_n(e)) - target, lo, hi, xtol=1e-12)
+    return float(space.curve.force_n(strain))
 
 
 def launch_margins(space: CordSpace, launch: Launch, result: LaunchResult, required_speed_m_s: float,

@@ -9,6 +9,7 @@ friction or drag (lift then does not change the motion).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
@@ -98,3 +99,26 @@ def test_no_separation_when_lift_stays_below_weight():
     v2_sep = 60.0 * G_M_S2 * math.cos(math.radians(10.0)) / (0.5 * 1.225 * 1.4)
     assert result.exit_speed_m_s**2 < v2_sep
     assert result.separation_travel_m is None
+
+
+def test_sizing_keeps_the_lock_tension_under_the_rated_load():
+    """The rated load binds at lock on the loading branch, 15 % above what the launch branch pulls there."""
+    from catalog.cord import Cord
+    from solver.sizing import DesignProblem, Objective, Requirements, size_catapult
+
+    rated = 950.0
+    cord = Cord(id="hysteretic", name="hysteretic test cord", loading=LOADING, unloading=UNLOADING,
+                mass_kg_per_m=0.2, rated_load_n=rated)
+    problem = DesignProblem(vehicle=Vehicle(60.0, 6.0, 0.1, Thrust(100.0)),
+                            rail=Rail(5.0, math.radians(12.0), 14.0, 5.0), stall_speed_m_s=17.0, cords=(cord,), requirements=Requirements(max_acceleration_g=12.0),
+                            objective=Objective.MIN_CORD_COUNT, max_cords=8, alternatives=0, time_limit_s=60)
+    outcome = size_catapult(problem)
+    assert outcome.success, outcome.message
+    perf = outcome.best.performance
+    assert perf.lock_tension_per_cord_n <= rated * (1 + 1e-4)
+    # Without the rated load the same request locks each cord above it: the limit binds.
+    free = size_catapult(dataclasses.replace(problem, cords=(dataclasses.replace(cord, rated_load_n=None),)))
+    assert free.best.performance.lock_tension_per_cord_n > rated
+    assert perf.max_cord_force_n == pytest.approx(0.85 * perf.lock_tension_per_cord_n, rel=1e-9)
+    row = next(m for m in outcome.best.margins if m.name == "rated_load")
+    assert row.value == pytest.approx(perf.lock_tension_per_cord_n, rel=1e-12)

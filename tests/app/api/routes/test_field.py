@@ -181,8 +181,10 @@ def test_chart_csv(client, chart):
     rows = list(csv.DictReader(io.StringIO(response.text)))
     assert [float(r["uav_mass_kg"]) for r in rows] == chart["uav_masses_kg"]
     assert rows[-1]["roller_displacement_m"] == "" and rows[-1]["limit"] == "exit_speed"
-    assert float(rows[0]["roller_displacement_m"]) == pytest.approx(chart["cells"][0]["roller_displacement_m"],
-                                                                    abs=1e-4)
+    # The lightest UAV (50 kg) peaks just over 10 g at release (over UAV + cradle alone): compare a feasible row.
+    first = next(i for i, c in enumerate(chart["cells"]) if c["feasible"])
+    assert float(rows[first]["roller_displacement_m"]) == pytest.approx(chart["cells"][first]["roller_displacement_m"],
+                                                                        abs=1e-4)
 
 
 def test_chart_svg_is_printable(client, chart):
