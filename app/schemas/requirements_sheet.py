@@ -8,7 +8,9 @@ from pydantic import Field, field_validator
 
 from app.schemas.base import RequestModel, ResponseModel, quantity
 
-Pair = Annotated[list[float], Field(min_length=2, max_length=2)]
+AnglePair = Annotated[list[Annotated[float, Field(ge=0, le=45)]], Field(min_length=2, max_length=2)]
+MassPair = Annotated[list[Annotated[float, Field(gt=0, le=5000)]], Field(min_length=2, max_length=2)]
+TemperaturePair = Annotated[list[Annotated[float, Field(ge=-90, le=90)]], Field(min_length=2, max_length=2)]
 
 
 def _ordered(value: list[float] | None, lo_bound: float, hi_bound: float, unit: str) -> list[float] | None:
@@ -26,11 +28,11 @@ class RequirementsSheet(RequestModel):
     single value (rail.elevation_deg, uav.mass_kg, environment.temperature_c), max_acceleration_g replaces
     requirements.max_acceleration_g. With a sheet the design is sized to meet it whole."""
 
-    launch_angle_range_deg: Pair | None = quantity(None, description="[lo, hi] rail elevations one cord set must "
+    launch_angle_range_deg: AnglePair | None = quantity(None, description="[lo, hi] rail elevations one cord set must "
                                                                      "serve (the paper's rail: 5° to 15°)", unit="deg")
-    take_off_mass_range_kg: Pair | None = quantity(None, description="[lightest, heaviest] UAV mass (without the "
+    take_off_mass_range_kg: MassPair | None = quantity(None, description="[lightest, heaviest] UAV mass (without the "
                                                                      "cradle)", unit="kg")
-    temperature_range_c: Pair | None = quantity(None, description="[lo, hi] operational cord temperature; "
+    temperature_range_c: TemperaturePair | None = quantity(None, description="[lo, hi] operational cord temperature; "
                                                                   "checkable only for cords with a stiffness "
                                                                   "temperature coefficient", unit="°C")
     max_envelope_length_m: float | None = quantity(None, description="Longest launch envelope: stroke + front + "
@@ -59,8 +61,6 @@ class RequirementsSheet(RequestModel):
     @field_validator("take_off_mass_range_kg")
     @classmethod
     def _masses(cls, value):
-        if value is not None and value[0] <= 0:
-            raise ValueError(f"masses must be > 0 kg (got {value[0]:g})")
         return _ordered(value, 0.0, 5000.0, "kg")
 
     @field_validator("temperature_range_c")

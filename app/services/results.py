@@ -99,7 +99,7 @@ def sheet_outcome(answer, objective: str) -> dict[str, Any]:
     diagnosis = None
     if failing:
         diagnosis = {"binding": [row.requirement for row in failing], "message": answer.message,
-                     "suggestions": [row.detail for row in failing],
+                     "suggestions": list(dict.fromkeys(row.detail for row in failing)),
                      "quantities": {f"{row.requirement}_margin": float(row.margin) for row in failing
                                     if row.margin is not None}}
     if answer.success:
