@@ -14,6 +14,7 @@ from app.schemas.cords import CordProvenance
 from app.schemas.inputs import CORD_ID_PATTERN, Cradle, DesignUav, Environment, RailGeometry
 from app.schemas.performance import DesignPerformance
 from solver import limits
+from app.schemas.requirements_sheet import ComplianceRow, CornerSetting, RequirementsSheet
 from solver.sizing.problem import Objective
 
 
@@ -79,6 +80,9 @@ class DesignRequest(RequestModel):
     requirements: Requirements = Field(default_factory=Requirements)
     search: Search = Field(default_factory=Search)
     calibration_id: str | None = Field(**CALIBRATION_ID_FIELD)
+    requirements_sheet: RequirementsSheet | None = Field(
+        None, description="The launcher's requirements (ranges and limits); the design is sized to meet it whole and "
+                          "the answer carries a compliance matrix")
 
 
 class DesignChoice(ResponseModel):
@@ -87,8 +91,11 @@ class DesignChoice(ResponseModel):
     count: int = quantity(description="Number of cords", unit="-")
     cord_length_m: float = quantity(description="Un-stretched length of each cord", unit="m")
     roller_displacement_m: float = quantity(description="Rear-roller setting back from home", unit="m")
-    preload_force_n: float = quantity(description="Force of the whole set at the rail end (the pre-tension "
-                                                  "the roller setting leaves)", unit="N")
+    preload_force_n: float = quantity(description="Force of the WHOLE SET (all cords together, not one cord) at the "
+                                                  "rail end, on the launch branch: the pre-tension the roller "
+                                                  "setting leaves after the stroke. Per-cord figures are "
+                                                  "performance.max_cord_force_n and lock_tension_per_cord_n",
+                                      unit="N")
 
 
 class ConstraintMargin(ResponseModel):
@@ -186,6 +193,11 @@ class DesignResponse(StoredResource):
                           "(no unloading branch known) and at both ends of an estimated cord's force band")
     calibration_check: CalibrationCheck | None = Field(
         None, description="With calibration_id: the best design at the fitted values ± 2 standard errors")
+    compliance: list[ComplianceRow] | None = Field(
+        None, description="With a requirements_sheet: one row per requirement, met / not_met / not_checkable")
+    settings: list[CornerSetting] | None = Field(
+        None, description="With a range in the requirements_sheet: the roller setting and launch at every corner of "
+                          "the ranges. The design's own figures are at the corner needing the most energy")
     links: DesignLinks
 
 

@@ -20,6 +20,7 @@ from app.schemas.designs import DesignRequest
 from app.services import calibrations, cord_quality, cords, jobs, keys, solver_inputs
 from app.services.solver_pool import SolverPool
 from solver.domain import LaunchError
+from solver.field.compliance import RequirementsSheet
 from solver.sizing.problem import DesignProblem
 
 API_PREFIX = "/api/v1/designs"
@@ -39,6 +40,8 @@ class PreparedDesign:
     #: The catalogue's cords as searched, and the ids sized on a conservative launch branch (none measured).
     cords: tuple[Cord, ...] = ()
     hysteresis_reduced: frozenset[str] = frozenset()
+    #: The request's requirements sheet (None: size for the single values alone).
+    sheet: RequirementsSheet | None = None
 
 
 def prepare(request: DesignRequest, catalog: Catalog, time_limit_s: float,
@@ -64,7 +67,7 @@ def prepare(request: DesignRequest, catalog: Catalog, time_limit_s: float,
     problem = solver_inputs.design_problem(request, sized_cords, time_limit_s)
     filled = request.model_dump(mode="json")
     filled["search"]["cord_ids"] = cord_ids
-    return PreparedDesign(problem, filled, cords, reduced)
+    return PreparedDesign(problem, filled, cords, reduced, solver_inputs.requirements_sheet(request))
 
 
 async def run_job(pool: SolverPool, job: Callable[..., Any], *args: Any, timeout_s: float) -> Any:
@@ -77,6 +80,9 @@ async def run_job(pool: SolverPool, job: Callable[..., Any], *args: Any, timeout
 
 async def solve(pool: SolverPool, prepared: PreparedDesign, timeout_s: float) -> dict[str, Any]:
     """Run the sizing in the pool: ``{"outcome": ..., "trajectory": ...}``."""
+    if prepared.sheet is not None:
+        return await run_job(pool, jobs.run_sheet_design, prepared.problem, prepared.sheet, prepared.cords,
+                             prepared.hysteresis_reduced, timeout_s=timeout_s)
     return await run_job(pool, jobs.run_design, prepared.problem, prepared.cords, prepared.hysteresis_reduced,
                          timeout_s=timeout_s)
 

@@ -7,6 +7,7 @@ built. The answers are converted to JSON-ready dicts here, in the worker.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import time
 from typing import Any, Sequence
@@ -89,6 +90,27 @@ def cord_data_checks(problem, outcome: dict[str, Any], cords: Sequence[Cord],
             warnings.append(checks["force_band"]["message"])
     out["data_checks"] = json_safe(checks)
     return out
+
+
+def run_sheet_design(problem, sheet, cords: Sequence[Cord] = (),
+                     hysteresis_reduced: frozenset[str] = frozenset()) -> dict[str, Any]:
+    """A design request with a requirements sheet: sized whole by the robust sizing, answered row by row."""
+    from solver.field.compliance import size_to_sheet
+
+    answer = size_to_sheet(problem, sheet)
+    outcome = results.sheet_outcome(answer, problem.objective.value)
+    hardest = answer.hardest
+    if hardest is not None:
+        design = answer.design
+        at_corner = dataclasses.replace(
+            design, vehicle=design.vehicle_at(hardest.uav_mass_kg), temperature_c=hardest.temperature_c,
+            roller_displacement_m=hardest.roller_displacement_m)
+        outcome.update(design_checks(at_corner))
+    outcome.update(cord_data_checks(problem, outcome, cords or problem.cords, hysteresis_reduced))
+    return {
+        "outcome": outcome,
+        "trajectory": results.trajectory(hardest.performance) if hardest is not None else None,
+    }
 
 
 # -- field tools ---------------------------------------------------------------------------

@@ -57,7 +57,8 @@ from solver.simulate import LaunchResult, linearised_launch_time, simulate
 from solver.sizing.nlp import WorstCaseSolution, objective_weights, segment_slots_for, worst_case_nlp
 from solver.sizing.problem import ConstraintMargin, DesignProblem, Objective, Requirements, SolverStats
 from solver.sizing.search import (BACKOFF, STRAIN_BACKOFF, ScenarioSearch, branch_and_bound, breaks_text,
-                                  broken_margins, check_search, launch_margins, pruned_by_bounds, size_catapult)
+                                  broken_margins, check_search, launch_margins, pruned_by_bounds,
+                                  rated_load_on_launch_branch, size_catapult)
 from solver.sizing.space import CordSpace, build_space, launch_demand
 
 #: The thread's worst-case NLP for K scenarios and a curve's segment slots (built on first use).
@@ -554,7 +555,9 @@ class RobustRun(ScenarioSearch):
         p_launch = np.column_stack([
             pack_parameters(p.field_design(cand.cord, n, float(x0[0]), c.scenario).launch(), slots) for c in cases])
         speeds = np.array([c.required_speed_m_s for c in cases]) * (1 + BACKOFF)
-        rated = cand.cord.rated_load_n
+        # The rated load holds at lock on the loading branch; carried over to each scenario's launch branch.
+        rated = (None if cand.cord.rated_load_n is None
+                 else min(rated_load_on_launch_branch(c.space) for c in cases))
         demand_scale = max(max(c.demand.estimate_j for c in cases), 1.0)
         w = objective_weights(p.objective, rated, demand_scale, max(n * b_lo * (cand.cord.mass_kg_per_m or 0.0), 1e-3),
                               roller_scale_m=max(p.rail.roller_travel_m, 0.1), roller_weight=ROLLER_WEIGHT)

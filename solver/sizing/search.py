@@ -24,6 +24,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import brentq
 
 from solver.domain import CordSet, G, Launch, LaunchError
 from solver.forces import CORD_MASS_FRACTION, pack_parameters
@@ -81,10 +82,10 @@ def pruned_by_bounds(space: CordSpace, counts: np.ndarray, vehicle, rail, demand
 
     ``energy``: even the best length stores less, net of the cords' own kinetic energy, than the launch
     needs; ``acceleration``: the least pull at release exceeds the limit; ``rated_load``: the least
-    start force of one cord exceeds its rated load.
+    start force of one cord exceeds its rated load (carried over to the launch branch).
     """
     accel_lb = start_acceleration_lower_bound_g(space, counts, vehicle, rail, demand, include_cord_mass)
-    rated = space.cord.rated_load_n
+    rated = rated_load_on_launch_branch(space)
     over_rated = rated is not None and float(
         space.curve.force_n(min(space.lowest_start_strain, space.curve.strain_max))) > rated
     reasons: list[str | None] = []
@@ -324,7 +325,7 @@ class SizingRun(ScenarioSearch):
         b_lo = space.length_range_m[0]
         # The NLP's own decision replaces this launch's length and roller setting.
         launch = self._launch(space, n, space.strongest_length_m, space.strongest_roller_m)
-        weights = objective_weights(objective, space.cord.rated_load_n, max(self.demand.estimate_j, 1.0),
+        weights = objective_weights(objective, rated_load_on_launch_branch(space), max(self.demand.estimate_j, 1.0),
                                     max(n * b_lo * space.mass_kg_per_m, 1e-3), max(self.required_speed, 1.0),
                                     maximise_speed=not speed_required)
         extra = np.concatenate([[self.required_speed * (1 + BACKOFF)], weights])
@@ -497,7 +498,9 @@ class SizingRun(ScenarioSearch):
 
     def _launch(self, space: CordSpace, n: int, b: float, d: float) -> Launch:
         p = self.problem
-        cords = CordSet(space.curve, n, b, mass_kg_per_m=space.mass_kg_per_m, strain_limit=space.cord.strain_limit)
+        loading = None if space.cord.unloading is None else space.cord.loading.scaled(space.force_scale)
+        cords = CordSet(space.curve, n, b, mass_kg_per_m=space.mass_kg_per_m, strain_limit=space.cord.strain_limit,
+                        loading_curve=loading)
         return Launch(p.vehicle, p.rail, cords, d, include_cord_mass=p.include_cord_mass)
 
     def verify(self, space: CordSpace, n: int, b: float, d: float, objective: Objective,
@@ -545,6 +548,28 @@ class SizingRun(ScenarioSearch):
         return launch_margins(space, launch, result, self.required_speed, a_max, p.rail.roller_travel_m)
 
 
+def rated_load_on_launch_branch(space: CordSpace) -> float | None:
+    """The rated load [N] carried over to the launch branch, where the NLP and the bounds take the start force.
+
+    The rated load holds at lock, on the loading branch. Both branches rise with
+    strain, so ``loading(ε0) ≤ R`` exactly when ``launch(ε0) ≤ launch(ε*)`` with
+    ``loading(ε*) = R``. None when the cord has no rated load.
+    """
+    rated, cord = space.cord.rated_load_n, space.cord
+    if rated is None or cord.unloading is None:
+        return rated
+    loading = cord.loading
+    target = rated / space.force_scale
+    lo = max(loading.strain_min, space.curve.strain_min)
+    hi = min(loading.strain_max, space.curve.strain_max)
+    if float(loading.force_n(hi)) <= target:
+        return float(space.curve.force_n(hi)) + rated      # never reached inside the data: no bound
+    if float(loading.force_n(lo)) >= target:
+        return 0.0                                        # exceeded everywhere
+    strain = brentq(lambda e: float(loading.force_n(e)) - target, lo, hi, xtol=1e-12)
+    return float(space.curve.force_n(strain))
+
+
 def launch_margins(space: CordSpace, launch: Launch, result: LaunchResult, required_speed_m_s: float,
                    max_acceleration_g: float, roller_travel_m: float) -> list[ConstraintMargin]:
     """Every requirement's margin for one simulated launch (positive when met, in the constraint's unit)."""
@@ -557,7 +582,8 @@ def launch_margins(space: CordSpace, launch: Launch, result: LaunchResult, requi
         ("roller_travel", launch.roller_displacement_m, roller_travel_m, "m", -1),
     ]
     if space.cord.rated_load_n is not None:
-        rows.append(("rated_load", result.max_cord_force_n, space.cord.rated_load_n, "N", -1))
+        # At lock, on the loading branch: the highest force the cords carry.
+        rows.append(("rated_load", result.lock_tension_per_cord_n, space.cord.rated_load_n, "N", -1))
     out = []
     for name, value, limit, unit, sense in rows:
         margin = sense * (value - limit)
