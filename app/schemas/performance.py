@@ -63,6 +63,8 @@ class Performance(ResponseModel):
         None, description="Force at the winch holding the cradle at lock: (set tension − gravity's pull down the "
                           "rail + friction) / the winch's mechanical advantage (1, a direct haul, unless the "
                           "requirements sheet states winch_mechanical_advantage)", unit="N")
+    winch_mechanical_advantage: float | None = quantity(
+        None, description="The winch's mechanical advantage winch_force_n assumes", unit="-")
     separation_travel_m: float | None = quantity(
         None, description="Travel at which an unlatched UAV leaves the cradle: its own lift exceeds its own weight's "
                           "normal component (the UAV alone, not UAV + cradle). Null when it does not separate on the "
