@@ -165,3 +165,17 @@ class RobustDesignCase(StoredCase, Base):
 
     __tablename__ = "robust_designs"
     __table_args__ = (Index("ix_robust_designs_created_at_id", "created_at", "id"),)
+
+
+class Sweep(Base):
+    """A design-space sweep: a base design request and its axes, run as the batch of the same id.
+
+    The grid's points are that batch's items, in grid order (the first axis varying slowest).
+    """
+
+    __tablename__ = "sweeps"
+
+    id: Mapped[str] = mapped_column(String(36), ForeignKey("batches.id", ondelete="CASCADE"), primary_key=True)
+    created_at: Mapped[datetime] = mapped_column(default=utc_now)
+    base: Mapped[dict[str, Any]]
+    axes: Mapped[list[Any]]

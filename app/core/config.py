@@ -50,6 +50,7 @@ class Settings(BaseSettings):
         description="Extra time past the limit before a request is answered 504 [s]")
     max_body_bytes: int = Field(1_048_576, ge=1024, description="Largest request body accepted [bytes]; more is 413")
     max_batch_cases: int = Field(200, ge=1, le=100_000, description="Most design cases one batch may hold")
+    max_sweep_points: int = Field(10_000, ge=1, le=100_000, description="Most grid points one sweep may hold")
     batch_poll_interval_s: float = Field(
         1.0, gt=0, le=60, description="How often the batch dispatcher looks for queued items [s]")
     batch_lease_s: float = Field(

@@ -6,12 +6,12 @@ from typing import Any, Literal
 
 from pydantic import ConfigDict, Field
 
-from app.schemas.base import RequestModel, ResponseModel, StoredResource
+from app.schemas.base import RequestModel, ResponseModel, StoredResource, quantity
 from app.schemas.designs import DesignRequest, DesignStatus
 from app.schemas.examples import DESIGN_EXAMPLE
 
-BatchStatus = Literal["queued", "running", "succeeded", "failed", "partial"]
-ItemStatus = Literal["queued", "running", "succeeded", "failed"]
+BatchStatus = Literal["queued", "running", "succeeded", "failed", "partial", "cancelled"]
+ItemStatus = Literal["queued", "running", "succeeded", "failed", "cancelled"]
 
 
 class BatchRequest(RequestModel):
@@ -38,13 +38,52 @@ class BatchItem(ResponseModel):
     attempts: int
 
 
-class BatchResponse(StoredResource):
-    kind: Literal["batch"] = "batch"
-    name: str | None
+class BatchLinks(ResponseModel):
+    self: str
+    results: str = Field(description="Every case's inputs and key outputs, as JSON or CSV")
+    designs: str = Field(description="The batch's stored design cases")
+    cancel: str = Field(description="POST: the cases not yet started are cancelled")
+
+
+class BatchProgress(ResponseModel):
     status: BatchStatus = Field(description="queued: none started; running; succeeded: all succeeded; failed: "
-                                            "all failed; partial: finished, some failed")
-    done: int = Field(description="Items finished (succeeded or failed)")
+                                            "all failed; partial: finished, some failed; cancelled: finished "
+                                            "after a cancel")
+    done: int = Field(description="Items finished (succeeded, failed or cancelled)")
     total: int
     succeeded: int
     failed: int
+    cancelled: int = Field(0, description="Items cancelled before they started")
+    eta_s: float | None = quantity(None, description="Estimated time until every item is finished, from the rate "
+                                                     "so far; null before the first finishes and once done",
+                                   unit="s")
+
+
+class BatchSummary(BatchProgress, StoredResource):
+    kind: Literal["batch"] = "batch"
+    name: str | None
+    links: BatchLinks
+
+
+class BatchResponse(BatchSummary):
     items: list[BatchItem]
+
+
+class BatchPage(ResponseModel):
+    items: list[BatchSummary] = Field(description="Newest first")
+    total: int
+    limit: int
+    offset: int
+    next: str | None = Field(description="URL of the next page, null on the last")
+
+
+class ResultTable(ResponseModel):
+    """One row per case; each row maps column name (units in the name) to value, null where there is none."""
+
+    columns: list[str] = Field(description="Every column, in order")
+    rows: list[dict[str, Any]]
+
+
+class BatchResults(ResultTable):
+    batch_id: str
+    name: str | None

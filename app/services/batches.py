@@ -7,21 +7,24 @@ the last left off. :class:`~app.services.dispatcher.BatchDispatcher` runs the it
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from typing import Any
 
 from catalog.loader import Catalog
-from sqlalchemy import select
+from sqlalchemy import func, select, update
 from sqlalchemy.orm import Session
 
 from app.core.db import read_transaction, write_transaction
 from app.core.errors import Problem, launch_problem, not_found
-from app.models import Batch, BatchItem, DesignCase
+from app.models import Batch, BatchItem, DesignCase, utc_now
 from app.schemas.batches import BatchRequest
-from app.services import designs
+from app.services import designs, sweeps
 from solver.config import LaunchError
 
 API_PREFIX = "/api/v1/batches"
+#: Longest Retry-After a running batch suggests [s].
+RETRY_AFTER_MAX_S = 60.0
 
 
 def _case_errors(request: BatchRequest, catalog: Catalog, time_limit_s: float) -> tuple[list, list]:
@@ -58,15 +61,18 @@ def create(session: Session, catalog: Catalog, request: BatchRequest, max_cases:
                    for i, case in enumerate(prepared)]
     with write_transaction(session):
         session.add(batch)
-    return _document(batch, [(item, None) for item in batch.items])
+    with read_transaction(session):
+        return _document(batch, [(item, None) for item in batch.items], progress(session, batch))
 
 
 def status_of(counts: Counter, total: int) -> str:
-    finished = counts["succeeded"] + counts["failed"]
+    finished = counts["succeeded"] + counts["failed"] + counts["cancelled"]
     if counts["succeeded"] == total:
         return "succeeded"
     if counts["failed"] == total:
         return "failed"
+    if counts["cancelled"] and finished == total:
+        return "cancelled"
     if finished == total:
         return "partial"
     if counts["queued"] == total:
@@ -74,26 +80,105 @@ def status_of(counts: Counter, total: int) -> str:
     return "running"
 
 
-def _document(batch: Batch, items: list[tuple[BatchItem, str | None]]) -> dict[str, Any]:
-    counts = Counter(item.status for item, _ in items)
+def progress(session: Session, batch: Batch) -> dict[str, Any]:
+    """Counts, status and ETA of a batch from one aggregate query (no items loaded: a sweep has thousands).
+
+    The ETA extrapolates the rate at which items finished since the first one
+    started; None until one has finished (and once none is left).
+    """
+    rows = session.execute(select(BatchItem.status, func.count(), func.min(BatchItem.started_at))
+                           .where(BatchItem.batch_id == batch.id).group_by(BatchItem.status)).all()
+    counts = Counter({status: count for status, count, _ in rows})
+    started = [first for _, _, first in rows if first is not None]
+    ran = counts["succeeded"] + counts["failed"]
+    left = counts["queued"] + counts["running"]
+    eta_s = None
+    if left and ran and started:
+        elapsed_s = max((utc_now() - min(started)).total_seconds(), 0.0)
+        eta_s = round(left * elapsed_s / ran, 1)
+    return {"status": status_of(counts, batch.total), "done": ran + counts["cancelled"], "total": batch.total,
+            "succeeded": counts["succeeded"], "failed": counts["failed"], "cancelled": counts["cancelled"],
+            "eta_s": eta_s}
+
+
+def retry_after_s(document: dict[str, Any], poll_interval_s: float) -> int | None:
+    """When to ask again about an unfinished batch [s]: its ETA, between the poll interval and a minute."""
+    if document["status"] not in ("queued", "running"):
+        return None
+    eta_s = document.get("eta_s")
+    return max(1, math.ceil(min(eta_s if eta_s is not None else poll_interval_s, RETRY_AFTER_MAX_S)))
+
+
+def _document(batch: Batch, items: list[tuple[BatchItem, str | None]], progress_of: dict[str, Any]) -> dict[str, Any]:
     return {
-        "id": batch.id, "kind": "batch", "name": batch.name, "created_at": batch.created_at,
-        "status": status_of(counts, batch.total),
-        "done": counts["succeeded"] + counts["failed"], "total": batch.total,
-        "succeeded": counts["succeeded"], "failed": counts["failed"],
+        "id": batch.id, "kind": "batch", "name": batch.name, "created_at": batch.created_at, **progress_of,
         "items": [{"position": item.position, "status": item.status, "design_id": item.design_id,
                    "design_status": design_status, "error": item.error, "attempts": item.attempts}
                   for item, design_status in items],
+        "links": links(batch.id),
     }
+
+
+def links(batch_id: str) -> dict[str, str]:
+    base = f"{API_PREFIX}/{batch_id}"
+    return {"self": base, "results": f"{base}/results", "designs": f"{designs.API_PREFIX}?batch_id={batch_id}",
+            "cancel": f"{base}/cancel"}
 
 
 def get(session: Session, batch_id: str) -> dict[str, Any]:
     with read_transaction(session):
-        batch = session.get(Batch, batch_id)
-        if batch is None:
-            raise not_found("batch", batch_id)
+        batch = _batch(session, batch_id)
         rows = session.execute(
             select(BatchItem, DesignCase.status)
             .outerjoin(DesignCase, DesignCase.id == BatchItem.design_id)
             .where(BatchItem.batch_id == batch_id).order_by(BatchItem.position)).all()
-    return _document(batch, [(item, design_status) for item, design_status in rows])
+        return _document(batch, [(item, design_status) for item, design_status in rows], progress(session, batch))
+
+
+def _batch(session: Session, batch_id: str) -> Batch:
+    batch = session.get(Batch, batch_id)
+    if batch is None:
+        raise not_found("batch", batch_id)
+    return batch
+
+
+def list_batches(session: Session, limit: int, offset: int) -> dict[str, Any]:
+    """Batches newest first, each with its progress (not its items: GET the batch for those)."""
+    with read_transaction(session):
+        total = session.scalar(select(func.count()).select_from(Batch))
+        page = session.scalars(select(Batch).order_by(Batch.created_at.desc(), Batch.id.desc())
+                               .limit(limit).offset(offset)).all()
+        items = [{"id": b.id, "kind": "batch", "name": b.name, "created_at": b.created_at, **progress(session, b),
+                  "links": links(b.id)} for b in page]
+    following = offset + limit
+    return {"items": items, "total": total, "limit": limit, "offset": offset,
+            "next": f"{API_PREFIX}?limit={limit}&offset={following}" if following < total else None}
+
+
+def cases(session: Session, batch_id: str) -> tuple[Batch, list[tuple]]:
+    """The batch and, per item in order, (request, stored design answer or None, status, error, design id)."""
+    with read_transaction(session):
+        batch = _batch(session, batch_id)
+        rows = session.execute(
+            select(BatchItem.request, DesignCase.response, BatchItem.status, BatchItem.error, BatchItem.design_id)
+            .outerjoin(DesignCase, DesignCase.id == BatchItem.design_id)
+            .where(BatchItem.batch_id == batch_id).order_by(BatchItem.position)).all()
+    return batch, [tuple(row) for row in rows]
+
+
+def results(session: Session, batch_id: str) -> dict[str, Any]:
+    """One row per case: its position, every input, the key outputs (see :mod:`app.services.sweeps`)."""
+    batch, found = cases(session, batch_id)
+    rows = [sweeps.case_row(request, response, status, error, design_id, leading=[("position", position)])
+            for position, (request, response, status, error, design_id) in enumerate(found)]
+    return {"batch_id": batch.id, "name": batch.name, "columns": sweeps.columns_of(rows), "rows": rows}
+
+
+def cancel(session: Session, batch_id: str) -> dict[str, Any]:
+    """Every item not yet started becomes ``cancelled``; running items finish (their answers are kept)."""
+    with write_transaction(session):
+        _batch(session, batch_id)
+        session.execute(update(BatchItem).where(BatchItem.batch_id == batch_id, BatchItem.status == "queued")
+                        .values(status="cancelled", finished_at=utc_now(), claimed_by=None, lease_expires_at=None)
+                        .execution_options(synchronize_session=False))
+    return get(session, batch_id)

@@ -13,7 +13,7 @@ from starlette.concurrency import run_in_threadpool
 from app.core.config import Settings
 from app.core.db import read_transaction, write_transaction
 from app.core.errors import Problem, launch_problem, not_found
-from app.models import DesignCase, new_id, utc_now
+from app.models import BatchItem, DesignCase, new_id, utc_now
 from app.schemas.designs import DesignRequest
 from app.services import jobs, solver_inputs
 from app.services.solver_pool import SolverPool
@@ -93,15 +93,23 @@ def store(session: Session, case: DesignCase) -> dict[str, Any]:
     return case.response
 
 
-def list_cases(session: Session, limit: int, offset: int) -> dict[str, Any]:
+def list_cases(session: Session, limit: int, offset: int, batch_id: str | None = None,
+               status: str | None = None) -> dict[str, Any]:
+    """Stored cases newest first; only those of one batch (or sweep) and/or of one status when asked."""
+    conditions = []
+    if batch_id is not None:
+        conditions.append(DesignCase.id.in_(select(BatchItem.design_id).where(BatchItem.batch_id == batch_id)))
+    if status is not None:
+        conditions.append(DesignCase.status == status)
     with read_transaction(session):
-        total = session.scalar(select(func.count()).select_from(DesignCase))
-        rows = session.scalars(select(DesignCase.response)
+        total = session.scalar(select(func.count()).select_from(DesignCase).where(*conditions))
+        rows = session.scalars(select(DesignCase.response).where(*conditions)
                                .order_by(DesignCase.created_at.desc(), DesignCase.id.desc())
                                .limit(limit).offset(offset)).all()
     following = offset + limit
+    filters = "".join(f"&{name}={value}" for name, value in (("batch_id", batch_id), ("status", status)) if value)
     return {"items": list(rows), "total": total, "limit": limit, "offset": offset,
-            "next": f"{API_PREFIX}?limit={limit}&offset={following}" if following < total else None}
+            "next": f"{API_PREFIX}?limit={limit}&offset={following}{filters}" if following < total else None}
 
 
 def get_case(session: Session, design_id: str) -> DesignCase:

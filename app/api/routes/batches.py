@@ -1,17 +1,32 @@
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
-from fastapi import APIRouter, Response
+from fastapi import APIRouter, Query, Response
+from fastapi.responses import PlainTextResponse
 
 from app.api.deps import BaseCatalogDep, DispatcherDep, SessionDep, SettingsDep
 from app.core.strict_json import StrictJSONRoute
-from app.schemas.batches import BatchRequest, BatchResponse
+from app.schemas.batches import BatchPage, BatchRequest, BatchResponse, BatchResults
 from app.schemas.problem import problem_responses
-from app.services import batches
+from app.services import batches, designs, sweeps
 from app.services.cords import catalog_for
 
 router = APIRouter(prefix="/batches", tags=["batches"], route_class=StrictJSONRoute)
+
+CSV_RESPONSE = {200: {"content": {"text/csv": {}}, "description": "JSON, or CSV with ?format=csv"}}
+
+
+def csv_download(rows: list[dict[str, Any]], columns: list[str], filename: str) -> PlainTextResponse:
+    return PlainTextResponse(sweeps.rows_csv(rows, columns), media_type="text/csv",
+                             headers={"Content-Disposition": f'attachment; filename="{filename}"'})
+
+
+def with_retry_after(document: dict[str, Any], response: Response, settings) -> dict[str, Any]:
+    retry = batches.retry_after_s(document, settings.batch_poll_interval_s)
+    if retry is not None:
+        response.headers["Retry-After"] = str(retry)
+    return document
 
 
 @router.post("", status_code=202, response_model=BatchResponse, responses=problem_responses(413, 422),
@@ -28,7 +43,30 @@ def create_batch(body: BatchRequest, response: Response, session: SessionDep, ba
     return batch
 
 
+@router.get("", response_model=BatchPage, summary="Batches (sweeps too), newest first, with their progress")
+def list_batches(session: SessionDep, limit: int = Query(20, ge=1, le=designs.MAX_PAGE, description="Page size"),
+                 offset: int = Query(0, ge=0, le=designs.MAX_OFFSET, description="Batches to skip")) -> dict[str, Any]:
+    return batches.list_batches(session, limit, offset)
+
+
 @router.get("/{batch_id}", response_model=BatchResponse, responses=problem_responses(404),
-            summary="Progress of a batch, and per case the design id or the error")
-def get_batch(batch_id: str, session: SessionDep) -> dict[str, Any]:
-    return batches.get(session, batch_id)
+            summary="Progress of a batch, and per case the design id or the error",
+            description="While the batch runs, `Retry-After` says when to ask again (its ETA, at most a minute).")
+def get_batch(batch_id: str, response: Response, session: SessionDep, settings: SettingsDep) -> dict[str, Any]:
+    return with_retry_after(batches.get(session, batch_id), response, settings)
+
+
+@router.get("/{batch_id}/results", response_model=BatchResults, responses={**problem_responses(404), **CSV_RESPONSE},
+            summary="Every case's inputs and key outputs, one row per case (JSON or CSV)")
+def get_batch_results(batch_id: str, session: SessionDep,
+                      format: Literal["json", "csv"] = Query("json", description="json or csv")) -> Any:
+    table = batches.results(session, batch_id)
+    if format == "csv":
+        return csv_download(table["rows"], table["columns"], f"batch-{batch_id}-results.csv")
+    return table
+
+
+@router.post("/{batch_id}/cancel", status_code=202, response_model=BatchResponse, responses=problem_responses(404),
+             summary="Cancel the cases not yet started (202); running cases finish and keep their answers")
+def cancel_batch(batch_id: str, session: SessionDep) -> dict[str, Any]:
+    return batches.cancel(session, batch_id)

@@ -8,7 +8,7 @@ from starlette.concurrency import run_in_threadpool
 
 from app.api.deps import BaseCatalogDep, PoolDep, SessionDep, SettingsDep
 from app.core.strict_json import StrictJSONRoute
-from app.schemas.designs import DesignPage, DesignRequest, DesignResponse, Trajectory
+from app.schemas.designs import DesignPage, DesignRequest, DesignResponse, DesignStatus, Trajectory
 from app.schemas.problem import problem_responses
 from app.services import designs, exports
 from app.services.cords import catalog_for
@@ -31,8 +31,12 @@ async def create_design(body: DesignRequest, response: Response, session: Sessio
 
 @router.get("", response_model=DesignPage, summary="Stored design cases, newest first")
 def list_designs(session: SessionDep, limit: int = Query(20, ge=1, le=designs.MAX_PAGE, description="Page size"),
-                 offset: int = Query(0, ge=0, le=designs.MAX_OFFSET, description="Cases to skip")) -> dict[str, Any]:
-    return designs.list_cases(session, limit, offset)
+                 offset: int = Query(0, ge=0, le=designs.MAX_OFFSET, description="Cases to skip"),
+                 batch_id: str | None = Query(None, max_length=36, description="Only the cases of this batch or "
+                                                                               "sweep"),
+                 status: DesignStatus | None = Query(None, description="Only the cases of this status")
+                 ) -> dict[str, Any]:
+    return designs.list_cases(session, limit, offset, batch_id, status)
 
 
 @router.get("/{design_id}", response_model=DesignResponse, responses=problem_responses(404),

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 from alembic.autogenerate import compare_metadata
 from alembic.migration import MigrationContext
+from alembic.script import ScriptDirectory
 from sqlalchemy import create_engine, inspect
 
 from app.core import migrate
 from app.models import Base
 from tests.app.helpers import sqlite_url
 
-TABLES = {"user_cords", "simulations", "designs", "batches", "batch_items", "field_results", "robust_designs"}
+TABLES = {"user_cords", "simulations", "designs", "batches", "batch_items", "field_results", "robust_designs", "sweeps"}
 
 
 def tables(url: str) -> set[str]:
@@ -29,7 +30,7 @@ def test_upgrade_head_then_downgrade_base(tmp_path):
     with engine.connect() as connection:
         context = MigrationContext.configure(connection, opts={"render_as_batch": True, "compare_type": True})
         assert compare_metadata(context, Base.metadata) == []          # the models and the migrations agree
-        assert context.get_current_revision() == "0002"
+        assert context.get_current_revision() == ScriptDirectory.from_config(migrate.alembic_config()).get_current_head()
     engine.dispose()
 
     migrate.downgrade(url)

@@ -1,0 +1,132 @@
+"""Sweeps in the database: a sweep is a batch (one item per grid point) plus its base request and axes.
+
+The points run on the batch dispatcher like any batch's items, so a sweep is
+durable and restart-safe, reports progress and an ETA, and can be cancelled
+through its batch. The grid and the result rows come from the pure functions
+of :mod:`app.services.sweeps`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from catalog.loader import Catalog
+from pydantic import ValidationError
+from sqlalchemy.orm import Session
+
+from app.core.db import read_transaction, write_transaction
+from app.core.errors import Problem, launch_problem, not_found, validation_errors
+from app.models import Batch, BatchItem, Sweep, new_id
+from app.schemas.designs import DesignRequest
+from app.schemas.sweeps import SweepRequest
+from app.services import batches, designs, sweeps
+from solver.config import LaunchError
+
+API_PREFIX = "/api/v1/sweeps"
+#: Point problems listed in a refused sweep's answer (the first ones; a bad axis usually breaks many points).
+MAX_LISTED_ERRORS = 20
+
+
+def _invalid(detail: str, errors: list[dict[str, Any]]) -> Problem:
+    return Problem(422, detail, slug="validation-error", title="The request is not valid", errors=errors)
+
+
+def _axis_problem(exc: sweeps.AxisError) -> Problem:
+    entry = {"location": ["body", "axes", exc.axis, exc.field], "field": f"axes.{exc.axis}.{exc.field}",
+             "reason": exc.reason, "type": "invalid_axis"}
+    if exc.limit:
+        entry["limit"] = exc.limit
+    return _invalid(f"axes.{exc.axis}.{exc.field}: {exc.reason}", [entry])
+
+
+def _point_errors(point: int, values: dict[str, Any], entries: list[dict[str, Any]],
+                  axes: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """A point's problems, each saying which point and, where it is an axis's field, which axis."""
+    out = []
+    for entry in entries:
+        field = str(entry.get("field", ""))
+        axis = next((i for i, a in enumerate(axes) if field == a["path"] or field.endswith("." + a["path"])), None)
+        where = ", ".join(f"{path}={value}" for path, value in values.items())
+        out.append({**entry, "location": ["body", "axes", axis] if axis is not None else ["body", "base"],
+                    "field": f"axes.{axis}.values" if axis is not None else f"base.{field}",
+                    "reason": f"at point {point} ({where}): {entry.get('reason')}", "point": point})
+    return out
+
+
+def prepare_points(request: SweepRequest, catalog: Catalog, time_limit_s: float, max_points: int
+                   ) -> tuple[list[dict[str, Any]], list[designs.PreparedDesign]]:
+    """Resolve the axes, expand the grid and validate every point like a design request (422 problems)."""
+    base = request.base.model_dump(mode="json", exclude_unset=True)
+    if request.name is not None:
+        base.setdefault("name", request.name)
+    try:
+        axes = sweeps.grid_axes([a.model_dump(exclude_none=True) for a in request.axes], max_points)
+    except sweeps.AxisError as exc:
+        raise _axis_problem(exc) from None
+    prepared, errors = [], []
+    for point, document in enumerate(sweeps.expand_axes(base, axes, max_points)):
+        values = {a["path"]: sweeps.get_path(document, a["path"]) for a in axes}
+        try:
+            prepared.append(designs.prepare(DesignRequest.model_validate(document), catalog, time_limit_s))
+        except ValidationError as exc:
+            errors.extend(_point_errors(point, values, validation_errors(list(exc.errors())), axes))
+        except LaunchError as exc:
+            errors.extend(_point_errors(point, values, launch_problem(exc.reason, exc.message, exc.details)
+                                        .errors or [{"field": "", "reason": exc.message}], axes))
+        except Problem as exc:
+            errors.extend(_point_errors(point, values, exc.errors or [{"field": "", "reason": exc.detail}], axes))
+        if len(errors) >= MAX_LISTED_ERRORS:
+            break
+    if errors:
+        raise _invalid(f"{len(errors)}{'+' if len(errors) >= MAX_LISTED_ERRORS else ''} problem(s) in the "
+                       "sweep's points; nothing was queued: " + "; ".join(f"{e['field']}: {e['reason']}"
+                                                                          for e in errors[:3]), errors)
+    return axes, prepared
+
+
+def create(session: Session, catalog: Catalog, request: SweepRequest, max_points: int,
+           time_limit_s: float) -> dict[str, Any]:
+    """Validate every point, then store the sweep, its batch and the batch's items in one transaction."""
+    axes, prepared = prepare_points(request, catalog, time_limit_s, max_points)
+    sweep_id = new_id()
+    batch = Batch(id=sweep_id, name=request.name, total=len(prepared))
+    batch.items = [BatchItem(position=i, status="queued", request=case.request, attempts=0)
+                   for i, case in enumerate(prepared)]
+    with write_transaction(session):
+        session.add(batch)
+        session.flush()                   # the batch row before the sweep row that refers to it
+        session.add(Sweep(id=sweep_id, base=request.base.model_dump(mode="json"), axes=axes))
+    return get(session, sweep_id)
+
+
+def links(sweep_id: str, axes: list[dict[str, Any]]) -> dict[str, str]:
+    base = f"{API_PREFIX}/{sweep_id}"
+    x = axes[0]["path"]
+    y = axes[1]["path"] if len(axes) > 1 else x
+    return {"self": base, "results": f"{base}/results", "map": f"{base}/map.svg?x={x}&y={y}",
+            "batch": f"{batches.API_PREFIX}/{sweep_id}", "designs": f"{designs.API_PREFIX}?batch_id={sweep_id}"}
+
+
+def _sweep(session: Session, sweep_id: str) -> tuple[Sweep, Batch]:
+    sweep = session.get(Sweep, sweep_id)
+    batch = session.get(Batch, sweep_id)
+    if sweep is None or batch is None:
+        raise not_found("sweep", sweep_id)
+    return sweep, batch
+
+
+def get(session: Session, sweep_id: str) -> dict[str, Any]:
+    with read_transaction(session):
+        sweep, batch = _sweep(session, sweep_id)
+        return {"id": sweep.id, "kind": "sweep", "name": batch.name, "created_at": sweep.created_at,
+                **batches.progress(session, batch), "axes": sweep.axes, "links": links(sweep.id, sweep.axes)}
+
+
+def results(session: Session, sweep_id: str) -> dict[str, Any]:
+    """One row per point, in grid order: the axis values, then the inputs and key outputs."""
+    with read_transaction(session):
+        sweep, batch = _sweep(session, sweep_id)
+        axes, name = sweep.axes, batch.name
+    _, found = batches.cases(session, sweep_id)
+    rows = sweeps.sweep_rows(axes, found)
+    return {"sweep_id": sweep_id, "name": name, "axes": axes, "columns": sweeps.columns_of(rows), "rows": rows}
