@@ -37,6 +37,7 @@ bench: install
 	$(BIN)/python bench/launch_eval.py
 	$(BIN)/python bench/design_latency.py
 	$(BIN)/python bench/http_latency.py
+	$(BIN)/python bench/sweep_throughput.py
 	$(BIN)/python bench/load.py
 
 # Loopback load only: 8 clients × 250 requests against its own server (2 solver processes, SQLite).

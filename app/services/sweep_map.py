@@ -7,6 +7,7 @@ import io
 from typing import Any, Sequence
 
 import numpy as np
+from matplotlib import rc_context
 from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure      # the object API: no pyplot global state, safe off the main thread
 
@@ -60,8 +61,8 @@ def map_grid(rows: Sequence[dict[str, Any]], axes: Sequence[dict[str, Any]], x: 
 
 def sweep_map_svg(rows: Sequence[dict[str, Any]], axes: Sequence[dict[str, Any]], x: str, y: str,
                   title: str) -> bytes:
-    """The map as SVG: filled objective contours over the feasible points, the boundary bold, each infeasible
-    region light and labelled with its binding reason at its centre."""
+    """The map as SVG: one cell per point, coloured by the objective where a design exists, with its contour
+    lines; each region without a design light and labelled with what binds there, at its centre."""
     xs, ys, objective, reasons, held = map_grid(rows, axes, x, y)
     objective_name = next((r.get("objective") for r in rows if r.get("objective")), "min_peak_acceleration")
     X, Y = np.meshgrid(xs, ys)
@@ -77,28 +78,28 @@ def sweep_map_svg(rows: Sequence[dict[str, Any]], axes: Sequence[dict[str, Any]]
         for k, kind in enumerate(kinds):
             where = np.argwhere(codes == k)
             j, i = where[np.argmin(((where - where.mean(axis=0)) ** 2).sum(axis=1))]   # the cell nearest its centre
-            ax.text(xs[i], ys[j], f"{kind}\n({len(where)} points)", ha="center", va="center", fontsize="small",
+            ax.text(xs[i], ys[j], f"{kind} ({len(where)} points)", ha="center", va="center", fontsize="small",
                     color="#5d6d7e", bbox={"facecolor": "white", "alpha": 0.7, "edgecolor": "none", "pad": 2})
 
     feasible = np.isfinite(objective)
-    if feasible.sum() >= 4 and len(xs) > 1 and len(ys) > 1:
-        filled = ax.contourf(X, Y, np.ma.masked_invalid(objective), levels=10, cmap="viridis", alpha=0.85)
-        lines = ax.contour(X, Y, np.ma.masked_invalid(objective), levels=filled.levels, colors="black",
-                           linewidths=0.5)
-        ax.clabel(lines, fontsize="x-small", fmt="%.3g")
-        figure.colorbar(filled, ax=ax, label=f"{OBJECTIVE_LABELS.get(objective_name, objective_name)} "
-                                             "(feasible designs)")
-        ax.contour(X, Y, feasible.astype(float), levels=[0.5], colors="black", linewidths=2.0)
     if feasible.any():
-        ax.scatter(X[feasible], Y[feasible], s=6, color="black", label=f"design found ({int(feasible.sum())})")
-        ax.legend(loc="upper right", fontsize="small")
+        cells = ax.pcolormesh(X, Y, np.ma.masked_invalid(objective), cmap="viridis", shading="nearest", alpha=0.9)
+        figure.colorbar(cells, ax=ax, label=f"{OBJECTIVE_LABELS.get(objective_name, objective_name)} "
+                                            "(feasible designs)")
+        if feasible.sum() >= 4 and len(xs) > 1 and len(ys) > 1:
+            lines = ax.contour(X, Y, np.ma.masked_invalid(objective), levels=8, colors="black", linewidths=0.6)
+            ax.clabel(lines, fontsize="x-small", fmt="%.3g")
+        ax.scatter(X[feasible], Y[feasible], s=7, color="white", edgecolors="black", linewidths=0.3,
+                   label=f"design found ({int(feasible.sum())})")
+        ax.legend(loc="lower left", bbox_to_anchor=(0, 1.0), fontsize="small", frameon=False)
 
     ax.set_xlabel(_axis_label(x))
     ax.set_ylabel(_axis_label(y))
     held_text = ", ".join(f"{p} = {v}" for p, v in held.items())
     ax.set_title(title + (f"\n(other axes held at {held_text})" if held_text else ""), fontsize="medium")
     buffer = io.BytesIO()
-    figure.savefig(buffer, format="svg", metadata={"Date": None})
+    with rc_context({"svg.fonttype": "none"}):     # labels stay text: searchable, and a smaller file
+        figure.savefig(buffer, format="svg", metadata={"Date": None})
     return buffer.getvalue()
 
 
