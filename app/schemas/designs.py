@@ -45,7 +45,10 @@ class Search(RequestModel):
     max_cords: int = quantity(16, description="Most cords the design may use", unit="-", ge=1, le=64)
     cord_length_m: float | None = quantity(None, description="Fixed un-stretched cord length; omitted = chosen "
                                                              "by the optimiser", unit="m", gt=0, le=1000)
-    objective: Objective = Field(Objective.MIN_PEAK_ACCELERATION, description="What the best design minimises")
+    objective: Objective | Literal["pareto"] = Field(
+        Objective.MIN_PEAK_ACCELERATION, description="What the best design minimises; pareto: every non-dominated "
+                                                     "design over peak acceleration, cord count, cord mass and "
+                                                     "stored energy (pareto_front), the gentlest as the design")
     alternatives: int = quantity(5, description="How many runner-up designs to return", unit="-", ge=0, le=20)
     include_cord_mass: bool = Field(True, description="Accelerate a third of the cords' mass with the cradle")
     derating: float = quantity(1.0, description="Factor on every cord's force for ageing (1 = as catalogued)",
@@ -123,6 +126,24 @@ class DesignLinks(ResponseModel):
     setting_chart: str | None = None
     sensitivities: str | None = None
     engine_out: str | None = None
+    cord: str | None = Field(None, description="Force–elongation plot of the chosen cord (SVG)")
+    pareto: str | None = Field(None, description="The Pareto front's plot (SVG), with search.objective pareto")
+
+
+class ParetoObjectives(ResponseModel):
+    peak_acceleration_g: float = quantity(description="Peak acceleration of the launch", unit="g")
+    cord_count: int = quantity(description="Number of cords", unit="-")
+    cord_mass_kg: float = quantity(description="Mass of the cords (0 where the cord's mass is not known)", unit="kg")
+    stored_energy_j: float = quantity(description="Energy stored in the cords at the locked start", unit="J")
+
+
+class ParetoMember(ResponseModel):
+    """A design no other design beats in every objective (re-simulated, and certified non-dominated)."""
+
+    design: DesignChoice
+    performance: DesignPerformance
+    objectives: ParetoObjectives
+    margins: list[ConstraintMargin]
 
 
 class DesignResponse(StoredResource):
@@ -154,6 +175,9 @@ class DesignResponse(StoredResource):
     sensitivities: SensitivityReport | None = Field(
         None, description="Derivatives of the best design's exit speed and peak acceleration with respect to each "
                           "physical input. Null when there is no design")
+    pareto_front: list[ParetoMember] | None = Field(
+        None, description="With search.objective pareto: the non-dominated designs, gentlest launch first (see "
+                          "links.pareto for the plot); null otherwise")
     solver: SolverStats
     warnings: list[str]
     links: DesignLinks

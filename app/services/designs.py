@@ -58,8 +58,10 @@ async def run_job(pool: SolverPool, job: Callable[..., Any], *args: Any, timeout
 
 
 async def solve(pool: SolverPool, prepared: PreparedDesign, timeout_s: float) -> dict[str, Any]:
-    """Run the sizing in the pool: ``{"outcome": ..., "trajectory": ...}``."""
-    return await run_job(pool, jobs.run_design, prepared.problem, timeout_s=timeout_s)
+    """Run the sizing (or, with search.objective pareto, the Pareto search) in the pool:
+    ``{"outcome": ..., "trajectory": ...}``."""
+    job = jobs.run_pareto if prepared.request["search"]["objective"] == "pareto" else jobs.run_design
+    return await run_job(pool, job, prepared.problem, timeout_s=timeout_s)
 
 
 def links(design_id: str) -> dict[str, str]:
@@ -83,6 +85,10 @@ def new_case(request: dict[str, Any], solved: dict[str, Any]) -> DesignCase:
     outcome = solved["outcome"]
     response = {"id": design_id, "kind": "design", "name": request.get("name"), "created_at": created_at.isoformat(),
                 **outcome, "request": request, "links": links(design_id)}
+    if outcome.get("design") is not None:
+        response["links"]["cord"] = f"{API_PREFIX}/{design_id}/cord.svg"
+    if outcome.get("pareto_front") is not None:
+        response["links"]["pareto"] = f"{API_PREFIX}/{design_id}/pareto.svg"
     return DesignCase(id=design_id, created_at=created_at, name=request.get("name"), status=outcome["status"],
                       request=request, response=response, trajectory=solved["trajectory"])
 

@@ -69,6 +69,26 @@ def run_design(problem) -> dict[str, Any]:
     }
 
 
+def run_pareto(problem) -> dict[str, Any]:
+    """The Pareto front; its gentlest design is the answer's design. Without any, the single-objective search
+    answers, so that the diagnosis says why nothing works."""
+    from app.services import pareto_results
+    from solver.sizing.pareto import pareto_front
+
+    with _rejecting():
+        front = pareto_front(problem)
+    if not front.points:
+        solved = run_design(problem)
+        solved["outcome"].update(objective="pareto", pareto_front=[])
+        return solved
+    outcome = pareto_results.outcome(front)
+    best = front.points[0].candidate
+    from solver.field import FieldDesign
+
+    outcome.update(design_checks(FieldDesign.from_sizing(problem, best.design)))
+    return {"outcome": outcome, "trajectory": results.trajectory(best.performance)}
+
+
 # -- field tools (issue 7) ---------------------------------------------------------------------------
 def design_checks(design) -> dict[str, Any]:
     """The engine-out check and the sensitivities every solved design reports (None where one fails)."""

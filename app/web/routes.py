@@ -23,7 +23,7 @@ from app.core.errors import Problem, launch_problem, validation_problem
 from app.schemas.designs import DesignRequest
 from app.services import designs
 from app.services.cords import catalog_for
-from app.web import forms, plots, views
+from app.web import forms, views
 from solver.config import G, LaunchError
 
 HERE = Path(__file__).parent
@@ -92,13 +92,7 @@ def report(design_id: str, request: Request, session: SessionDep, base: BaseCata
 def cord_plot(design_id: str, session: SessionDep, base: BaseCatalogDep) -> Response:
     """Force against elongation of the chosen cord, with the working window and the operating span."""
     case = designs.get_case(session, design_id).response
-    cord = views.case_cord(catalog_for(session, base), case)
-    if cord is None:
-        raise Problem(404, f"design case {design_id} has no design, or its cord is no longer in the catalogue",
-                      slug="not-found")
-    design = case["design"]
-    title = f"{cord.name or cord.id}: {design['count']} cords of b = {design['cord_length_m']:.2f} m"
-    return Response(plots.cord_force_svg(cord, views.operating_span(case, cord), title), media_type="image/svg+xml")
+    return Response(views.case_cord_svg(catalog_for(session, base), case), media_type="image/svg+xml")
 
 
 @router.get("/static/{name}")

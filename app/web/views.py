@@ -11,7 +11,8 @@ from catalog.cord import Cord
 from catalog.loader import Catalog
 
 from app.web.forms import CORD_IDS, FIELDS, GROUPS, OBJECTIVE_LABELS, THRUST_FIELDS, THRUST_KIND, lookup
-from app.web.plots import OperatingSpan
+from app.core.errors import Problem
+from app.web.plots import OperatingSpan, cord_force_svg
 
 CONSTRAINT_LABELS = {
     "exit_speed": "Exit speed ≥ required speed",
@@ -109,6 +110,17 @@ def operating_span(case: dict[str, Any], cord: Cord) -> OperatingSpan:
         start_force_n=performance["max_cord_force_n"], end_force_n=design["preload_force_n"] / count,
         window=(limits.get("end_elongation", window[0]), limits.get("start_elongation", window[1])),
         force_scale=cord.force_scale(request["environment"].get("temperature_c"), request["search"]["derating"]))
+
+
+def case_cord_svg(catalog: Catalog, case: dict[str, Any]) -> bytes:
+    """The force–elongation plot of a stored case's cord (its page and ``/api/v1/designs/{id}/cord.svg``)."""
+    cord = case_cord(catalog, case)
+    if cord is None:
+        raise Problem(404, f"design case {case['id']} has no design, or its cord is no longer in the catalogue",
+                      slug="not-found")
+    design = case["design"]
+    title = f"{cord.name or cord.id}: {design['count']} cords of b = {design['cord_length_m']:.2f} m"
+    return cord_force_svg(cord, operating_span(case, cord), title)
 
 
 def case_title(case: dict[str, Any]) -> str:

@@ -32,7 +32,7 @@ from solver.sizing.search import SizingRun, _check_problem
 PARETO_OBJECTIVES = ("peak_acceleration_g", "cord_count", "cord_mass_kg", "stored_energy_j")
 #: Peak-acceleration levels of each set's ε-constraint sweep, between its gentlest launch and the peak of its
 #: least-energy (or lightest) one.
-PEAK_LEVELS = 6
+PEAK_LEVELS = 3
 #: Two figures closer than this (relative) are the same: neither point is better there [-].
 DOMINANCE_RTOL = 1e-4
 

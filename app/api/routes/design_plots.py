@@ -1,0 +1,37 @@
+"""A stored design's plots beside its JSON: the cord's force–elongation curve and the Pareto front."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, Response
+from starlette.concurrency import run_in_threadpool
+
+from app.api.deps import BaseCatalogDep, SessionDep
+from app.core.errors import Problem
+from app.schemas.problem import problem_responses
+from app.services import designs, pareto_results
+from app.services.cords import catalog_for
+from app.web import views
+
+router = APIRouter(prefix="/designs", tags=["designs"])
+
+SVG_RESPONSE = {**problem_responses(404), 200: {"content": {"image/svg+xml": {}}, "description": "SVG"}}
+
+
+@router.get("/{design_id}/cord.svg", response_class=Response, responses=SVG_RESPONSE,
+            summary="Force against elongation of the chosen cord, with the working window and the operating span")
+def get_cord_plot(design_id: str, session: SessionDep, base: BaseCatalogDep) -> Response:
+    case = designs.get_case(session, design_id).response
+    return Response(views.case_cord_svg(catalog_for(session, base), case), media_type="image/svg+xml")
+
+
+@router.get("/{design_id}/pareto.svg", response_class=Response, responses=SVG_RESPONSE,
+            summary="The Pareto front (search.objective pareto): peak acceleration against stored energy")
+async def get_pareto_plot(design_id: str, session: SessionDep) -> Response:
+    case = designs.get_case(session, design_id)
+    members = case.response.get("pareto_front")
+    if not members:
+        raise Problem(404, f"design case {design_id} has no Pareto front (it was not asked with search.objective "
+                           "pareto, or no design meets the requirements)", slug="no-pareto-front",
+                      title="No Pareto front")
+    title = case.name or f"design {case.id[:8]}"
+    return Response(await run_in_threadpool(pareto_results.pareto_svg, members, title), media_type="image/svg+xml")
