@@ -126,14 +126,18 @@ def _chart(design, uav_masses_kg: Sequence[float], temperatures_c: Sequence[floa
 def run_setting_chart(design, uav_masses_kg: Sequence[float],
                       temperatures_c: Sequence[float | None]) -> dict[str, Any]:
     """The chart as JSON and CSV (cheap: ~10 simulations a cell)."""
+    from app.services.setting_chart_export import chart_csv
+
     chart = _chart(design, uav_masses_kg, temperatures_c)
-    return {"chart": json_safe(chart.to_dict()), "csv": chart.to_csv()}
+    return {"chart": json_safe(chart.to_dict()), "csv": chart_csv(chart)}
 
 
 def run_setting_chart_svg(design, uav_masses_kg: Sequence[float], temperatures_c: Sequence[float | None],
                           title: str | None = None) -> dict[str, Any]:
     """The printable chart (matplotlib, a few tenths of a second: asked for separately)."""
-    return {"svg": _chart(design, uav_masses_kg, temperatures_c).to_svg(title)}
+    from app.services.setting_chart_export import chart_svg
+
+    return {"svg": chart_svg(_chart(design, uav_masses_kg, temperatures_c), title)}
 
 
 def run_robust(problem) -> dict[str, Any]:
@@ -193,7 +197,9 @@ def _warm_field_tools(cord: Cord) -> None:
     design = FieldDesign(paper_launch().vehicle, Rail(5.0, 0.175, 14.5, 1.0), cord, count=5, cord_length_m=9.0,
                          stall_speed_m_s=18.7, roller_displacement_m=0.65)
     sensitivities(design)
-    setting_chart(design, [65.0]).to_svg()
+    from app.services.setting_chart_export import chart_svg
+
+    chart_svg(setting_chart(design, [65.0]))
 
 
 def process_id() -> int:

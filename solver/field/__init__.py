@@ -2,7 +2,7 @@
 
 - :func:`setting_chart` / :func:`roller_setting`: the gentlest rear-roller
   setting for each UAV mass × temperature of a built catapult, or the limit
-  that makes a case impossible; CSV and a printable SVG.
+  that makes a case impossible (app.services.setting_chart_export prints it as CSV and SVG).
 - :func:`size_robust`: one cord set (type, count, length) for every scenario
   of a mass × temperature (× thrust lost) set, with a setting per scenario,
   optimising the worst case; names the scenario that makes a request impossible.
@@ -20,12 +20,11 @@ from solver.field.engine_out import EngineOutCheck, engine_out
 from solver.field.robust import (RobustDesign, RobustOutcome, RobustProblem, Scenario, ScenarioSetting,
                                  ScenarioVerdict, robust_nlp, size_robust)
 from solver.field.sensitivity import Sensitivity, SensitivityReport, sensitivities
-from solver.field.setting_chart import (LimitViolation, RollerSetting, SettingChart, chart_csv, chart_svg,
-                                        roller_setting, setting_chart)
+from solver.field.setting_chart import LimitViolation, RollerSetting, SettingChart, roller_setting, setting_chart
 
 __all__ = [
     "EngineOutCheck", "FieldDesign", "LimitViolation", "RobustDesign", "RobustOutcome", "RobustProblem",
     "RollerRange", "RollerSetting", "Scenario", "ScenarioSetting", "ScenarioVerdict", "Sensitivity",
-    "SensitivityReport", "SettingChart", "chart_csv", "chart_svg", "engine_out", "robust_nlp", "roller_setting",
+    "SensitivityReport", "SettingChart", "engine_out", "robust_nlp", "roller_setting",
     "sensitivities", "setting_chart", "size_robust",
 ]

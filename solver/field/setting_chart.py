@@ -29,9 +29,7 @@ each) per cell.
 
 from __future__ import annotations
 
-import csv
 import dataclasses
-import io
 import math
 from dataclasses import dataclass
 from typing import Iterable, Sequence
@@ -49,7 +47,7 @@ LIMIT_RTOL = 1e-9
 #: Most cells one chart may have.
 MAX_CELLS = 2000
 
-#: Short marks for the printed chart.
+#: Short marks for the printed chart (app.services.setting_chart_export prints it).
 LIMIT_MARKS = {"exit_speed": "v", "peak_acceleration": "g", "roller_travel": "d", "start_elongation": "ε0",
                "end_elongation": "εL", "elongation_window": "ε", "rated_load": "F", "cannot_start": "v"}
 
@@ -453,12 +451,6 @@ class SettingChart:
             "notes": list(self.notes),
         }
 
-    def to_csv(self) -> str:
-        return chart_csv(self)
-
-    def to_svg(self, title: str | None = None) -> str:
-        return chart_svg(self, title)
-
 
 def value_grid(values: Iterable, name: str, unit: str, positive: bool, allow_none: bool = False) -> tuple:
     """Sorted distinct finite values of a list input, or a LaunchError naming the field."""
@@ -513,162 +505,3 @@ def setting_chart(design: FieldDesign, uav_masses_kg: Sequence[float],
         notes.extend(design.cord.assumption_notes(t))
     lost = thrust is not None and thrust.static_n == 0 and design.vehicle.thrust.static_n > 0
     return SettingChart(design, masses, temps, cells, design.roller_range(), lost, tuple(dict.fromkeys(notes)))
-
-
-# -- printing ----------------------------------------------------------------------------------------
-
-CSV_COLUMNS = (
-    ("uav_mass_kg", "{:.3f}"), ("temperature_c", "{:.1f}"), ("force_scale", "{:.4f}"),
-    ("required_speed_m_s", "{:.3f}"), ("feasible", None), ("roller_displacement_m", "{:.4f}"), ("set_by", None),
-    ("exit_speed_m_s", "{:.3f}"), ("peak_acceleration_g", "{:.3f}"), ("start_elongation", "{:.4f}"),
-    ("end_elongation", "{:.4f}"), ("launch_time_s", "{:.4f}"), ("max_cord_force_n", "{:.1f}"),
-    ("preload_force_n", "{:.1f}"), ("evaluated_roller_displacement_m", "{:.4f}"),
-    ("needed_roller_displacement_m", "{:.4f}"),
-)
-
-
-def chart_csv(chart: SettingChart) -> str:
-    """The chart as CSV text: one row per (temperature, mass), SI units in the column names.
-
-    Impossible rows have an empty ``roller_displacement_m`` and name the limit
-    (``limit``, ``limit_value``, ``limit_threshold``, ``limit_unit``, ``limit_excess``) and a message.
-    """
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow([name for name, _ in CSV_COLUMNS] +
-                    ["limit", "limit_value", "limit_threshold", "limit_unit", "limit_excess", "message"])
-    for c in chart.rows():
-        row = []
-        for name, fmt in CSV_COLUMNS:
-            value = getattr(c, name)
-            if value is None:
-                row.append("")
-            elif fmt is None:
-                row.append(str(value).lower() if isinstance(value, bool) else str(value))
-            else:
-                row.append(fmt.format(value))
-        v = c.violations[0] if c.violations else None
-        row += ["", "", "", "", ""] if v is None else [v.name, f"{v.value:.6g}", f"{v.limit:.6g}", v.unit,
-                                                        f"{v.excess:.6g}"]
-        row.append(c.message)
-        writer.writerow(row)
-    return buf.getvalue()
-
-
-def chart_svg(chart: SettingChart, title: str | None = None) -> str:
-    """The chart as a printable SVG (A5 landscape): roller setting against UAV mass, one line per temperature.
-
-    Settings the window or the travel forbid are shaded bands; masses where a
-    case is impossible are shaded (darker where impossible at every
-    temperature) and each impossible case is marked × with its limit
-    (v speed, g acceleration, d roller travel, ε0/εL window, F rated load).
-    """
-    return render_chart(chart, title, "svg").decode("utf-8")
-
-
-def render_chart(chart: SettingChart, title: str | None = None, fmt: str = "svg") -> bytes:
-    """The chart drawn by matplotlib in ``fmt`` (``svg``, ``png``, ``pdf``), as bytes.
-
-    Uses :class:`matplotlib.figure.Figure` directly (no pyplot, no global
-    backend switch), so it is safe in worker threads and processes.
-    """
-    import matplotlib
-    from matplotlib.figure import Figure
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
-
-    d, rng = chart.design, chart.roller_range
-    lo, hi = rng.window
-    masses = list(chart.uav_masses_kg)
-    with matplotlib.rc_context({"svg.hashsalt": "setting-chart", "svg.fonttype": "none", "font.size": 8.5}):
-        fig = Figure(figsize=(8.27, 5.83))
-        ax = fig.add_subplot()
-        shown = [c.needed_roller_displacement_m or c.evaluated_roller_displacement_m or 0.0 for c in chart.rows()]
-        y_top = max([rng.ceiling_m, d.rail.roller_travel_m, *shown]) * 1.08 + 0.02
-        y_bottom = 0.0
-        handles = []
-        if rng.ceiling_m < y_top and not rng.empty:
-            label = (f"beyond the roller travel ({d.rail.roller_travel_m:.3f} m)" if rng.ceiling_limit == "roller_travel"
-                     else f"start elongation above {hi:.0%}")
-            ax.axhspan(rng.ceiling_m, y_top, facecolor="0.85", edgecolor="0.6", hatch="//", linewidth=0)
-            handles.append(Patch(facecolor="0.85", edgecolor="0.6", hatch="//", label=label))
-        if rng.floor_m > 0 and not rng.empty:
-            ax.axhspan(y_bottom, rng.floor_m, facecolor="0.85", edgecolor="0.6", hatch="\\\\", linewidth=0)
-            handles.append(Patch(facecolor="0.85", edgecolor="0.6", hatch="\\\\",
-                                 label=f"end elongation below {lo:.0%}"))
-        # Masses where every temperature is impossible.
-        edges = _cell_edges(masses)
-        every = False
-        for j, _ in enumerate(masses):
-            if all(not row[j].feasible for row in chart.cells):
-                ax.axvspan(edges[j], edges[j + 1], color="tab:red", alpha=0.22, linewidth=0)
-                every = True
-        if every:
-            handles.append(Patch(color="tab:red", alpha=0.22, label="impossible at every temperature"))
-        cmap = matplotlib.colormaps["coolwarm"]
-        known = [t for t in chart.temperatures_c if t is not None]
-        t_lo, t_hi = (min(known), max(known)) if known else (0.0, 0.0)
-        any_bad = False
-        for i, (row, t) in enumerate(zip(chart.cells, chart.temperatures_c)):
-            rgba = cmap(0.5 if t is None or t_hi == t_lo else (t - t_lo) / (t_hi - t_lo))
-            color = tuple(0.8 * x for x in rgba[:3])      # darkened: pale mid-range colours vanish in print
-            label = "catalogue force" if t is None else f"{t:g} °C"
-            trend = [c.roller_displacement_m if c.feasible else
-                     (c.needed_roller_displacement_m or c.evaluated_roller_displacement_m) for c in row]
-            ax.plot(masses, [math.nan if y is None else y for y in trend], ":", color=color, linewidth=0.9)
-            ys = [c.roller_displacement_m if c.feasible else math.nan for c in row]
-            line, = ax.plot(masses, ys, "-o", color=color, markersize=3.5, linewidth=1.6, label=label)
-            handles.append(line)
-            for c, y in zip(row, trend):
-                if c.feasible or y is None:
-                    continue
-                any_bad = True
-                ax.plot([c.uav_mass_kg], [y], "x", color=color, markersize=6, markeredgewidth=1.6)
-                v = c.violations[0]
-                text = LIMIT_MARKS.get(v.name, "?") + (f" −{v.excess:.2f}" if v.unit == "m/s" else
-                                                       f" +{v.excess:.2f}" if v.unit in ("g", "m") else
-                                                       f" +{v.excess:.1%}" if v.unit == "-" else "")
-                ax.annotate(text, (c.uav_mass_kg, y), textcoords="offset points", xytext=(4, 3 + 8 * i),
-                            fontsize=6.5, color=color)
-        if any_bad:
-            handles.append(Line2D([], [], linestyle="none", marker="x", color="0.3",
-                                  label="impossible at that temperature"))
-        if rng.empty:
-            ax.text(0.5, 0.5, "no setting works: " + chart.rows()[0].message, transform=ax.transAxes,
-                    ha="center", va="center", wrap=True, fontsize=9)
-        ax.set_xlim(edges[0], edges[-1])
-        ax.set_ylim(y_bottom, y_top)
-        ax.set_xlabel("UAV mass [kg]")
-        ax.set_ylabel("rear-roller setting d [m] (back from home)")
-        req = d.requirements
-        margin = f"(1 + {req.speed_margin:g}) × stall"
-        speeds = sorted({round(c.required_speed_m_s, 2) for c in chart.rows()})
-        speed_text = f"{speeds[0]:.2f} m/s" if len(speeds) == 1 else f"{speeds[0]:.2f}–{speeds[-1]:.2f} m/s"
-        ax.set_title(title or (f"Rear-roller setting: {d.summary()}"
-                               + (", engine out" if chart.thrust_lost else "")
-                               + f"\nleast preload reaching {speed_text} ({margin}); peak ≤ "
-                               f"{req.max_acceleration_g:g} g (g = {G} m/s²); elongation {lo:.0%}–{hi:.0%}"),
-                     fontsize=9)
-        ax.grid(True, linewidth=0.4, alpha=0.6)
-        ax.legend(handles=handles, fontsize=7, loc="best", framealpha=0.9)
-        footer = ("× impossible, marked with the limit and by how much: v speed short [m/s], g acceleration "
-                  "over [g], d roller travel short [m], ε0/εL elongation outside the window, F rated load.\n"
-                  "Dotted: the trend into impossible cases. Where a line is flat, the window's floor already "
-                  "exceeds the required speed.")
-        caveats = [n for n in chart.notes if "temperature coefficient" in n][:1]
-        if caveats:
-            footer += "\nNote: " + caveats[0]
-        fig.text(0.01, 0.01, footer, fontsize=6.5)
-        fig.tight_layout(rect=(0, 0.045 + 0.02 * len(caveats), 1, 1))
-        buf = io.BytesIO()
-        fig.savefig(buf, format=fmt, metadata={"Date": None} if fmt in ("svg", "pdf") else None,
-                    dpi=150)
-    return buf.getvalue()
-
-
-def _cell_edges(values: list[float]) -> list[float]:
-    if len(values) == 1:
-        half = max(0.05 * values[0], 0.5)
-        return [values[0] - half, values[0] + half]
-    mids = [(a + b) / 2 for a, b in zip(values, values[1:])]
-    return [values[0] - (mids[0] - values[0]), *mids, values[-1] + (values[-1] - mids[-1])]

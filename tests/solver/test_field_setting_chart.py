@@ -11,12 +11,9 @@ stiffness per +10 °C at room temperature.
 
 from __future__ import annotations
 
-import csv
 import dataclasses
-import io
 import json
 import math
-import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
@@ -239,7 +236,6 @@ def test_cord_too_short_for_the_window_is_named_everywhere(design):
     assert all(c.limit == "elongation_window" for c in chart.rows())
     assert chart.rows()[0].violations[0].value == pytest.approx(5.0 / 8.0)
     assert "8.333 m" in chart.rows()[0].message        # L / (hi − lo)
-    assert "<svg" in chart.to_svg()                    # an all-impossible chart still prints
 
 
 def test_engine_out_chart_needs_more_preload(design):
@@ -250,31 +246,6 @@ def test_engine_out_chart_needs_more_preload(design):
     d_ref = bisect_setting(lambda d: reference_speed(55.0, 20.0, d, thrust=Thrust()), lo, hi, REQUIRED_M_S)
     assert without.roller_displacement_m == pytest.approx(d_ref, abs=1e-6)
     assert without.roller_displacement_m > with_thrust.roller_displacement_m
-
-
-def test_csv_lists_every_cell_with_units(chart):
-    rows = list(csv.DictReader(io.StringIO(chart.to_csv())))
-    assert len(rows) == len(MASSES_KG) * len(TEMPERATURES_C)
-    assert {"uav_mass_kg", "temperature_c", "roller_displacement_m", "exit_speed_m_s", "peak_acceleration_g",
-            "start_elongation", "end_elongation", "limit", "limit_excess"} <= set(rows[0])
-    for row, cell in zip(rows, chart.rows()):
-        assert float(row["uav_mass_kg"]) == cell.uav_mass_kg
-        if cell.feasible:
-            assert row["feasible"] == "true" and row["limit"] == ""
-            assert float(row["roller_displacement_m"]) == pytest.approx(cell.roller_displacement_m, abs=5e-5)
-        else:
-            assert row["feasible"] == "false" and row["roller_displacement_m"] == ""
-            assert row["limit"] == cell.limit and float(row["limit_excess"]) > 0
-
-
-def test_svg_is_printable_and_labelled(chart):
-    svg = chart.to_svg()
-    root = ET.fromstring(svg)                           # well-formed XML
-    assert root.tag.endswith("svg")
-    for text in ("UAV mass [kg]", "rear-roller setting d [m]", "-20 °C", "40 °C", "impossible at every temperature",
-                 "start elongation above 80%", "end elongation below 20%"):
-        assert text in svg, text
-    assert chart.to_svg() == svg                        # deterministic: prints the same every time
 
 
 def test_json_ready(chart):
