@@ -87,7 +87,7 @@ def new_case(request: dict[str, Any], solved: dict[str, Any]) -> DesignCase:
                 **outcome, "request": request, "links": links(design_id)}
     if outcome.get("design") is not None:
         response["links"]["cord"] = f"{API_PREFIX}/{design_id}/cord.svg"
-    if outcome.get("pareto_front") is not None:
+    if outcome.get("pareto_front"):
         response["links"]["pareto"] = f"{API_PREFIX}/{design_id}/pareto.svg"
     return DesignCase(id=design_id, created_at=created_at, name=request.get("name"), status=outcome["status"],
                       request=request, response=response, trajectory=solved["trajectory"])

@@ -77,6 +77,8 @@ def run_pareto(problem) -> dict[str, Any]:
 
     with _rejecting():
         front = pareto_front(problem)
+    if front.status == "time_limit":
+        return {"outcome": pareto_results.outcome(front), "trajectory": None}
     if not front.points:
         solved = run_design(problem)
         solved["outcome"].update(objective="pareto", pareto_front=[])

@@ -15,21 +15,23 @@ from solver.sizing.pareto import ParetoFront
 
 
 def outcome(front: ParetoFront) -> dict[str, Any]:
-    """The design response without what the service adds; ``design`` is the front's gentlest launch."""
+    """The design response without what the service adds; ``design`` is the front's gentlest launch (None when
+    the time limit came first)."""
     members = []
     for point in front.points:
         found = results.candidate(point.candidate, front.required_speed_m_s)
         members.append({"design": found["design"], "performance": found["performance"],
                         "objectives": {**point.objectives, "cord_count": int(point.objectives["cord_count"])},
                         "margins": found["margins"]})
-    best = members[0]
+    best = members[0] if members else None      # none: the time limit came before any design was certified
     warnings = [f"{front.uncertified} non-dominated sample(s) left out: no certificate showed them undominated"
                 ] if front.uncertified else []
     return {
         "status": front.status, "success": front.success, "message": front.message,
         "required_speed_m_s": float(front.required_speed_m_s), "objective": "pareto",
-        "objective_value": best["objectives"]["peak_acceleration_g"],
-        "design": best["design"], "performance": best["performance"], "margins": best["margins"],
+        "objective_value": best["objectives"]["peak_acceleration_g"] if best else None,
+        "design": best["design"] if best else None, "performance": best["performance"] if best else None,
+        "margins": best["margins"] if best else [],
         "alternatives": [], "diagnosis": None, "free_length_alternative": None,
         "pareto_front": members, "solver": json_safe(asdict(front.stats)), "warnings": warnings,
     }

@@ -1,0 +1,21 @@
+"""A Pareto search stopped by its time limit is still an answer: no design, status time_limit."""
+
+from __future__ import annotations
+
+import dataclasses
+
+from app.schemas.designs import DesignResponse
+from app.services import designs, pareto_results
+from solver.sizing.pareto import pareto_front
+from tests.solver.test_sizing_bruteforce import SANDOW_18, paper_case, service_problem
+
+
+def test_time_limit_before_any_design_is_an_answer_without_one():
+    problem = dataclasses.replace(service_problem(paper_case(cords=(SANDOW_18,))), time_limit_s=1e-9)
+    front = pareto_front(problem)
+    assert front.status == "time_limit" and not front.success and front.points == [] and front.stats.timed_out
+    outcome = pareto_results.outcome(front)
+    assert outcome["design"] is None and outcome["pareto_front"] == [] and outcome["objective"] == "pareto"
+    case = designs.new_case({"name": None, "search": {"objective": "pareto"}}, {"outcome": outcome, "trajectory": None})
+    DesignResponse.model_validate(case.response)              # the documented answer, links without plots
+    assert "pareto" not in case.response["links"] and "cord" not in case.response["links"]
