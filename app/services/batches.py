@@ -61,8 +61,10 @@ def create(session: Session, catalog: Catalog, request: BatchRequest, max_cases:
                    for i, case in enumerate(prepared)]
     with write_transaction(session):
         session.add(batch)
-    with read_transaction(session):
-        return _document(batch, [(item, None) for item in batch.items], progress(session, batch))
+        session.flush()                   # ids and timestamps
+        # As accepted: the dispatcher may claim an item the moment this commits, but the answer is the state stored.
+        document = _document(batch, [(item, None) for item in batch.items], accepted(batch.total))
+    return document
 
 
 def status_of(counts: Counter, total: int) -> str:
@@ -99,6 +101,11 @@ def progress(session: Session, batch: Batch) -> dict[str, Any]:
     return {"status": status_of(counts, batch.total), "done": ran + counts["cancelled"], "total": batch.total,
             "succeeded": counts["succeeded"], "failed": counts["failed"], "cancelled": counts["cancelled"],
             "eta_s": eta_s}
+
+
+def accepted(total: int) -> dict[str, Any]:
+    """The progress of a batch just stored: every item queued."""
+    return {"status": "queued", "done": 0, "total": total, "succeeded": 0, "failed": 0, "cancelled": 0, "eta_s": None}
 
 
 def retry_after_s(document: dict[str, Any], poll_interval_s: float) -> int | None:

@@ -92,11 +92,15 @@ def create(session: Session, catalog: Catalog, request: SweepRequest, max_points
     batch = Batch(id=sweep_id, name=request.name, total=len(prepared))
     batch.items = [BatchItem(position=i, status="queued", request=case.request, attempts=0)
                    for i, case in enumerate(prepared)]
+    sweep = Sweep(id=sweep_id, base=request.base.model_dump(mode="json"), axes=axes)
     with write_transaction(session):
         session.add(batch)
         session.flush()                   # the batch row before the sweep row that refers to it
-        session.add(Sweep(id=sweep_id, base=request.base.model_dump(mode="json"), axes=axes))
-    return get(session, sweep_id)
+        session.add(sweep)
+        session.flush()
+        # As accepted: the dispatcher may claim a point the moment this commits, but the answer is the state stored.
+        document = _document(sweep, batch, batches.accepted(batch.total))
+    return document
 
 
 def links(sweep_id: str, axes: list[dict[str, Any]]) -> dict[str, str]:
@@ -115,11 +119,15 @@ def _sweep(session: Session, sweep_id: str) -> tuple[Sweep, Batch]:
     return sweep, batch
 
 
+def _document(sweep: Sweep, batch: Batch, progress: dict[str, Any]) -> dict[str, Any]:
+    return {"id": sweep.id, "kind": "sweep", "name": batch.name, "created_at": sweep.created_at, **progress,
+            "axes": sweep.axes, "links": links(sweep.id, sweep.axes)}
+
+
 def get(session: Session, sweep_id: str) -> dict[str, Any]:
     with read_transaction(session):
         sweep, batch = _sweep(session, sweep_id)
-        return {"id": sweep.id, "kind": "sweep", "name": batch.name, "created_at": sweep.created_at,
-                **batches.progress(session, batch), "axes": sweep.axes, "links": links(sweep.id, sweep.axes)}
+        return _document(sweep, batch, batches.progress(session, batch))
 
 
 def results(session: Session, sweep_id: str) -> dict[str, Any]:

@@ -123,7 +123,8 @@ def test_the_front_spans_the_trade_off(case, front):
 
     problem = service_problem(case)
     for objective, name in ((Objective.MIN_PEAK_ACCELERATION, "peak_acceleration_g"),
-                            (Objective.MIN_CORD_MASS, "cord_mass_kg"), (Objective.MIN_STORED_ENERGY, "stored_energy_j")):
+                            (Objective.MIN_CORD_MASS, "cord_mass_kg"),
+                            (Objective.MIN_STORED_ENERGY, "stored_energy_j")):
         best = size_catapult(type(problem)(**{**problem.__dict__, "objective": objective, "alternatives": 0})).best
         value = {"peak_acceleration_g": best.performance.peak_acceleration_g,
                  "cord_mass_kg": best.performance.cords_mass_kg,

@@ -30,7 +30,8 @@ def test_upgrade_head_then_downgrade_base(tmp_path):
     with engine.connect() as connection:
         context = MigrationContext.configure(connection, opts={"render_as_batch": True, "compare_type": True})
         assert compare_metadata(context, Base.metadata) == []          # the models and the migrations agree
-        assert context.get_current_revision() == ScriptDirectory.from_config(migrate.alembic_config()).get_current_head()
+        head = ScriptDirectory.from_config(migrate.alembic_config()).get_current_head()
+        assert context.get_current_revision() == head
     engine.dispose()
 
     migrate.downgrade(url)

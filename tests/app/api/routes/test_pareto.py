@@ -33,7 +33,7 @@ def test_the_answer_has_a_front_of_verified_non_dominated_designs(client, pareto
         assert o["peak_acceleration_g"] == perf["peak_acceleration_g"] and o["cord_count"] == d["count"]
         assert all(m["margin"] >= -1e-4 * abs(m["limit"]) or m["unit"] == "-" for m in member["margins"])
         if d["cord_id"] == "sandow-18":
-            # By hand for the paper's straight line F = 330 N + 980 N·ε: E = n·b·[330·Δε + 490·(ε0² − εL²)].
+            # By hand for the paper's line F = 330 N + 980 N·ε: E = n·b·[330·Δε + 490·(ε0² − εL²)].
             e0, e1 = perf["start_elongation"], perf["end_elongation"]
             energy = d["count"] * d["cord_length_m"] * (330.0 * (e0 - e1) + 490.0 * (e0**2 - e1**2))
             assert o["stored_energy_j"] == pytest.approx(energy, rel=1e-6)
