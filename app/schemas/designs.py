@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from enum import Enum
 from typing import Annotated, Any, Literal
 
 from pydantic import ConfigDict, Field, ValidationInfo, field_validator
@@ -15,6 +16,8 @@ from solver.sizing.problem import Objective
 
 
 DesignStatus = Literal["optimal", "feasible", "infeasible", "time_limit"]
+#: The sizing objectives, and pareto: every non-dominated design.
+SearchObjective = Enum("SearchObjective", {**{o.name: o.value for o in Objective}, "PARETO": "pareto"}, type=str)
 
 
 class Requirements(RequestModel):
@@ -45,8 +48,8 @@ class Search(RequestModel):
     max_cords: int = quantity(16, description="Most cords the design may use", unit="-", ge=1, le=64)
     cord_length_m: float | None = quantity(None, description="Fixed un-stretched cord length; omitted = chosen "
                                                              "by the optimiser", unit="m", gt=0, le=1000)
-    objective: Objective | Literal["pareto"] = Field(
-        Objective.MIN_PEAK_ACCELERATION, description="What the best design minimises; pareto: every non-dominated "
+    objective: SearchObjective = Field(
+        SearchObjective.MIN_PEAK_ACCELERATION, description="What the best design minimises; pareto: every non-dominated "
                                                      "design over peak acceleration, cord count, cord mass and "
                                                      "stored energy (pareto_front), the gentlest as the design")
     alternatives: int = quantity(5, description="How many runner-up designs to return", unit="-", ge=0, le=20)

@@ -118,7 +118,8 @@ def design_problem(request: DesignRequest, cords: tuple[Cord, ...], time_limit_s
         requirements=Requirements(speed_margin=req.speed_margin, max_acceleration_g=req.max_acceleration_g,
                                   min_elongation=req.min_elongation, max_elongation=req.max_elongation),
         # The Pareto search weighs every objective; the problem's own is the gentlest launch, which it lists first.
-        objective=Objective.MIN_PEAK_ACCELERATION if search.objective == "pareto" else Objective(search.objective),
+        objective=(Objective.MIN_PEAK_ACCELERATION if search.objective == "pareto"
+                   else Objective(search.objective.value)),
         max_cords=search.max_cords,
         cord_length_m=search.cord_length_m,
         alternatives=search.alternatives,
