@@ -15,7 +15,7 @@ from app.core.auth import current_actor
 from app.core.config import Settings
 from app.core.db import read_transaction, write_transaction
 from app.core.errors import Problem, launch_problem, not_found
-from app.models import DesignCase, FieldResult, new_id, utc_now
+from app.models import BatchItem, DesignCase, FieldResult, new_id, utc_now
 from app.schemas.designs import DesignRequest
 from app.services import calibrations, cord_quality, cords, jobs, keys, solver_inputs
 from app.services.solver_pool import SolverPool
@@ -79,12 +79,14 @@ async def run_job(pool: SolverPool, job: Callable[..., Any], *args: Any, timeout
 
 
 async def solve(pool: SolverPool, prepared: PreparedDesign, timeout_s: float) -> dict[str, Any]:
-    """Run the sizing in the pool: ``{"outcome": ..., "trajectory": ...}``."""
+    """Run the sizing (the robust sizing with a requirements sheet, or the Pareto search with search.objective
+    pareto) in the pool: ``{"outcome": ..., "trajectory": ...}``."""
+    cords, reduced = prepared.cords, prepared.hysteresis_reduced
     if prepared.sheet is not None:
-        return await run_job(pool, jobs.run_sheet_design, prepared.problem, prepared.sheet, prepared.cords,
-                             prepared.hysteresis_reduced, timeout_s=timeout_s)
-    return await run_job(pool, jobs.run_design, prepared.problem, prepared.cords, prepared.hysteresis_reduced,
-                         timeout_s=timeout_s)
+        return await run_job(pool, jobs.run_sheet_design, prepared.problem, prepared.sheet, cords, reduced,
+                             timeout_s=timeout_s)
+    job = jobs.run_pareto if prepared.request["search"]["objective"] == "pareto" else jobs.run_design
+    return await run_job(pool, job, prepared.problem, cords, reduced, timeout_s=timeout_s)
 
 
 def links(design_id: str, has_design: bool = True) -> dict[str, str]:
@@ -126,6 +128,10 @@ def new_case(request: dict[str, Any], solved: dict[str, Any], catalog: Catalog |
                 "links": links(design_id, outcome.get("design") is not None and solved.get("trajectory") is not None)}
     if catalog is not None:
         response["cord_origins"] = cord_origins(outcome, catalog)
+    if outcome.get("design") is not None:
+        response["links"]["cord"] = f"{API_PREFIX}/{design_id}/cord.svg"
+    if outcome.get("pareto_front"):
+        response["links"]["pareto"] = f"{API_PREFIX}/{design_id}/pareto.svg"
     return DesignCase(id=design_id, created_at=created_at, name=request.get("name"), status=outcome["status"],
                       request=request, response=response, trajectory=solved["trajectory"], created_by=actor)
 
@@ -143,15 +149,24 @@ def store(session: Session, case: DesignCase) -> dict[str, Any]:
     return case.response
 
 
-def list_cases(session: Session, limit: int, offset: int) -> dict[str, Any]:
+def list_cases(session: Session, limit: int, offset: int, batch_id: str | None = None,
+               status: str | None = None) -> dict[str, Any]:
+    """Stored cases newest first; only those of one batch (or sweep) and/or of one status when asked."""
+    conditions = []
+    if batch_id is not None:
+        conditions.append(DesignCase.id.in_(select(BatchItem.design_id).where(BatchItem.batch_id == batch_id)))
+    if status is not None:
+        conditions.append(DesignCase.status == status)
     with read_transaction(session):
-        total = session.scalar(select(func.count()).select_from(DesignCase).where(DesignCase.deleted_at.is_(None)))
-        rows = session.scalars(select(DesignCase.response).where(DesignCase.deleted_at.is_(None))
+        total = session.scalar(select(func.count()).select_from(DesignCase).where(DesignCase.deleted_at.is_(None),
+                                                                                   *conditions))
+        rows = session.scalars(select(DesignCase.response).where(DesignCase.deleted_at.is_(None), *conditions)
                                .order_by(DesignCase.created_at.desc(), DesignCase.id.desc())
                                .limit(limit).offset(offset)).all()
     following = offset + limit
+    filters = "".join(f"&{name}={value}" for name, value in (("batch_id", batch_id), ("status", status)) if value)
     return {"items": list(rows), "total": total, "limit": limit, "offset": offset,
-            "next": f"{API_PREFIX}?limit={limit}&offset={following}" if following < total else None}
+            "next": f"{API_PREFIX}?limit={limit}&offset={following}{filters}" if following < total else None}
 
 
 def get_case(session: Session, design_id: str) -> DesignCase:

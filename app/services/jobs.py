@@ -113,6 +113,28 @@ def run_sheet_design(problem, sheet, cords: Sequence[Cord] = (),
     }
 
 
+def run_pareto(problem, cords: Sequence[Cord] = (), hysteresis_reduced: frozenset[str] = frozenset()) -> dict[str, Any]:
+    """The Pareto front; its gentlest design is the answer's design. Without any, the single-objective search
+    answers, so that the diagnosis says why nothing works."""
+    from app.services import pareto_results
+    from solver.sizing.pareto import pareto_front
+
+    front = pareto_front(problem)
+    if front.status == "time_limit":
+        return {"outcome": pareto_results.outcome(front), "trajectory": None}
+    if not front.points:
+        solved = run_design(problem, cords, hysteresis_reduced)
+        solved["outcome"].update(objective="pareto", pareto_front=[])
+        return solved
+    outcome = pareto_results.outcome(front)
+    best = front.points[0].candidate
+    from solver.field import FieldDesign
+
+    outcome.update(design_checks(FieldDesign.from_sizing(problem, best.design)))
+    outcome.update(cord_data_checks(problem, outcome, cords or problem.cords, hysteresis_reduced))
+    return {"outcome": outcome, "trajectory": results.trajectory(best.performance)}
+
+
 # -- field tools ---------------------------------------------------------------------------
 def design_checks(design) -> dict[str, Any]:
     """The engine-out check and the sensitivities every solved design reports (None where one fails)."""
@@ -147,14 +169,18 @@ def _chart(design, uav_masses_kg: Sequence[float], temperatures_c: Sequence[floa
 def run_setting_chart(design, uav_masses_kg: Sequence[float],
                       temperatures_c: Sequence[float | None]) -> dict[str, Any]:
     """The chart as JSON and CSV (cheap: ~10 simulations a cell)."""
+    from app.services.setting_chart_export import chart_csv
+
     chart = _chart(design, uav_masses_kg, temperatures_c)
-    return {"chart": json_safe(chart.to_dict()), "csv": chart.to_csv()}
+    return {"chart": json_safe(chart.to_dict()), "csv": chart_csv(chart)}
 
 
 def run_setting_chart_svg(design, uav_masses_kg: Sequence[float], temperatures_c: Sequence[float | None],
                           title: str | None = None) -> dict[str, Any]:
     """The printable chart (matplotlib, a few tenths of a second: asked for separately)."""
-    return {"svg": _chart(design, uav_masses_kg, temperatures_c).to_svg(title)}
+    from app.services.setting_chart_export import chart_svg
+
+    return {"svg": chart_svg(_chart(design, uav_masses_kg, temperatures_c), title)}
 
 
 def run_robust(problem) -> dict[str, Any]:
@@ -213,7 +239,9 @@ def _warm_field_tools(cord: Cord) -> None:
     design = FieldDesign(paper_launch().vehicle, Rail(5.0, 0.175, 14.5, 1.0), cord, count=5, cord_length_m=9.0,
                          stall_speed_m_s=18.7, roller_displacement_m=0.65)
     sensitivities(design)
-    setting_chart(design, [65.0]).to_svg()
+    from app.services.setting_chart_export import chart_svg
+
+    chart_svg(setting_chart(design, [65.0]))
 
 
 def process_id() -> int:
