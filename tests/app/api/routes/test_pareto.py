@@ -15,7 +15,8 @@ def pareto_case(client):
     from app.schemas.examples import DESIGN_EXAMPLE
 
     body = {**DESIGN_EXAMPLE, "name": "paper rail, pareto",
-            "search": {"cord_ids": ["sandow-18", "mil-c-5651-1-2in-derived"], "max_cords": 12, "objective": "pareto"}}
+            "search": {"cord_ids": ["sandow-18", "mil-c-5651-1-2in-derived"], "max_cords": 12, "objective": "pareto",
+                       "allow_estimated_cords": True}}
     response = client.post(URL, json=body)
     assert response.status_code == 201, response.text
     return response.json()

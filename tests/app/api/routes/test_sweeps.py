@@ -149,7 +149,7 @@ def base_design() -> dict:
     ({"path": "uav.mass_kg", "start": 40, "stop": 50}, "axes.0.step", "missing"),
     ({"path": "uav.mass_kg", "values": [1.0], "start": 40, "stop": 50, "step": 1}, "axes.0.values", "not both"),
     ({"path": "uav.mass_kg", "start": 1, "stop": 20000, "step": 1}, "axes.0.step", "more than the 10000"),
-    ({"path": "uav.mass_kg", "values": [-5.0]}, "axes.0.values", "greater than 0"),
+    ({"path": "uav.mass_kg", "values": [-5.0]}, "axes.0.values", "greater than or equal to 0.001"),
 ])
 def test_bad_axis_is_a_422_naming_it(client, axis, field, words):
     response = client.post(URL, json={"base": base_design(), "axes": [axis]})
