@@ -17,7 +17,7 @@ from starlette.concurrency import run_in_threadpool
 
 from app.api.router import api_router
 from app.api.routes import health
-from app.core import migrate
+from app.core import migrate, openapi
 from app.core.body_limit import BodySizeLimit
 from app.core.config import Settings
 from app.core.db import create_db_engine, session_factory
@@ -25,6 +25,7 @@ from app.core.errors import install_problem_handlers
 from app.services.cords import base_catalog
 from app.services.dispatcher import BatchDispatcher
 from app.services.solver_pool import SolverPool
+from app.web import docs
 from app.web.routes import router as web_router
 from solver.config import G
 
@@ -73,14 +74,17 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             engine.dispose()
 
     app = FastAPI(title="Bungee catapult sizing service", version=API_VERSION, description=description(settings),
-                  lifespan=lifespan)
+                  lifespan=lifespan, generate_unique_id_function=openapi.operation_id,
+                  docs_url=None, redoc_url=None)
     app.add_middleware(BodySizeLimit, max_body_bytes=settings.max_body_bytes)
     app.state.settings = settings
     app.state.engine = engine
     app.state.sessions = session_factory(engine)
     app.state.base_catalog = base_catalog(settings.user_cords)
     install_problem_handlers(app)
+    openapi.install(app)
     app.include_router(health.router)
     app.include_router(api_router)
     app.include_router(web_router)
+    docs.install(app)
     return app

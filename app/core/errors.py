@@ -111,6 +111,10 @@ def _error_entry(error: dict[str, Any]) -> dict[str, Any]:
         "reason": error.get("msg", "invalid"),
         "type": error.get("type", "value_error"),
     }
+    if getattr(error.get("input"), "explicit_null", False):
+        entry.update(reason="null is not accepted here: leave the member out for its default", type="null_not_allowed",
+                     input=None)
+        return entry
     limits = {k: json_safe(v) for k, v in context.items() if k in _LIMIT_KEYS}
     if limits:
         entry["limit"] = limits

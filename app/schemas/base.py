@@ -6,7 +6,9 @@ import types
 from datetime import datetime
 from typing import Annotated, Any, Union, get_args, get_origin
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, model_validator
+from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, GetJsonSchemaHandler,
+                      SerializerFunctionWrapHandler, ValidationInfo, model_serializer, model_validator)
+from pydantic_core import CoreSchema
 
 
 def _scalar_types(annotation: Any) -> set[Any]:
@@ -30,6 +32,80 @@ def _wrong_json_type(value: Any, admitted: set[Any]) -> bool:
     return False
 
 
+def _omissible(field: Any) -> bool:
+    """A field that may be left out, defaulting to ``None``: absent means omitted, never ``null``."""
+    annotation = field.annotation
+    if get_origin(annotation) is Annotated:
+        annotation = get_args(annotation)[0]
+    optional = get_origin(annotation) in (Union, types.UnionType) and type(None) in get_args(annotation)
+    return optional and not field.is_required() and field.default is None
+
+
+class OmittedWhenAbsent(BaseModel):
+    """A document whose optional members are left out when they have no value, never sent as ``null``.
+
+    The schema says so (such a member is optional and not nullable), the
+    serializer leaves them out, and input refuses an explicit ``null`` for
+    them (omit the member instead), so what the schema says, the service
+    sends and accepts. A generated client then reads them as "unset or a
+    value" rather than "unset, null or a value".
+    """
+
+    @model_serializer(mode="wrap")
+    def _leave_out_absent(self, handler: SerializerFunctionWrapHandler):  # no return type: the fields' schema
+        data = handler(self)
+        if isinstance(data, dict):
+            for name, field in type(self).model_fields.items():
+                key = field.serialization_alias or name
+                if key in data and data[key] is None and _omissible(field):
+                    del data[key]
+        return data
+
+    @classmethod
+    def __get_pydantic_json_schema__(cls, core_schema: CoreSchema, handler: GetJsonSchemaHandler) -> dict[str, Any]:
+        schema = handler(core_schema)
+        target = handler.resolve_ref_schema(schema)
+        for name, prop in target.get("properties", {}).items():
+            field = cls.model_fields.get(name)
+            if field is None or not _omissible(field) or "anyOf" not in prop:
+                continue
+            values = [option for option in prop.pop("anyOf") if option != {"type": "null"}]
+            if len(values) == 1:
+                prop.update(values[0])
+            else:
+                prop["anyOf"] = values
+            if "default" in prop and prop["default"] is None:
+                del prop["default"]
+        if "required" in target:    # serialization mode may list every defaulted member; these may be absent
+            target["required"] = [name for name in target["required"]
+                                  if not (name in cls.model_fields and _omissible(cls.model_fields[name]))]
+            if not target["required"]:
+                del target["required"]
+        return schema
+
+
+def _without_nulls(value: Any) -> Any:
+    """A stored request with its ``null`` members dropped (stored before they were left out)."""
+    if isinstance(value, dict):
+        return {key: _without_nulls(item) for key, item in value.items() if item is not None}
+    if isinstance(value, list):
+        return [_without_nulls(item) for item in value]
+    return value
+
+
+#: A stored request, read back as the request model (``null`` members, as older cases stored them, dropped).
+StoredRequest = BeforeValidator(_without_nulls)
+
+
+class _ExplicitNull:
+    """``null`` for a member that is omitted when absent: refused by the field's own validator, at its location."""
+
+    explicit_null = True            # app.core.errors words the refusal
+
+    def __repr__(self) -> str:
+        return "null"
+
+
 class _WrongJsonType:
     """A value of the wrong JSON type, wrapped so that the field's own validator refuses it, at its location."""
 
@@ -40,8 +116,10 @@ class _WrongJsonType:
         return repr(self.value)
 
 
-class RequestModel(BaseModel):
+class RequestModel(OmittedWhenAbsent):
     """Input: unknown fields are errors (a typo must not silently fall back to a default).
+
+    An optional member is omitted, not ``null`` (:class:`OmittedWhenAbsent`).
 
     JSON types are taken as the schema declares them: a boolean is ``true`` or
     ``false`` (not ``0``, ``1`` or ``"yes"``) and a number is neither a string
@@ -61,7 +139,9 @@ class RequestModel(BaseModel):
             if field is None:
                 continue
             admitted = _scalar_types(field.annotation)
-            if _wrong_json_type(value, admitted):
+            if value is None and _omissible(field):
+                checked[name] = _ExplicitNull()
+            elif _wrong_json_type(value, admitted):
                 checked[name] = _WrongJsonType(value)
             elif isinstance(value, list):
                 inner = {t for kind, t in (a for a in admitted if isinstance(a, tuple))}
@@ -70,9 +150,14 @@ class RequestModel(BaseModel):
 
 
 class ResponseModel(BaseModel):
-    """Output: documents what the service answers."""
+    """Output: documents what the service answers.
 
-    model_config = ConfigDict(extra="allow")
+    Every member is always sent (a defaulted one too), so the schema lists
+    them all as required; ``null`` only where the type says a value can be
+    absent.
+    """
+
+    model_config = ConfigDict(extra="allow", json_schema_serialization_defaults_required=True)
 
 
 def quantity(default: Any = ..., *, description: str, unit: str | None = None, **constraints: Any) -> Any:

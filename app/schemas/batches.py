@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Literal
 
 from pydantic import ConfigDict, Field
 
 from app.schemas.base import RequestModel, ResponseModel, StoredResource
 from app.schemas.designs import DesignRequest, DesignStatus
 from app.schemas.examples import DESIGN_EXAMPLE
+from app.schemas.problem import ProblemDocument
 
 BatchStatus = Literal["queued", "running", "succeeded", "failed", "partial"]
 ItemStatus = Literal["queued", "running", "succeeded", "failed"]
@@ -34,7 +35,7 @@ class BatchItem(ResponseModel):
     design_id: str | None = Field(description="The stored design case once succeeded (an infeasible design "
                                               "is a success: it is an answer)")
     design_status: DesignStatus | None
-    error: dict[str, Any] | None = Field(description="Problem document when the case failed")
+    error: ProblemDocument | None = Field(description="Problem document when the case failed")
     attempts: int
 
 

@@ -6,7 +6,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import ConfigDict, Field, ValidationInfo, field_validator
 
-from app.schemas.base import RequestModel, ResponseModel, StoredResource, above_field, quantity
+from app.schemas.base import RequestModel, ResponseModel, StoredRequest, StoredResource, above_field, quantity
 from app.schemas.examples import DESIGN_EXAMPLE
 from app.schemas.field import EngineOutCheck, SensitivityReport
 from app.schemas.inputs import CORD_ID_PATTERN, Cradle, DesignUav, Environment, RailGeometry
@@ -135,7 +135,8 @@ class DesignResponse(StoredResource):
                                              "see diagnosis); time_limit (stopped before any design was found)")
     success: bool = Field(description="A design meeting every requirement was found")
     message: str
-    request: dict[str, Any] = Field(description="The request as understood, defaults filled")
+    request: Annotated[DesignRequest, StoredRequest] = Field(
+        description="The request as understood, defaults filled (POST it again to repeat the case)")
     required_speed_m_s: float = quantity(description="(1 + speed_margin) × stall speed", unit="m/s")
     objective: str
     objective_value: float | None

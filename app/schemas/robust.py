@@ -6,8 +6,8 @@ from typing import Annotated, Any, Literal
 
 from pydantic import ConfigDict, Field, model_validator
 
-from app.schemas.base import RequestModel, ResponseModel, StoredResource, quantity
-from app.schemas.designs import DesignRequest, DesignStatus, SolverStats
+from app.schemas.base import RequestModel, ResponseModel, StoredRequest, StoredResource, quantity
+from app.schemas.designs import ConstraintMargin, DesignRequest, DesignStatus, SolverStats
 from app.schemas.examples import DESIGN_EXAMPLE
 from app.schemas.field import EngineOutCheck
 from solver.field.robust import MAX_SCENARIOS
@@ -73,7 +73,7 @@ class ScenarioSetting(ResponseModel):
     end_elongation: float = quantity(description="Cord strain at the rail end", unit="-")
     max_cord_force_n: float = quantity(description="Peak force of one cord", unit="N")
     stored_energy_j: float = quantity(description="Work the cords release over the stroke", unit="J")
-    margins: list[dict[str, Any]] = Field(description="Every requirement, positive when met")
+    margins: list[ConstraintMargin] = Field(description="Every requirement, positive when met")
     warnings: list[str]
 
 
@@ -123,7 +123,8 @@ class RobustDesignResponse(StoredResource):
     status: DesignStatus
     success: bool
     message: str
-    request: dict[str, Any] = Field(description="The request as understood, defaults filled")
+    request: Annotated[RobustDesignRequest, StoredRequest] = Field(
+        description="The request as understood, defaults filled (POST it again to repeat the case)")
     scenarios: list[Scenario]
     best: RobustChoice | None
     alternatives: list[RobustChoice]

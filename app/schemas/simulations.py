@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Annotated, Literal
 
 from pydantic import ConfigDict, Field
 
-from app.schemas.base import RequestModel, StoredResource, quantity
+from app.schemas.base import RequestModel, StoredRequest, StoredResource, quantity
 from app.schemas.examples import SIMULATION_EXAMPLE
 from app.schemas.inputs import CordChoice, Cradle, Environment, RailGeometry, Uav
 from app.schemas.performance import Performance
@@ -40,7 +40,8 @@ class SimulationRequest(RequestModel):
 
 class SimulationResponse(StoredResource):
     kind: Literal["simulation"] = "simulation"
-    request: dict[str, Any] = Field(description="The request as understood, defaults filled")
+    request: Annotated[SimulationRequest, StoredRequest] = Field(
+        description="The request as understood, defaults filled (POST it again to repeat the case)")
     cord_id: str = Field(description="The catalogue id of the cord, or 'inline'")
     performance: Performance
     warnings: list[str] = Field(description="The performance warnings and anything the service adds "

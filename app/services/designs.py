@@ -120,6 +120,13 @@ def delete_case(session: Session, design_id: str) -> None:
         session.delete(case)
 
 
+def plot_title(case: DesignCase) -> str:
+    """The trajectory plot's title: the case's name and its best design."""
+    design = case.response["design"]
+    return f"{case.name or 'design ' + case.id[:8]}: {design['count']} × {design['cord_id']}, " \
+           f"b = {design['cord_length_m']:.2f} m"
+
+
 def trajectory_of(case: DesignCase) -> dict[str, Any]:
     """The best design's time histories with the lines the plot draws."""
     if case.trajectory is None:

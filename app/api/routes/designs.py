@@ -3,10 +3,10 @@ from __future__ import annotations
 from typing import Any, Literal
 
 from fastapi import APIRouter, Query, Response
-from fastapi.responses import PlainTextResponse
 from starlette.concurrency import run_in_threadpool
 
 from app.api.deps import BaseCatalogDep, PoolDep, SessionDep, SettingsDep
+from app.core.openapi import CSV_MEDIA_TYPE, SVG_MEDIA_TYPE, CSVResponse, text_response
 from app.core.strict_json import StrictJSONRoute
 from app.schemas.designs import DesignPage, DesignRequest, DesignResponse, Trajectory
 from app.schemas.problem import problem_responses
@@ -47,25 +47,34 @@ def delete_design(design_id: str, session: SessionDep) -> Response:
     return Response(status_code=204)
 
 
+def _trajectory_csv(design_id: str, session) -> CSVResponse:
+    trajectory = designs.trajectory_of(designs.get_case(session, design_id))
+    return CSVResponse(exports.trajectory_csv(trajectory), headers={
+        "Content-Disposition": f'attachment; filename="design-{design_id}-trajectory.csv"'})
+
+
 @router.get("/{design_id}/trajectory", response_model=Trajectory, responses={
-    **problem_responses(404), 200: {"content": {"text/csv": {}}, "description": "JSON, or CSV with ?format=csv"}},
-    summary="Time histories of the best design")
+    **problem_responses(404), 200: text_response(CSV_MEDIA_TYPE, "JSON, or CSV with ?format=csv")},
+    summary="Time histories of the best design",
+    description="A generated client reads this operation as JSON; for the CSV it calls get_trajectory_csv.")
 def get_trajectory(design_id: str, session: SessionDep,
                    format: Literal["json", "csv"] = Query("json", description="json or csv")) -> Any:
-    trajectory = designs.trajectory_of(designs.get_case(session, design_id))
     if format == "csv":
-        return PlainTextResponse(exports.trajectory_csv(trajectory), media_type="text/csv", headers={
-            "Content-Disposition": f'attachment; filename="design-{design_id}-trajectory.csv"'})
-    return trajectory
+        return _trajectory_csv(design_id, session)
+    return designs.trajectory_of(designs.get_case(session, design_id))
+
+
+@router.get("/{design_id}/trajectory.csv", response_class=CSVResponse, responses={
+    **problem_responses(404), 200: text_response(CSV_MEDIA_TYPE, "One row per time step, units in the header")},
+    summary="Time histories of the best design as CSV (the same as trajectory?format=csv)")
+def get_trajectory_csv(design_id: str, session: SessionDep) -> CSVResponse:
+    return _trajectory_csv(design_id, session)
 
 
 @router.get("/{design_id}/plot.svg", response_class=Response, responses={
-    **problem_responses(404), 200: {"content": {"image/svg+xml": {}}, "description": "SVG"}},
+    **problem_responses(404), 200: text_response(SVG_MEDIA_TYPE, "SVG")},
     summary="Speed and acceleration against time, with the required speed and the acceleration limit")
 def get_plot(design_id: str, session: SessionDep) -> Response:
     case = designs.get_case(session, design_id)
-    trajectory = designs.trajectory_of(case)
-    design = case.response["design"]
-    title = f"{case.name or 'design ' + case.id[:8]}: {design['count']} × {design['cord_id']}, " \
-            f"b = {design['cord_length_m']:.2f} m"
-    return Response(exports.trajectory_svg(trajectory, title), media_type="image/svg+xml")
+    return Response(exports.trajectory_svg(designs.trajectory_of(case), designs.plot_title(case)),
+                    media_type=SVG_MEDIA_TYPE)

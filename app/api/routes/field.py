@@ -6,12 +6,12 @@ from typing import Annotated, Any, Literal
 from urllib.parse import urlencode
 
 from fastapi import APIRouter, Depends, Query, Request, Response
-from fastapi.responses import PlainTextResponse
 from pydantic import Field
 from starlette.concurrency import run_in_threadpool
 
 from app.api.deps import BaseCatalogDep, PoolDep, SessionDep, SettingsDep
 from app.core.errors import PROBLEM_MEDIA_TYPE
+from app.core.openapi import CSV_MEDIA_TYPE, SVG_MEDIA_TYPE, CSVResponse, text_response
 from app.core.strict_json import StrictJSONRoute
 from app.models import DesignCase
 from app.schemas.field import EngineOutCheck, SensitivityReport, SettingChart
@@ -112,7 +112,7 @@ def get_robust_design(robust_id: str, session: SessionDep) -> dict[str, Any]:
 
 
 @router.get("/{design_id}/setting-chart", response_model=SettingChart, responses={
-    **TOOL_RESPONSES, 200: {"content": {"text/csv": {}}, "description": "JSON, or CSV with ?format=csv"}},
+    **TOOL_RESPONSES, 200: text_response(CSV_MEDIA_TYPE, "JSON, or CSV with ?format=csv")},
     summary="Rear-roller setting for each UAV mass × temperature (the design's cords fixed)",
     description="For each mass and temperature: the gentlest roller setting reaching the required speed, with "
                 "the exit speed, peak g and elongations it gives, or the limit (window, acceleration, roller "
@@ -124,21 +124,35 @@ async def get_setting_chart(design_id: str, request: Request, query: ChartQuery,
     case, stored = await _chart(design_id, query, session, base, pool, settings.solver_deadline_s,
                                 "setting_chart", jobs.run_setting_chart)
     if format == "csv":
-        return PlainTextResponse(stored["csv"], media_type="text/csv", headers={
-            "Content-Disposition": f'attachment; filename="design-{design_id}-setting-chart.csv"'})
+        return _chart_csv(design_id, stored)
     link_query = urlencode([(k, v) for k, v in request.query_params.multi_items() if k != "format"])
     return field.chart_document(case, stored["chart"], link_query)
 
 
+def _chart_csv(design_id: str, stored: dict[str, Any]) -> CSVResponse:
+    return CSVResponse(stored["csv"], headers={
+        "Content-Disposition": f'attachment; filename="design-{design_id}-setting-chart.csv"'})
+
+
+@router.get("/{design_id}/setting-chart.csv", response_class=CSVResponse, responses={
+    **TOOL_RESPONSES, 200: text_response(CSV_MEDIA_TYPE, "One row per mass × temperature, units in the header")},
+    summary="The setting chart as CSV (the same as setting-chart?format=csv)")
+async def get_setting_chart_csv(design_id: str, query: ChartQuery, session: SessionDep, base: BaseCatalogDep,
+                                pool: PoolDep, settings: SettingsDep) -> CSVResponse:
+    _, stored = await _chart(design_id, query, session, base, pool, settings.solver_deadline_s,
+                             "setting_chart", jobs.run_setting_chart)
+    return _chart_csv(design_id, stored)
+
+
 @router.get("/{design_id}/setting-chart.svg", response_class=Response, responses={
-    **TOOL_RESPONSES, 200: {"content": {"image/svg+xml": {}}, "description": "SVG"}},
+    **TOOL_RESPONSES, 200: text_response(SVG_MEDIA_TYPE, "SVG")},
     summary="The setting chart to print: roller setting against mass, a line per temperature, impossible "
             "cases shaded", description="A5 landscape; the same query parameters as the JSON chart.")
 async def get_setting_chart_svg(design_id: str, query: ChartQuery, session: SessionDep, base: BaseCatalogDep,
                                 pool: PoolDep, settings: SettingsDep) -> Response:
     _, stored = await _chart(design_id, query, session, base, pool, settings.solver_deadline_s,
                              "setting_chart_svg", jobs.run_setting_chart_svg)
-    return Response(stored["svg"], media_type="image/svg+xml")
+    return Response(stored["svg"], media_type=SVG_MEDIA_TYPE)
 
 
 def _add_point_tool(path: str, kind: str, job, response_model, summary: str, description: str) -> None:

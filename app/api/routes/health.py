@@ -24,7 +24,7 @@ def _database_ok(session: Session) -> bool:
 
 @router.get("/health", summary="Ready when the database answers and the solver workers are warm",
             responses={503: {"description": "Starting (solver warming up) or the database is unreachable"}})
-async def health(session: SessionDep, pool: PoolDep) -> JSONResponse:
+async def get_health(session: SessionDep, pool: PoolDep) -> JSONResponse:
     database_ok = await run_in_threadpool(_database_ok, session)
     ready = database_ok and pool.ready
     body = {"status": "ok" if ready else ("starting" if database_ok else "unavailable"),

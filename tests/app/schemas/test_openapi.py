@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterator
 from typing import Any
 
@@ -71,3 +72,51 @@ def test_paper_case_is_the_example(components):
     assert example["configuration"]["cord"] == {"kind": "linear", "force_at_zero_n": 330,
                                                 "force_per_unit_strain_n": 979.2}
     assert example["rail"]["elevation_deg"] == pytest.approx(10.0268)
+
+
+def test_operation_ids_are_the_route_names(client):
+    """operationId = the route function's name: readable, unique, stable for generated clients."""
+    paths = client.get("/openapi.json").json()["paths"]
+    ids = [operation["operationId"] for operations in paths.values() for operation in operations.values()]
+    assert len(ids) == len(set(ids))
+    assert all(re.fullmatch(r"(get|list|create|add|delete|update|cancel)_[a-z0-9_]+", i) for i in ids), ids
+    assert paths["/api/v1/designs"]["post"]["operationId"] == "create_design"
+    assert paths["/api/v1/designs/{design_id}/trajectory"]["get"]["operationId"] == "get_trajectory"
+
+
+def test_text_bodies_are_declared_as_strings(client):
+    paths = client.get("/openapi.json").json()["paths"]
+    for path, media in (("/api/v1/designs/{design_id}/plot.svg", "image/svg+xml"),
+                        ("/api/v1/designs/{design_id}/trajectory.csv", "text/csv"),
+                        ("/api/v1/designs/{design_id}/trajectory", "text/csv"),
+                        ("/api/v1/designs/{design_id}/setting-chart.csv", "text/csv")):
+        assert paths[path]["get"]["responses"]["200"]["content"][media]["schema"] == {"type": "string"}, path
+
+
+def test_null_only_where_a_value_can_be_absent(components):
+    """Request members that may be left out are optional, not nullable; response members are always sent."""
+    for model in sorted(reachable(components, REQUEST_SCHEMAS)):
+        for name, prop in components[model].get("properties", {}).items():
+            assert {"type": "null"} not in prop.get("anyOf", []), f"{model}.{name}"
+    for model in ("DesignResponse", "BatchResponse", "SimulationResponse", "Trajectory"):
+        schema = components[model]
+        assert set(schema["required"]) == set(schema["properties"]), model
+    problem = components["ProblemDocument"]
+    assert set(problem["required"]) == {"type", "title", "status", "detail"}
+    assert "anyOf" not in problem["properties"]["details"]
+
+
+def test_stored_request_error_and_details_are_typed(components):
+    assert components["DesignResponse"]["properties"]["request"]["$ref"].endswith("/DesignRequest")
+    assert components["SimulationResponse"]["properties"]["request"]["$ref"].endswith("/SimulationRequest")
+    error = components["BatchItem"]["properties"]["error"]["anyOf"]
+    assert {"$ref": "#/components/schemas/ProblemDocument"} in error
+    assert components["ProblemDocument"]["properties"]["details"]["$ref"].endswith("/LaunchDetails")
+
+
+def test_explicit_null_for_an_optional_member_is_refused(client, design_body):
+    design_body["search"]["cord_length_m"] = None
+    response = client.post("/api/v1/designs", json=design_body)
+    assert response.status_code == 422
+    (error,) = response.json()["errors"]
+    assert error["field"] == "search.cord_length_m" and error["type"] == "null_not_allowed"

@@ -86,7 +86,8 @@ def test_new_design_reports_engine_out(client, paper):
 
 
 def test_engine_out_below_stall_where_the_speed_needs_the_thrust(client):
-    body = paper_body(cord_length_m=None)
+    body = paper_body()
+    del body["search"]["cord_length_m"]                 # the length left free
     body["uav"]["thrust"]["thrust_n"] = 1000
     body["requirements"]["speed_margin"] = 0.0
     design = created(client, body)

@@ -71,7 +71,7 @@ def test_degrees_at_the_api(client, simulation_body):
 
 
 def test_cords_that_cannot_start_the_cradle_are_a_422_saying_by_how_much(client, simulation_body):
-    simulation_body["uav"]["thrust"] = None
+    del simulation_body["uav"]["thrust"]
     simulation_body["configuration"]["cord"] = {"kind": "linear", "force_at_zero_n": 5,
                                                 "force_per_unit_strain_n": 10}
     document = assert_problem(client.post(URL, json=simulation_body), 422)
@@ -88,7 +88,7 @@ def test_elongation_past_the_limit_is_a_422(client, simulation_body):
 
 
 def test_cradle_stopping_on_the_rail_is_a_422(client, simulation_body):
-    simulation_body["uav"]["thrust"] = None
+    del simulation_body["uav"]["thrust"]
     simulation_body["configuration"].update(
         cord={"kind": "linear", "force_at_zero_n": 0, "force_per_unit_strain_n": 900}, count=1)
     simulation_body["rail"].update(cord_path_length_m=13.0, elevation_deg=30)
