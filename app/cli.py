@@ -1,4 +1,4 @@
-"""``catapult``: the service's work from the command line, with no server running.
+"""catapult: the service's work from the command line, with no server running.
 
     catapult size request.json        size a catapult; writes request.design.json, .trajectory.csv, .plot.svg
     catapult simulate request.json    analyse one configuration; writes request.simulation.json, .trajectory.csv

@@ -15,12 +15,20 @@ from app.core.db import WRITE_OPTIONS, create_db_engine, is_sqlite
 log = logging.getLogger(__name__)
 
 
+def script_location() -> Path:
+    """The migrations: the checkout's ``migrations/``, or the copy an installed package ships (app.migrations)."""
+    checkout = checkout_root() / "migrations"
+    if (checkout / "env.py").is_file():
+        return checkout
+    return Path(__file__).resolve().parents[1] / "migrations"        # app/migrations in the wheel
+
+
 def alembic_config() -> Config:
-    """The checkout's alembic.ini (or, installed elsewhere, ./alembic.ini and ./migrations)."""
-    root = checkout_root()
-    ini = root / "alembic.ini"
+    """The checkout's alembic.ini where there is one; installed, the same settings without a file."""
+    ini = checkout_root() / "alembic.ini"
     config = Config(str(ini)) if ini.is_file() else Config()
-    config.set_main_option("script_location", str(Path(root) / "migrations"))
+    config.set_main_option("script_location", str(script_location()))
+    config.set_main_option("path_separator", "os")
     config.attributes["configure_logging"] = False
     return config
 

@@ -68,6 +68,17 @@ def wait_healthy(base_url: str, process: subprocess.Popen, log: Path, timeout_s:
     raise TimeoutError(f"server at {base_url} not healthy within {timeout_s} s")
 
 
+def stop_server(process: subprocess.Popen) -> None:
+    """SIGINT (a graceful stop), SIGKILL after 30 s; nothing if it has exited already."""
+    if process.poll() is None:
+        process.send_signal(signal.SIGINT)
+        try:
+            process.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+
+
 @contextmanager
 def live_server(database_url: str, log: Path, workers: int = 2,
                 **env: str) -> Iterator[tuple[str, subprocess.Popen]]:
@@ -85,11 +96,5 @@ def live_server(database_url: str, log: Path, workers: int = 2,
         wait_healthy(base_url, process, log)
         yield base_url, process
     finally:
-        if process.poll() is None:
-            process.send_signal(signal.SIGINT)
-            try:
-                process.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                process.kill()
-                process.wait()
+        stop_server(process)
         output.close()

@@ -29,6 +29,7 @@ CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic"
 ARTIFACTS = Path(os.environ.get("CATAPULT_ARTIFACTS_DIR", ROOT / "var" / "artifacts"))
 REQUIRED_SPEED_M_S = 1.15 * 18.7            # the paper's requirement: 15 % above the 18.7 m/s stall speed
 REPORT_PATH = re.compile(r"/designs/[0-9a-f-]{36}$")
+REDOC_CREDIT_LOGO = "https://cdn.redoc.ly/redoc/logo-mini.svg"
 
 
 def _require_browser() -> None:
@@ -137,3 +138,39 @@ def test_list_form_report_in_chromium(server, page):
 
     page.goto("/")
     assert page.locator("table.cases tbody tr").first.get_attribute("data-design-id") == design_id
+
+
+def test_api_docs_render_with_the_network_cut_off(server, page):
+    """/docs (Swagger UI) and /redoc load every asset from the service: anything not on loopback is refused."""
+    from urllib.parse import urlsplit
+
+    refused: list[str] = []
+
+    def loopback_only(route) -> None:
+        if urlsplit(route.request.url).hostname in ("127.0.0.1", "localhost", "::1"):
+            route.continue_()
+        else:
+            refused.append(route.request.url)
+            route.abort("internetdisconnected")
+
+    context = page.context.browser.new_context(base_url=server, viewport={"width": 1280, "height": 900})
+    context.set_default_timeout(30_000)
+    try:
+        context.route("**/*", loopback_only)
+        docs = context.new_page()
+        docs.goto("/docs")
+        docs.locator(".swagger-ui .info .title").wait_for()
+        assert "Bungee catapult sizing service" in docs.locator(".swagger-ui .info .title").inner_text()
+        operation = docs.locator("#operations-designs-create_design")
+        operation.wait_for()
+        assert "/api/v1/designs" in operation.inner_text()
+        docs.screenshot(path=ARTIFACTS / "docs-offline.png")
+
+        docs.goto("/redoc")
+        docs.get_by_role("heading", name=re.compile("Bungee catapult sizing service")).first.wait_for()
+        assert docs.get_by_text("Size a catapult (stored; Location names the case)").count() > 0
+        docs.screenshot(path=ARTIFACTS / "redoc-offline.png")
+    finally:
+        context.close()
+    # Redoc's sidebar credit line always asks for its maker's logo; offline the image hides itself (onError)
+    assert [url for url in refused if url != REDOC_CREDIT_LOGO] == [], f"the docs asked the internet for {refused}"
