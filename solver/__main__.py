@@ -28,7 +28,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     for name, default in PAPER.items():
         parser.add_argument(f"--{name.replace('_', '-')}", type=float, default=default, help=f"default {default:g}")
     parser.add_argument("--cord", action="append", help="catalogue cord id, repeatable (default sandow-18)")
-    parser.add_argument("--objective", choices=[o.value for o in Objective], default=Objective.MIN_PEAK_ACCELERATION.value)
+    parser.add_argument("--objective", choices=[o.value for o in Objective],
+                        default=Objective.MIN_PEAK_ACCELERATION.value)
     return parser.parse_args(argv)
 
 

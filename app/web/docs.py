@@ -45,6 +45,7 @@ def install(app: FastAPI, docs_url: str = "/docs", redoc_url: str = "/redoc") ->
 
     @app.get(redoc_url, include_in_schema=False)
     async def redoc(request: Request) -> HTMLResponse:
-        return get_redoc_html(openapi_url=url(request, app.openapi_url or "/openapi.json"), title=f"{app.title} - ReDoc",
+        return get_redoc_html(openapi_url=url(request, app.openapi_url or "/openapi.json"),
+                              title=f"{app.title} - ReDoc",
                               redoc_js_url=url(request, f"{ASSETS_URL}/redoc.standalone.js"),
                               redoc_favicon_url=url(request, f"{ASSETS_URL}/favicon.png"), with_google_fonts=False)

@@ -31,7 +31,8 @@ def paper_case(stall_speed_m_s: float = STALL_SPEED_M_S) -> DesignRequest:
     """The paper's rail (65 kg UAV, 5 kg cradle, 250 N, μ 0.1, 5 m stroke at 15°, 14.5 m path), Ø18 cords."""
     return DesignRequest(
         name=f"paper rail, stall {stall_speed_m_s} m/s",
-        uav=DesignUav(mass_kg=65, stall_speed_m_s=stall_speed_m_s, thrust=ConstantThrust(kind="constant", thrust_n=250)),
+        uav=DesignUav(mass_kg=65, stall_speed_m_s=stall_speed_m_s,
+                      thrust=ConstantThrust(kind="constant", thrust_n=250)),
         cradle=Cradle(mass_kg=5, friction_coefficient=0.1),
         rail=RailGeometry(stroke_m=5, elevation_deg=15, cord_path_length_m=14.5, roller_travel_m=1.0),
         search=Search(cord_ids=["sandow-18"], alternatives=1))
