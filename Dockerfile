@@ -13,16 +13,14 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
 
 WORKDIR /srv/catapult
 
-# Dependencies and the packages (app, solver, catalog with its data files).
-COPY pyproject.toml README.md ./
+# Dependencies and the packages (app with the migrations as app.migrations, solver, catalog with its data
+# files): setup.py maps migrations/ into the package, so the installed service needs nothing else.
+COPY pyproject.toml setup.py README.md alembic.ini ./
 COPY app ./app
 COPY solver ./solver
 COPY catalog ./catalog
-RUN pip install .
-
-# The migrations run from here (app.core.migrate finds ./alembic.ini and ./migrations).
-COPY alembic.ini ./
 COPY migrations ./migrations
+RUN pip install .
 
 RUN useradd --system --uid 10001 --no-create-home --home-dir /nonexistent catapult \
     && mkdir -p /data \
