@@ -18,7 +18,7 @@ from starlette.concurrency import run_in_threadpool
 from app.api.access import AccessGate, authorize, document_access
 from app.api.router import api_router
 from app.api.routes import health
-from app.core import auth, migrate
+from app.core import auth, migrate, openapi
 from app.core.body_limit import BodySizeLimit
 from app.core.config import Settings
 from app.core.db import create_db_engine, session_factory
@@ -27,6 +27,7 @@ from app.core.head import HeadAsGet
 from app.services.cords import base_catalog
 from app.services.dispatcher import BatchDispatcher
 from app.services.solver_pool import SolverPool
+from app.web import docs
 from app.web.routes import router as web_router
 from app.web.trade_studies import router as trade_study_pages
 from solver.domain import G
@@ -83,7 +84,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             engine.dispose()
 
     app = FastAPI(title="Bungee catapult sizing service", version=API_VERSION, description=description(settings),
-                  lifespan=lifespan, dependencies=[Depends(authorize)])
+                  lifespan=lifespan, dependencies=[Depends(authorize)],
+                  generate_unique_id_function=openapi.operation_id, docs_url=None, redoc_url=None)
     app.add_middleware(BodySizeLimit, max_body_bytes=settings.max_body_bytes)
     app.add_middleware(HeadAsGet)
     app.state.settings = settings
@@ -93,8 +95,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.base_catalog = base_catalog(settings.user_cords)
     install_problem_handlers(app)
     document_access(app)
+    openapi.install(app)
     app.include_router(health.router)
     app.include_router(api_router)
     app.include_router(web_router)
     app.include_router(trade_study_pages)
+    docs.install(app)
     return app

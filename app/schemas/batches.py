@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Literal
 
 from pydantic import ConfigDict, Field
 
 from app.schemas.base import RequestModel, ResponseModel, StoredResource, quantity
 from app.schemas.designs import DesignRequest, DesignStatus
 from app.schemas.examples import DESIGN_EXAMPLE
+from app.schemas.problem import ProblemDocument
 
 BatchStatus = Literal["queued", "running", "succeeded", "failed", "partial", "cancelled"]
 ItemStatus = Literal["queued", "running", "succeeded", "failed", "cancelled"]
@@ -36,7 +37,7 @@ class BatchItem(ResponseModel):
     design_status: DesignStatus | Literal["deleted"] | None = Field(
         description="The design case's status; deleted: the case was deleted after this item made it (design_id "
                     "names it still, but it is gone from every read)")
-    error: dict[str, Any] | None = Field(description="Problem document when the case failed")
+    error: ProblemDocument | None = Field(description="Problem document when the case failed")
     attempts: int
 
 

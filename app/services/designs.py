@@ -78,15 +78,20 @@ async def run_job(pool: SolverPool, job: Callable[..., Any], *args: Any, timeout
         raise launch_problem(exc.reason, exc.message, exc.details) from None
 
 
-async def solve(pool: SolverPool, prepared: PreparedDesign, timeout_s: float) -> dict[str, Any]:
-    """Run the sizing (the robust sizing with a requirements sheet, or the Pareto search with search.objective
-    pareto) in the pool: ``{"outcome": ..., "trajectory": ...}``."""
+def job_for(prepared: PreparedDesign) -> tuple[Callable[..., dict[str, Any]], tuple[Any, ...]]:
+    """The job that sizes ``prepared``, with its arguments: the robust sizing for a requirements sheet, the Pareto
+    search for search.objective pareto, the sizing otherwise. Each returns ``{"outcome": ..., "trajectory": ...}``."""
     cords, reduced = prepared.cords, prepared.hysteresis_reduced
     if prepared.sheet is not None:
-        return await run_job(pool, jobs.run_sheet_design, prepared.problem, prepared.sheet, cords, reduced,
-                             timeout_s=timeout_s)
+        return jobs.run_sheet_design, (prepared.problem, prepared.sheet, cords, reduced)
     job = jobs.run_pareto if prepared.request["search"]["objective"] == "pareto" else jobs.run_design
-    return await run_job(pool, job, prepared.problem, cords, reduced, timeout_s=timeout_s)
+    return job, (prepared.problem, cords, reduced)
+
+
+async def solve(pool: SolverPool, prepared: PreparedDesign, timeout_s: float) -> dict[str, Any]:
+    """Run the sizing in the pool (:func:`job_for`)."""
+    job, args = job_for(prepared)
+    return await run_job(pool, job, *args, timeout_s=timeout_s)
 
 
 def links(design_id: str, has_design: bool = True) -> dict[str, str]:
@@ -187,6 +192,13 @@ def delete_case(session: Session, design_id: str) -> None:
         # Field results are recomputable derivations, not records: they go with the case.
         session.execute(delete(FieldResult).where(FieldResult.design_id == design_id))
         keys.audit(session, "delete", "design", design_id, name=case.name, status=case.status)
+
+
+def plot_title(case: DesignCase) -> str:
+    """The trajectory plot's title: the case's name and its best design."""
+    design = case.response["design"]
+    return f"{case.name or 'design ' + case.id[:8]}: {design['count']} × {design['cord_id']}, " \
+           f"b = {design['cord_length_m']:.2f} m"
 
 
 def trajectory_of(case: DesignCase) -> dict[str, Any]:

@@ -26,7 +26,7 @@ def _database_ok(session: Session) -> bool:
 
 @router.get("/health", summary="Ready when the database answers and the solver workers are warm",
             responses={503: {"description": "Starting (solver warming up) or the database is unreachable"}})
-async def health(request: Request, session: SessionDep, pool: PoolDep, principal: PrincipalDep) -> JSONResponse:
+async def get_health(request: Request, session: SessionDep, pool: PoolDep, principal: PrincipalDep) -> JSONResponse:
     database_ok = await run_in_threadpool(_database_ok, session)
     ready = database_ok and pool.ready
     solver = pool.describe()
