@@ -151,6 +151,9 @@ def document_access(app: FastAPI) -> None:
         problem = {PROBLEM_MEDIA_TYPE: {"schema": {"$ref": "#/components/schemas/ProblemDocument"}}}
         for path, operations in schema.get("paths", {}).items():
             for method, operation in operations.items():
+                # A server running open needs no key: the key is one way in, "none" ({}) the other.
+                if {} not in operation.setdefault("security", [{"ApiKey": []}]):
+                    operation["security"].append({})
                 needed = required_role(method.upper(), path)
                 if needed is None:
                     continue

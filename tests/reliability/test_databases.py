@@ -49,11 +49,11 @@ def table_names(url: str) -> set[str]:
         engine.dispose()
 
 
-def count_rows(url: str, model) -> int:
+def count_rows(url: str, model, *where) -> int:
     engine = create_db_engine(url)
     try:
         with session_factory(engine)() as session, read_transaction(session):
-            return session.scalar(select(func.count()).select_from(model))
+            return session.scalar(select(func.count()).select_from(model).where(*where))
     finally:
         engine.dispose()
 
@@ -109,7 +109,9 @@ def test_everything_stored_reads_back_after_a_restart(backend, database_url):
         listed = client.get("/api/v1/designs", params={"limit": 10}).json()
         assert [item["id"] for item in listed["items"]] == [own_design.json()["id"], design.json()["id"]]
         assert listed["total"] == 2
-    assert count_rows(database_url, DesignCase) == 2
+    # Deletes are soft: the deleted case's row stays, marked, and only the two live ones are read.
+    assert count_rows(database_url, DesignCase) == 3
+    assert count_rows(database_url, DesignCase, DesignCase.deleted_at.is_(None)) == 2
     assert count_rows(database_url, SimulationRecord) == 1
     assert count_rows(database_url, UserCord) == 1
 
