@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
 from pydantic import ConfigDict, Field
 
@@ -29,19 +29,26 @@ class FieldLimit(ProblemMember):
     pattern: str | None = Field(None, description="The pattern the text must match")
 
 
+#: A solver figure: a number, or its name when it is not finite ("inf", "-inf", "nan").
+Figure = float | Literal["inf", "-inf", "nan"]
+
+
 class LaunchDetails(ProblemMember):
-    """The solver's figures behind a configuration that cannot launch; which are present depends on ``reason``."""
+    """The solver's figures behind a configuration that cannot launch; which are present depends on ``reason``.
+
+    A figure that is not finite (a cord of vanishing length stretches infinitely) is sent as its name.
+    """
 
     field: str | None = Field(None, description="invalid_input: the dotted path of the input at fault")
     value: str | None = Field(None, description="invalid_input: the value given, as text")
-    net_force_n: float | None = Field(None, description="cannot_start: net force on the cradle at release [N]")
-    travel_reached_m: float | None = Field(None, description="stops_on_rail: how far the cradle got [m]")
-    shortfall_m: float | None = Field(None, description="stops_on_rail: how far short of the rail end [m]")
-    start_elongation: float | None = Field(None, description="elongation_out_of_range: strain at release [-]")
-    limit: float | None = Field(None, description="elongation_out_of_range: the cord's strain limit [-]")
-    elongation: float | None = Field(None, description="elongation_out_of_range: the strain outside the data [-]")
-    data_min: float | None = Field(None, description="elongation_out_of_range: least strain of the cord's data [-]")
-    data_max: float | None = Field(None, description="elongation_out_of_range: most strain of the cord's data [-]")
+    net_force_n: Figure | None = Field(None, description="cannot_start: net force on the cradle at release [N]")
+    travel_reached_m: Figure | None = Field(None, description="stops_on_rail: how far the cradle got [m]")
+    shortfall_m: Figure | None = Field(None, description="stops_on_rail: how far short of the rail end [m]")
+    start_elongation: Figure | None = Field(None, description="elongation_out_of_range: strain at release [-]")
+    limit: Figure | None = Field(None, description="elongation_out_of_range: the cord's strain limit [-]")
+    elongation: Figure | None = Field(None, description="elongation_out_of_range: the strain outside the data [-]")
+    data_min: Figure | None = Field(None, description="elongation_out_of_range: least strain of the cord's data [-]")
+    data_max: Figure | None = Field(None, description="elongation_out_of_range: most strain of the cord's data [-]")
 
 
 class FieldError(ProblemMember):

@@ -111,8 +111,9 @@ def main(base_url: str) -> None:
                                     count=1, cord_length_m=8))
     stuck = create_simulation.sync(client=client, body=heavy)
     assert isinstance(stuck, ProblemDocument) and stuck.reason == "cannot_start", stuck
-    assert not isinstance(stuck.details, Unset) and not isinstance(stuck.details.net_force_n, Unset)
-    assert stuck.details.net_force_n < 0
+    assert not isinstance(stuck.details, Unset)
+    net_force_n = stuck.details.net_force_n              # a number, or "inf"/"-inf"/"nan" when not finite
+    assert isinstance(net_force_n, float) and net_force_n < 0, net_force_n
     missing = get_design.sync("no-such-case", client=client)
     assert isinstance(missing, ProblemDocument) and missing.status == 404, missing
     print("typed client: paper case, re-post, CSV, SVG, batch of", len(speeds), "and errors: ok")
