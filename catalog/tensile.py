@@ -402,7 +402,7 @@ def fit_test(samples: TensileSamples, *, discard_first_cycle: bool = True, knots
     cycles = samples.cycles
     used = [c for c in cycles if not (discard_first_cycle and c == cycles[0])]
     if not used:
-        raise TensileDataError(f"the test has one cycle only and the first (Mullins) cycle is discarded: test "
+        raise TensileDataError("the test has one cycle only and the first (Mullins) cycle is discarded: test "
                                "at least two cycles, or set discard_first_cycle to false", column="cycle")
     notes = []
     last = used[-1]

@@ -40,7 +40,7 @@ import casadi as ca
 import numpy as np
 
 from catalog.curves import ForceCurve
-from solver.domain import G, CordSet, Launch, LaunchError, Rail, Vehicle, _finite
+from solver.domain import CordSet, Launch, LaunchError, Rail, Vehicle, _finite
 from solver.forces import INDEX, pack_parameters
 from solver.integrator import GRID_OUTPUTS, launch_function, sampled_launch_function
 from solver.simulate import DEFAULT_STEPS, simulate

@@ -210,7 +210,6 @@ class SizingRun(ScenarioSearch):
 
     # -- candidates ----------------------------------------------------------
     def candidates(self, objective: Objective) -> list[Candidate]:
-        p = self.problem
         out: list[Candidate] = []
         for space in self.spaces:
             if not space.feasible:
