@@ -187,7 +187,8 @@ def replay(problem: DesignProblem, cord: Cord, count: int, length_m: float, roll
     t_end = float(sol.t_events[0][0])
     grid = np.linspace(0.0, t_end, 4001)
     states = sol.sol(grid)
-    peak = max(accel(s, v) for s, v in zip(states[0], states[1])) / G
+    # At release the cords are at rest: the first acceleration is over the UAV + cradle alone.
+    peak = max(max(accel(s, v) for s, v in zip(states[0], states[1])), accel(0.0, 0.0) * m_eff / m) / G
     strains = strain(np.array([0.0, L]))
     return Replay(exit_speed_m_s=float(sol.y_events[0][0][1]), peak_acceleration_g=peak,
                   start_strain=float(strains[0]), end_strain=float(strains[1]),
