@@ -77,10 +77,11 @@ class MeasurementNoise(RequestModel):
     """Standard deviation of each kind of measurement. Omitted: estimated from the residuals (possible for one
     kind only; combining kinds needs each one's)."""
 
-    exit_speed_m_s: float | None = quantity(None, description="Of an exit speed", unit="m/s", gt=0, le=100)
-    travel_m: float | None = quantity(None, description="Of a travel sample", unit="m", gt=0, le=100)
+    # The weights are 1/σ²: a floor far below any instrument's resolution keeps them finite.
+    exit_speed_m_s: float | None = quantity(None, description="Of an exit speed", unit="m/s", ge=1e-6, le=100)
+    travel_m: float | None = quantity(None, description="Of a travel sample", unit="m", ge=1e-6, le=100)
     acceleration_m_s2: float | None = quantity(None, description="Of an acceleration sample", unit="m/s²",
-                                               gt=0, le=1e4)
+                                               ge=1e-6, le=1e4)
 
 
 class CalibrationRequest(RequestModel):

@@ -25,7 +25,8 @@ from app.core.db import read_transaction, write_transaction
 from app.core.errors import Problem, not_found
 from app.models import CordTest, UserCord, new_id, utc_now
 from app.schemas.cord_tests import CordTestRequest
-from app.services.cords import MEASURED_ORIGIN, catalog_for, cord_entry as catalog_entry
+from app.services import cords
+from app.services.cords import MEASURED_ORIGIN
 
 API_PREFIX = "/api/v1/cord-tests"
 
@@ -171,8 +172,7 @@ def _csv_rows(text: str | None) -> list[dict[str, str]]:
 
 def answer(session: Session, base: Catalog, stored: dict[str, Any]) -> dict[str, Any]:
     """A stored test with its cord entry as the catalogue shows it now."""
-    catalog = catalog_for(session, base)
-    return {**stored, "cord": catalog_entry(catalog, stored["cord_id"])}
+    return {**stored, "cord": cords.entry(session, base, stored["cord_id"], pending=False)}
 
 
 def get_test(session: Session, test_id: str) -> CordTest:

@@ -9,7 +9,6 @@ needs against what the path allows, and the roller travel that would be needed.
 
 from __future__ import annotations
 
-
 from solver.domain import G
 from solver.geometry import roller_floor_m, shortest_length_m, window_length_m
 from solver.sizing.problem import DesignProblem, Diagnosis, Objective

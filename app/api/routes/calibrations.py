@@ -40,5 +40,5 @@ def get_calibration(calibration_id: str, session: SessionDep) -> dict[str, Any]:
 @router.get("/{calibration_id}/plot.svg", response_class=Response, responses={
     **problem_responses(404), 200: {"content": {"image/svg+xml": {}}, "description": "SVG"}},
     summary="Measured against predicted: exit speeds, and any travel or acceleration series")
-def get_plot(calibration_id: str, session: SessionDep) -> Response:
+def get_calibration_plot(calibration_id: str, session: SessionDep) -> Response:
     return Response(calibrations.plot_svg(calibrations.get(session, calibration_id)), media_type="image/svg+xml")

@@ -40,6 +40,6 @@ def revoke_key(key_id: str, session: SessionDep) -> Response:
 
 @router.get("/audit", response_model=AuditPage, responses=ADMIN_ONLY,
             summary="Who deleted, approved, made or revoked what, and when (admin), newest first")
-def audit_log(session: SessionDep, limit: int = Query(50, ge=1, le=keys.MAX_AUDIT_PAGE, description="Page size"),
+def list_audit_records(session: SessionDep, limit: int = Query(50, ge=1, le=keys.MAX_AUDIT_PAGE, description="Page size"),
               offset: int = Query(0, ge=0, le=2**62, description="Records to skip")) -> dict[str, Any]:
     return keys.audit_page(session, limit, offset)

@@ -1,7 +1,7 @@
 """A client generated from the live OpenAPI document works the first time, and type-checks.
 
-``python -m app`` on a free port; openapi-python-client generates ``catapult_client`` from its
-``/openapi.json`` (with docs/openapi-python-client.yaml); ``typed_client_script.py`` then runs the
+``python -m app`` on a free port, with an engineer's key made first; openapi-python-client
+generates ``catapult_client`` from its ``/openapi.json`` (with docs/openapi-python-client.yaml); ``typed_client_script.py`` then runs the
 paper case, a re-post of its stored request, a CSV and an SVG download, a batch and two error cases
 through it against the server, and ``mypy --strict`` checks the script with the generated package.
 """
@@ -38,7 +38,14 @@ def _tool(name: str) -> str:
 def generated(tmp_path_factory):
     generator, _ = _tool("openapi-python-client"), _tool("mypy")
     folder = tmp_path_factory.mktemp("client")
-    with live_server(sqlite_url(folder / "client.sqlite3"), folder / "server.log", workers=1,
+    database_url = sqlite_url(folder / "client.sqlite3")
+    # A server with keys, as a shared one runs: the generated client authenticates with an engineer's key.
+    made = subprocess.run([sys.executable, "-m", "app", "keys", "create", "--role", "engineer", "--name", "client"],
+                          capture_output=True, text=True, env={**os.environ, "DATABASE_URL": database_url},
+                          cwd=ROOT, timeout=300)
+    assert made.returncode == 0, made.stdout + made.stderr
+    key = made.stdout.split()[0]
+    with live_server(database_url, folder / "server.log", workers=1,
                      CATAPULT_WARM_UP_SOLVER="false") as (base_url, _):
         document = folder / "openapi.json"
         document.write_bytes(httpx.get(f"{base_url}/openapi.json", timeout=30).content)
@@ -47,11 +54,11 @@ def generated(tmp_path_factory):
                                  "--meta", "none", "--output-path", str(package)],
                                 capture_output=True, text=True, timeout=300)
         assert result.returncode == 0, result.stdout + result.stderr
-        yield base_url, package.parent
+        yield base_url, key, package.parent
 
 
 def test_generated_client_has_named_operations_and_text_bodies(generated):
-    _, root = generated
+    _, _, root = generated
     api = root / "catapult_client" / "api"
     operations = {path.stem for path in api.glob("*/*.py") if path.stem != "__init__"}
     assert {"create_design", "get_design", "get_trajectory", "get_trajectory_csv", "get_plot", "create_batch",
@@ -63,16 +70,16 @@ def test_generated_client_has_named_operations_and_text_bodies(generated):
 
 
 def test_typed_script_runs_against_the_server(generated):
-    base_url, root = generated
+    base_url, key, root = generated
     environment = {**os.environ, "PYTHONPATH": os.pathsep.join([str(root), str(ROOT)])}
-    result = subprocess.run([sys.executable, str(SCRIPT), base_url], capture_output=True, text=True,
+    result = subprocess.run([sys.executable, str(SCRIPT), base_url, key], capture_output=True, text=True,
                             env=environment, timeout=600)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "ok" in result.stdout
 
 
 def test_typed_script_type_checks_strictly(generated, tmp_path):
-    _, root = generated
+    _, _, root = generated
     shutil.copy(SCRIPT, tmp_path / SCRIPT.name)
     environment = {**os.environ, "MYPYPATH": str(root)}
     result = subprocess.run([_tool("mypy"), "--strict", "--no-incremental", "--cache-dir", str(tmp_path / "cache"),

@@ -1,6 +1,6 @@
 """A launcher engineer's script against the service, through the client openapi-python-client generates.
 
-Run by tests/app/clients/test_generated_client.py (``python typed_client_script.py BASE_URL`` with the
+Run by tests/app/clients/test_generated_client.py (``python typed_client_script.py BASE_URL KEY`` with the
 generated ``catapult_client`` on the path) and type-checked there with ``mypy --strict``: it must need no
 casts or ``type: ignore``. Exits non-zero (an AssertionError) when an answer is not what it should be.
 """
@@ -14,7 +14,7 @@ import time
 
 import httpx
 
-from catapult_client import Client
+from catapult_client import AuthenticatedClient
 from catapult_client.api.batches import create_batch, get_batch
 from catapult_client.api.designs import create_design, get_design, get_plot, get_trajectory_csv
 from catapult_client.api.simulations import create_simulation
@@ -43,8 +43,9 @@ def designed(answer: DesignResponse | ProblemDocument | None) -> DesignResponse:
     return answer
 
 
-def main(base_url: str) -> None:
-    client = Client(base_url=base_url, timeout=httpx.Timeout(120.0), raise_on_unexpected_status=True)
+def main(base_url: str, key: str) -> None:
+    client = AuthenticatedClient(base_url=base_url, token=key, timeout=httpx.Timeout(120.0),
+                                 raise_on_unexpected_status=True)
 
     # The paper's case: a design that meets every requirement.
     case = designed(create_design.sync(client=client, body=paper_case()))
@@ -120,4 +121,4 @@ def main(base_url: str) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    main(sys.argv[1], sys.argv[2])

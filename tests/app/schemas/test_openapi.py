@@ -79,7 +79,7 @@ def test_operation_ids_are_the_route_names(client):
     paths = client.get("/openapi.json").json()["paths"]
     ids = [operation["operationId"] for operations in paths.values() for operation in operations.values()]
     assert len(ids) == len(set(ids))
-    assert all(re.fullmatch(r"(get|list|create|add|delete|update|cancel)_[a-z0-9_]+", i) for i in ids), ids
+    assert all(re.fullmatch(r"(get|list|create|add|delete|update|cancel|approve|revoke)_[a-z0-9_]+", i) for i in ids), ids
     assert paths["/api/v1/designs"]["post"]["operationId"] == "create_design"
     assert paths["/api/v1/designs/{design_id}/trajectory"]["get"]["operationId"] == "get_trajectory"
 

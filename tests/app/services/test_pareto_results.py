@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 
-from app.schemas.designs import DesignResponse
+from app.schemas.designs import DesignRequest, DesignResponse
+from app.schemas.examples import DESIGN_EXAMPLE
 from app.services import designs, pareto_results
 from solver.sizing.pareto import pareto_front
 from tests.solver.test_sizing_bruteforce import SANDOW_18, paper_case, service_problem
@@ -16,6 +17,7 @@ def test_time_limit_before_any_design_is_an_answer_without_one():
     assert front.status == "time_limit" and not front.success and front.points == [] and front.stats.timed_out
     outcome = pareto_results.outcome(front)
     assert outcome["design"] is None and outcome["pareto_front"] == [] and outcome["objective"] == "pareto"
-    case = designs.new_case({"name": None, "search": {"objective": "pareto"}}, {"outcome": outcome, "trajectory": None})
+    request = DesignRequest.model_validate({**DESIGN_EXAMPLE, "search": {"objective": "pareto"}})
+    case = designs.new_case(request.model_dump(mode="json"), {"outcome": outcome, "trajectory": None})
     DesignResponse.model_validate(case.response)              # the documented answer, links without plots
     assert "pareto" not in case.response["links"] and "cord" not in case.response["links"]
