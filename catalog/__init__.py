@@ -9,8 +9,6 @@ Public names (see ``docs/catalog.md`` for the file format)::
 from catalog.cord import Cord
 from catalog.curves import CurveRangeError, ForceCurve
 from catalog.loader import (
-    API_FIELDS,
-    API_SOURCE,
     USER_CORDS_ENV,
     Catalog,
     CatalogError,
@@ -20,8 +18,6 @@ from catalog.loader import (
     UnknownCordError,
     builtin_catalog,
     builtin_specs,
-    cord_spec_from_api_dict,
-    cord_spec_to_api_dict,
     load_catalog,
     load_user_cords,
     read_cord_file,
@@ -38,8 +34,6 @@ from catalog.schema import (
 )
 
 __all__ = [
-    "API_FIELDS",
-    "API_SOURCE",
     "FIGURES",
     "STATUSES",
     "USER_CORDS_ENV",
@@ -60,8 +54,6 @@ __all__ = [
     "UnknownCordError",
     "builtin_catalog",
     "builtin_specs",
-    "cord_spec_from_api_dict",
-    "cord_spec_to_api_dict",
     "load_catalog",
     "load_user_cords",
     "read_cord_file",

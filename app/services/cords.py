@@ -13,7 +13,7 @@ from __future__ import annotations
 import logging
 from typing import Any
 
-from catalog.loader import Catalog, DuplicateCordError, cord_spec_from_api_dict, load_catalog
+from catalog.loader import Catalog, DuplicateCordError, load_catalog
 from catalog.schema import CordSpec, CordSpecError
 from sqlalchemy import select
 from sqlalchemy.exc import IntegrityError
@@ -24,6 +24,7 @@ from app.core.db import read_transaction, write_transaction
 from app.core.errors import Problem, not_found
 from app.models import UserCord, utc_now
 from app.services import keys
+from app.services.cord_shape import cord_api_dict, cord_spec_from_api_dict
 
 log = logging.getLogger(__name__)
 
@@ -84,7 +85,7 @@ def provenance(catalog: Catalog, cord_id: str) -> str:
 
 def cord_entry(catalog: Catalog, cord_id: str, row: UserCord | None = None) -> dict[str, Any]:
     """One cord as GET /api/v1/cords/{id} shows it: curve, limits, sources, builtin, provenance."""
-    entry = catalog.api_dict(cord_id)
+    entry = cord_api_dict(catalog, cord_id)
     entry["origin"] = catalog.origin(cord_id)
     entry["provenance"] = provenance(catalog, cord_id)
     if row is not None:

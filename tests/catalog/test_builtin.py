@@ -255,16 +255,3 @@ def test_builtin_catalog_is_cached_and_read_only():
     mutable = catalog.copy()
     assert isinstance(mutable, Catalog) and not mutable.read_only
     assert mutable.ids == catalog.ids
-
-
-def test_builtin_api_dict_shows_the_contract_fields_and_sources():
-    body = builtin_catalog().api_dict("sandow-18")
-    for key in ("id", "name", "diameter_mm", "elongation", "force_n", "unloading_force_n",
-                "mass_kg_per_m", "min_elongation", "max_elongation", "rated_load_n", "sources"):
-        assert key in body
-    assert body["elongation"] == [0.2, 0.5, 0.8]
-    assert body["force_n"] == [526.0, 820.0, 1114.0]
-    assert body["unloading_force_n"] is None and body["rated_load_n"] is None
-    assert body["builtin"] is True
-    assert body["sources"]["force_n"]["status"] == "published"
-    assert body["sources"]["mass_kg_per_m"]["status"] == "derived"

@@ -11,7 +11,7 @@ from numpy.testing import assert_allclose
 from pydantic import ValidationError
 
 from catalog.curves import ForceCurve
-from catalog.loader import builtin_catalog, cord_spec_from_api_dict, cord_spec_to_api_dict
+from catalog.loader import builtin_catalog
 from catalog.schema import DEFAULT_SOURCES, CordSpec, CordSpecError, LinearCurveSpec, PointsCurveSpec
 
 CORD_ID = "bad-cord"
@@ -283,80 +283,6 @@ def test_from_cord_refuses_a_curve_it_cannot_write():
     from dataclasses import replace
     with pytest.raises(ValueError, match="cannot be written"):
         CordSpec.from_cord(replace(cord, loading=curve))
-
-
-# -- the HTTP form ------------------------------------------------------------------
-CONTRACT_BODY = {"id": "acme-16", "name": "Acme 16 mm shock cord", "diameter_mm": 16,
-                 "elongation": [0.2, 0.5, 0.8], "force_n": [420, 650, 880],
-                 "mass_kg_per_m": 0.23, "min_elongation": 0.2, "max_elongation": 0.8,
-                 "rated_load_n": 1500}
-
-
-def test_api_body_of_the_contract_is_accepted():
-    spec = cord_spec_from_api_dict(CONTRACT_BODY)
-    assert spec.id == "acme-16"
-    assert spec.loading.strain == [0.2, 0.5, 0.8] and spec.loading.force_n == [420.0, 650.0, 880.0]
-    for name in ("diameter_mm", "loading", "mass_kg_per_m", "min_elongation", "max_elongation", "rated_load_n"):
-        assert spec.sources[name].status == "user-supplied", name
-    assert spec.sources["strain_limit"].status == "published"   # the default's source
-    assert spec.to_cord().rated_load_n == 1500.0
-
-
-def test_api_body_with_unloading_and_sources():
-    body = dict(CONTRACT_BODY, unloading_force_n=[380, 600, 860],
-                sources={"force_n": src(), "unloading_force_n": src("derived", note="10 % below loading")})
-    spec = cord_spec_from_api_dict(body)
-    assert spec.sources["loading"].status == "published"
-    assert spec.sources["unloading"].status == "derived"
-    assert spec.to_cord().launch_branch == "unloading"
-
-
-@pytest.mark.parametrize("change, field, words", [
-    ({"elongation": [0.5, 0.2, 0.8]}, "elongation", "not sorted"),
-    ({"force_n": [420, 650]}, "force_n", "has 2 values but elongation has 3"),
-    ({"unloading_force_n": [430, 600, 870]}, "unloading_force_n", "above the loading curve"),
-    ({"unloading_force_n": [400, 600]}, "unloading_force_n", "but elongation"),
-    ({"unloading_elongation": [0.2, 0.8]}, "unloading_elongation", "without unloading_force_n"),
-    ({"elongation": None}, "elongation", "missing"),
-    ({"force_n": None}, "force_n", "required"),
-    ({"colour": "red"}, "colour", "unknown field"),
-    ({"builtin": True}, "builtin", "set by the service"),
-    ({"max_elongation": 0.9}, "max_elongation", "above the loading curve"),
-    ({"sources": {"force_n": {"status": "guessed", "source": "x"}}}, "sources.force_n.status", "not a status"),
-    ({"mass_kg_per_m": -1}, "mass_kg_per_m", "negative"),
-])
-def test_api_errors_use_the_body_field_names(change, field, words):
-    body = dict(CONTRACT_BODY, **change)
-    with pytest.raises(CordSpecError) as info:
-        cord_spec_from_api_dict(body)
-    err = info.value
-    assert str(err).startswith("cord 'acme-16'")
-    match = [e for e in err.errors if e["field"] == field]
-    assert match, err.errors
-    assert words in match[0]["msg"], match[0]["msg"]
-    assert all(not e["field"].startswith(("loading", "unloading.")) for e in err.errors)
-
-
-def test_api_dict_round_trip():
-    body = dict(CONTRACT_BODY, unloading_force_n=[380, 600, 860], manufacturer="Acme")
-    spec = cord_spec_from_api_dict(body)
-    out = cord_spec_to_api_dict(spec)
-    for key, value in body.items():
-        assert out[key] == value, key
-    assert out["unloading_elongation"] is None
-    assert set(out["sources"]) >= {"force_n", "unloading_force_n", "diameter_mm"}
-    assert cord_spec_from_api_dict(out) == spec
-
-
-def test_api_dict_of_a_linear_entry_gives_its_end_points():
-    data = valid()
-    data["loading"] = {"force_at_zero_n": 330.0, "force_per_unit_strain_n": 980.0,
-                       "strain_min": 0.2, "strain_max": 0.8}
-    out = cord_spec_to_api_dict(CordSpec.from_dict(data))
-    assert out["elongation"] == [0.2, 0.8]
-    assert_allclose(out["force_n"], [526.0, 1114.0], rtol=1e-12)
-    again = cord_spec_from_api_dict(out).to_cord()
-    assert_allclose(again.loading.force_n(0.5), 820.0, rtol=1e-12)
 
 
 def test_defaults_do_not_leak_between_entries():

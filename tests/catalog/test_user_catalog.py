@@ -271,15 +271,6 @@ def test_catalog_add_all_ids_and_specs():
         catalog.add({"id": "bench-c"})  # type: ignore[arg-type]
 
 
-def test_api_dict_of_a_user_cord(toml_file):
-    catalog = load_catalog(toml_file)
-    body = catalog.api_dict("acme-16")
-    assert body["builtin"] is False
-    assert body["unloading_force_n"] == [380.0, 600.0, 860.0] and body["unloading_elongation"] is None
-    assert body["sources"]["unloading_force_n"]["status"] == "published"
-    assert body["temperature_coefficient_per_k"] == 0.0034
-
-
 # -- temperature correction and ageing derating (Cord.force_scale) ----------------------
 def test_temperature_correction_scales_the_force(toml_file):
     """F(T) = F_catalogue · (1 + α·(T − T_ref)); α = 0.0034 /K is rubber's ideal +3.4 % per 10 K."""
@@ -340,8 +331,7 @@ def test_package_reexports():
     import catalog
 
     for name in ("Cord", "ForceCurve", "Catalog", "builtin_catalog", "load_catalog", "CordSpec",
-                 "CordSpecError", "DuplicateCordError", "UnknownCordError", "CurveRangeError",
-                 "cord_spec_from_api_dict", "cord_spec_to_api_dict"):
+                 "CordSpecError", "DuplicateCordError", "UnknownCordError", "CurveRangeError"):
         assert hasattr(catalog, name), name
     assert catalog.builtin_catalog is builtin_catalog
     assert set(catalog.__all__) <= set(dir(catalog))
