@@ -62,8 +62,8 @@ PRIOR_WEIGHT = 1e-6
 
 SUCCESS_STATUSES = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
 #: A launch's field names, as the shots' fields.
-SHOT_FIELDS = {"configuration.roller_displacement_m": "shots.{}.roller_displacement_m",
-               "uav.mass_kg": "shots.{}.uav_mass_kg", "cord.force_scale": "shots.{}.temperature_c"}
+SHOT_FIELDS = {"launch.roller_displacement_m": "shots.{}.roller_displacement_m",
+               "vehicle.uav_mass_kg": "shots.{}.uav_mass_kg", "cord_set.force_scale": "shots.{}.temperature_c"}
 #: Calibration NLPs kept per thread (each data shape builds its own; the oldest unused one goes first).
 NLP_CACHE_SIZE = 16
 #: The time series a shot may carry, and the name of their measurement noise.

@@ -99,15 +99,15 @@ class Vehicle:
     air_density_kg_m3: float = 1.225
 
     def __post_init__(self) -> None:
-        _require(_finite(self.uav_mass_kg) and self.uav_mass_kg > 0, "uav.mass_kg", "must be finite and > 0 kg", self.uav_mass_kg)
-        _require(_finite(self.cradle_mass_kg) and self.cradle_mass_kg >= 0, "cradle.mass_kg", "must be >= 0 kg", self.cradle_mass_kg)
+        _require(_finite(self.uav_mass_kg) and self.uav_mass_kg > 0, "vehicle.uav_mass_kg", "must be finite and > 0 kg", self.uav_mass_kg)
+        _require(_finite(self.cradle_mass_kg) and self.cradle_mass_kg >= 0, "vehicle.cradle_mass_kg", "must be >= 0 kg", self.cradle_mass_kg)
         _require(_finite(self.friction_coefficient) and 0 <= self.friction_coefficient <= 2,
-                 "cradle.friction_coefficient", "must lie in [0, 2]", self.friction_coefficient)
+                 "vehicle.friction_coefficient", "must lie in [0, 2]", self.friction_coefficient)
         for name in ("wing_area_m2", "drag_coefficient", "lift_coefficient"):
             value = getattr(self, name)
-            _require(_finite(value) and value >= 0, f"uav.{name}", "must be finite and >= 0", value)
+            _require(_finite(value) and value >= 0, f"vehicle.{name}", "must be finite and >= 0", value)
         _require(_finite(self.air_density_kg_m3) and 0 <= self.air_density_kg_m3 <= 2,
-                 "environment.air_density_kg_m3", "must lie in [0, 2] kg/m³", self.air_density_kg_m3)
+                 "vehicle.air_density_kg_m3", "must lie in [0, 2] kg/m³", self.air_density_kg_m3)
 
     @property
     def mass_kg(self) -> float:
@@ -127,7 +127,7 @@ class Rail:
     def __post_init__(self) -> None:
         _require(_finite(self.stroke_m) and self.stroke_m > 0, "rail.stroke_m", "must be finite and > 0 m", self.stroke_m)
         _require(_finite(self.elevation_rad) and 0 <= self.elevation_rad <= math.radians(45),
-                 "rail.elevation_deg", "must lie in [0, 45] degrees",
+                 "rail.elevation_rad", "must lie in [0, 45] degrees",
                  math.degrees(self.elevation_rad) if _finite(self.elevation_rad) else self.elevation_rad)
         _require(_finite(self.cord_path_length_m) and self.cord_path_length_m > self.stroke_m,
                  "rail.cord_path_length_m", f"must exceed the stroke ({self.stroke_m} m)", self.cord_path_length_m)
@@ -156,12 +156,12 @@ class CordSet:
     loading_curve: ForceCurve | None = None
 
     def __post_init__(self) -> None:
-        _require(_whole(self.count) and self.count >= 1, "configuration.count", "must be an integer >= 1", self.count)
+        _require(_whole(self.count) and self.count >= 1, "cord_set.count", "must be an integer >= 1", self.count)
         object.__setattr__(self, "count", int(self.count))
-        _require(_finite(self.length_m) and self.length_m > 0, "configuration.cord_length_m", "must be > 0 m", self.length_m)
-        _require(_finite(self.mass_kg_per_m) and self.mass_kg_per_m >= 0, "cord.mass_kg_per_m", "must be >= 0", self.mass_kg_per_m)
-        _require(_finite(self.force_scale) and self.force_scale > 0, "cord.force_scale", "must be > 0", self.force_scale)
-        _require(_finite(self.strain_limit) and 0 < self.strain_limit <= 1.0, "cord.max_strain",
+        _require(_finite(self.length_m) and self.length_m > 0, "cord_set.length_m", "must be > 0 m", self.length_m)
+        _require(_finite(self.mass_kg_per_m) and self.mass_kg_per_m >= 0, "cord_set.mass_kg_per_m", "must be >= 0", self.mass_kg_per_m)
+        _require(_finite(self.force_scale) and self.force_scale > 0, "cord_set.force_scale", "must be > 0", self.force_scale)
+        _require(_finite(self.strain_limit) and 0 < self.strain_limit <= 1.0, "cord_set.strain_limit",
                  "must lie in (0, 1]: cords are never stretched past 100 %", self.strain_limit)
 
     @property
@@ -186,8 +186,8 @@ class Launch:
 
     def __post_init__(self) -> None:
         d = self.roller_displacement_m
-        _require(_finite(d) and d >= 0, "configuration.roller_displacement_m", "must be finite and >= 0 m", d)
-        _require(d <= self.rail.roller_travel_m + 1e-12, "configuration.roller_displacement_m",
+        _require(_finite(d) and d >= 0, "launch.roller_displacement_m", "must be finite and >= 0 m", d)
+        _require(d <= self.rail.roller_travel_m + 1e-12, "launch.roller_displacement_m",
                  f"{d:.4g} m exceeds the rail's roller travel {self.rail.roller_travel_m:.4g} m")
 
     @property

@@ -157,8 +157,8 @@ def simulate(launch: Launch, n_steps: int = DEFAULT_STEPS,
     stops on the rail or the elongation leaves the curve or its limit.
     """
     if not (math.isfinite(winch_mechanical_advantage) and winch_mechanical_advantage > 0):
-        raise LaunchError("invalid_input", f"winch_mechanical_advantage: must be finite and > 0 "
-                          f"(got {winch_mechanical_advantage!r})", field="winch_mechanical_advantage")
+        raise LaunchError("invalid_input", f"simulate.winch_mechanical_advantage: must be finite and > 0 "
+                          f"(got {winch_mechanical_advantage!r})", field="simulate.winch_mechanical_advantage")
     check_elongation(launch)
     slots = launch.cords.curve.segment_count
     p = pack_parameters(launch, slots)

@@ -22,6 +22,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.routing import compile_path
 
 from app.core.json_values import json_safe
+from app.core.solver_fields import in_request_terms, request_path
 from solver.domain import LaunchError
 
 log = logging.getLogger(__name__)
@@ -85,8 +86,15 @@ def content_too_large(limit_bytes: int) -> Problem:
 
 def launch_problem(reason: str, message: str, details: dict[str, Any],
                    location: tuple[str | int, ...] = ()) -> Problem:
-    """A solver :class:`~solver.domain.LaunchError` as a 422 problem (``location``: where its block sits)."""
+    """A solver :class:`~solver.domain.LaunchError` as a 422 problem (``location``: where its block sits).
+
+    The input the solver names (``details["field"]``, and in ``message``) is named by its request path
+    (:mod:`app.core.solver_fields`).
+    """
     details = json_safe(details)
+    if "field" in details:
+        details = {**details, "field": request_path(str(details["field"]))}
+    message = in_request_terms(message)
     if reason == "invalid_input":
         path = [*location, *str(details.get("field", "body")).split(".")]
         errors = [{"location": ["body", *path], "field": ".".join(str(p) for p in path), "reason": message,

@@ -7,6 +7,7 @@ from dataclasses import asdict, replace
 from typing import Any
 
 from app.core.json_values import json_safe
+from app.core.solver_fields import in_request_terms
 from catalog.cord import Cord
 from solver.calibration import CalibrationProblem, calibrate
 from solver.domain import G, CordSet, Launch, LaunchError, Rail, Vehicle
@@ -77,7 +78,8 @@ def run_calibration_check(vehicle: Vehicle, rail: Rail, cord: Cord, design: dict
             result = simulate(launch, compare_without_cord_mass=False)
         except LaunchError as exc:
             corners.append({**corner, "launches": False, "exit_speed_m_s": None, "peak_acceleration_g": None,
-                            "meets_speed": False, "meets_acceleration": False, "message": exc.message})
+                            "meets_speed": False, "meets_acceleration": False,
+                            "message": in_request_terms(exc.message)})
             continue
         corners.append({**corner, "launches": True, "exit_speed_m_s": result.exit_speed_m_s,
                         "peak_acceleration_g": result.peak_acceleration_g,

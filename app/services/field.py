@@ -41,9 +41,6 @@ CHART_MASS_SPAN = 0.2
 #: Masses are rounded to this many decimals (µg: a stable cache key, far below any payload's accuracy).
 MASS_DECIMALS = 6
 
-#: The robust solver's field names → where they sit in the request body.
-ROBUST_FIELDS = {"robust.uav_masses_kg": "scenarios.uav_mass_kg", "robust.temperatures_c": "scenarios.temperature_c",
-                 "robust.include_thrust_lost": "scenarios.thrust_lost"}
 
 
 # -- a stored design as the solver's FieldDesign -----------------------------------------------------
@@ -178,14 +175,6 @@ class PreparedRobust:
     request: dict[str, Any]
 
 
-def _robust_error(exc: LaunchError) -> Problem:
-    """The robust solver's input error, naming the request's field (scenarios.…) rather than the solver's."""
-    field = str(exc.details.get("field", ""))
-    where = ROBUST_FIELDS.get(field, field)
-    message = exc.message.replace(field, where, 1) if field else exc.message
-    return launch_problem(exc.reason, message, {**exc.details, "field": where})
-
-
 def prepare_robust(body: RobustDesignRequest, catalog: Catalog, time_limit_s: float) -> PreparedRobust:
     prepared = designs.prepare(body, catalog, time_limit_s)
     p, scenarios = prepared.problem, body.scenarios
@@ -199,7 +188,7 @@ def prepare_robust(body: RobustDesignRequest, catalog: Catalog, time_limit_s: fl
             max_cords=p.max_cords, cord_length_m=p.cord_length_m, alternatives=p.alternatives, derating=p.derating,
             include_cord_mass=p.include_cord_mass, time_limit_s=time_limit_s)
     except LaunchError as exc:
-        raise _robust_error(exc) from None
+        raise launch_problem(exc.reason, exc.message, exc.details) from None
     request = prepared.request
     request["scenarios"]["temperature_c"] = list(temps)
     return PreparedRobust(problem, request)

@@ -114,25 +114,25 @@ class FieldDesign:
     def __post_init__(self) -> None:
         whole = not isinstance(self.count, bool) and isinstance(self.count, numbers.Integral)
         if not whole or not 1 <= self.count <= MAX_CORD_COUNT:
-            raise invalid("configuration.count", f"must be an integer in [1, {MAX_CORD_COUNT}] (got {self.count!r})")
+            raise invalid("field_design.count", f"must be an integer in [1, {MAX_CORD_COUNT}] (got {self.count!r})")
         object.__setattr__(self, "count", int(self.count))
         if not (_finite(self.cord_length_m) and self.cord_length_m > 0):
-            raise invalid("configuration.cord_length_m", f"must be finite and > 0 m (got {self.cord_length_m!r})")
+            raise invalid("field_design.cord_length_m", f"must be finite and > 0 m (got {self.cord_length_m!r})")
         if not (_finite(self.stall_speed_m_s) and self.stall_speed_m_s > 0):
-            raise invalid("uav.stall_speed_m_s", f"must be finite and > 0 m/s (got {self.stall_speed_m_s!r})")
+            raise invalid("field_design.stall_speed_m_s", f"must be finite and > 0 m/s (got {self.stall_speed_m_s!r})")
         d = self.roller_displacement_m
         if not (_finite(d) and 0 <= d <= self.rail.roller_travel_m + 1e-12):
-            raise invalid("configuration.roller_displacement_m",
+            raise invalid("field_design.roller_displacement_m",
                           f"must lie in [0, {self.rail.roller_travel_m:g}] m, the rail's roller travel (got {d!r})")
         t_lo, t_hi = TEMPERATURE_RANGE_C
         if self.temperature_c is not None and not (_finite(self.temperature_c) and t_lo <= self.temperature_c <= t_hi):
-            raise invalid("environment.temperature_c", f"must lie in [{t_lo:g}, {t_hi:g}] °C "
+            raise invalid("field_design.temperature_c", f"must lie in [{t_lo:g}, {t_hi:g}] °C "
                                                         f"(got {self.temperature_c!r})")
         if not (_finite(self.derating) and 0 < self.derating <= MAX_DERATING):
-            raise invalid("cord.derating", f"must lie in (0, {MAX_DERATING:g}] (got {self.derating!r})")
+            raise invalid("field_design.derating", f"must lie in (0, {MAX_DERATING:g}] (got {self.derating!r})")
         ref = self.stall_speed_reference_mass_kg
         if ref is not None and not (_finite(ref) and ref > 0):
-            raise invalid("uav.stall_speed_reference_mass_kg", f"must be finite and > 0 kg, or omitted (got {ref!r})")
+            raise invalid("field_design.stall_speed_reference_mass_kg", f"must be finite and > 0 kg, or omitted (got {ref!r})")
         self.force_scale()  # raises where the temperature makes the force non-positive
 
     # -- construction ---------------------------------------------------------
@@ -150,7 +150,7 @@ class FieldDesign:
         """
         cord = next((c for c in problem.cords if c.id == choice.cord_id), None)
         if cord is None:
-            raise invalid("design.cord_id", f"cord {choice.cord_id!r} is not among the request's cords "
+            raise invalid("design_choice.cord_id", f"cord {choice.cord_id!r} is not among the request's cords "
                                             f"{[c.id for c in problem.cords]}: pass the problem the design came from")
         return cls(vehicle=problem.vehicle, rail=problem.rail, cord=cord, count=choice.count,
                    cord_length_m=choice.cord_length_m, stall_speed_m_s=problem.stall_speed_m_s,
@@ -175,7 +175,7 @@ class FieldDesign:
         try:
             return self.cord.force_scale(t, self.derating)
         except ValueError as exc:
-            raise invalid("environment.temperature_c", f"{exc}: choose a temperature nearer "
+            raise invalid("field_design.temperature_c", f"{exc}: choose a temperature nearer "
                                                        f"{self.cord.reference_temperature_c:g} °C") from None
 
     def stall_speed_at(self, uav_mass_kg: float | None = None) -> float:
@@ -205,7 +205,7 @@ class FieldDesign:
         changes = {}
         if uav_mass_kg is not None:
             if not (_finite(uav_mass_kg) and uav_mass_kg > 0):
-                raise invalid("uav.mass_kg", f"must be finite and > 0 kg (got {uav_mass_kg!r})")
+                raise invalid("vehicle.uav_mass_kg", f"must be finite and > 0 kg (got {uav_mass_kg!r})")
             changes["uav_mass_kg"] = float(uav_mass_kg)
         if thrust is not None:
             changes["thrust"] = thrust

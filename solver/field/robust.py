@@ -158,31 +158,31 @@ class RobustProblem:
     time_limit_s: float | None = None
 
     def __post_init__(self) -> None:
-        masses = value_grid(self.uav_masses_kg, "robust.uav_masses_kg", "kg", positive=True)
-        temps = value_grid(self.temperatures_c, "robust.temperatures_c", "°C", positive=False)
+        masses = value_grid(self.uav_masses_kg, "robust_problem.uav_masses_kg", "kg", positive=True)
+        temps = value_grid(self.temperatures_c, "robust_problem.temperatures_c", "°C", positive=False)
         object.__setattr__(self, "uav_masses_kg", masses)
         object.__setattr__(self, "temperatures_c", temps)
         object.__setattr__(self, "cords", tuple(self.cords))
         count = len(masses) * len(temps) * (2 if self.include_thrust_lost else 1)
         if count > MAX_SCENARIOS:
-            raise invalid("robust.uav_masses_kg", f"{count} scenarios exceed the {MAX_SCENARIOS} allowed: "
+            raise invalid("robust_problem.uav_masses_kg", f"{count} scenarios exceed the {MAX_SCENARIOS} allowed: "
                                                   "give fewer masses or temperatures (the range's ends suffice)")
-        check_search(self, length_note=", or omitted")
+        check_search(self, length_note=", or omitted", owner="robust_problem")
         if self.include_thrust_lost and self.vehicle.thrust.static_n == 0:
-            raise invalid("robust.include_thrust_lost", "the vehicle has no thrust to lose: leave it False")
+            raise invalid("robust_problem.include_thrust_lost", "the vehicle has no thrust to lose: leave it False")
         if self.check_grid is not None and (len(self.check_grid) != 2 or min(self.check_grid) < 1
                                             or self.check_grid[0] * self.check_grid[1] > MAX_CHECK_CELLS):
-            raise invalid("robust.check_grid", f"must be (masses, temperatures), each >= 1, at most "
+            raise invalid("robust_problem.check_grid", f"must be (masses, temperatures), each >= 1, at most "
                                                f"{MAX_CHECK_CELLS} cells, or None")
         ref = self.stall_speed_reference_mass_kg
         if ref is not None and not (math.isfinite(ref) and ref > 0):
-            raise invalid("uav.stall_speed_reference_mass_kg", "must be finite and > 0 kg, or omitted")
+            raise invalid("robust_problem.stall_speed_reference_mass_kg", "must be finite and > 0 kg, or omitted")
         for cord in self.cords:
             for t in temps:
                 try:
                     cord.force_scale(t, self.derating)
                 except ValueError as exc:
-                    raise invalid("robust.temperatures_c", f"{exc}: narrow the temperature range") from None
+                    raise invalid("robust_problem.temperatures_c", f"{exc}: narrow the temperature range") from None
 
     @property
     def scenarios(self) -> tuple[Scenario, ...]:

@@ -492,13 +492,13 @@ def setting_chart(design: FieldDesign, uav_masses_kg: Sequence[float],
     Returns
     -------
     SettingChart
-        With :meth:`SettingChart.to_csv` and :meth:`SettingChart.to_svg` for printing.
+        (The web layer prints it as CSV and SVG.)
     """
-    masses = value_grid(uav_masses_kg, "chart.uav_masses_kg", "kg", positive=True)
+    masses = value_grid(uav_masses_kg, "setting_chart.uav_masses_kg", "kg", positive=True)
     temps = (design.temperature_c,) if temperatures_c is None else value_grid(
-        temperatures_c, "chart.temperatures_c", "°C", positive=False, allow_none=True)
+        temperatures_c, "setting_chart.temperatures_c", "°C", positive=False, allow_none=True)
     if len(masses) * len(temps) > MAX_CELLS:
-        raise invalid("chart.uav_masses_kg", f"{len(masses)} masses × {len(temps)} temperatures is more than "
+        raise invalid("setting_chart.uav_masses_kg", f"{len(masses)} masses × {len(temps)} temperatures is more than "
                                              f"{MAX_CELLS} cells: use coarser steps")
     for t in temps:
         design.force_scale(t)          # a temperature that makes the force non-positive fails here, by name

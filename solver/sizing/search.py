@@ -673,21 +673,22 @@ def cannot_enter(objective: Objective, bound: float, threshold: float) -> bool:
     return bound >= threshold * (1 - 1e-9)
 
 
-def check_search(problem, length_note: str = "") -> None:
+def check_search(problem, length_note: str = "", owner: str = "design_problem") -> None:
     """Refuse a sizing request (nominal or robust) whose search is not one the solver takes.
 
-    ``problem`` has ``stall_speed_m_s``, ``cords``, ``max_cords``, ``cord_length_m`` and ``alternatives``.
+    ``problem`` has ``stall_speed_m_s``, ``cords``, ``max_cords``, ``cord_length_m`` and ``alternatives``;
+    errors name them as ``<owner>.<attribute>``.
     """
     def bad(field: str, message: str):
         raise LaunchError("invalid_input", f"{field}: {message}", field=field)
 
     if not (math.isfinite(problem.stall_speed_m_s) and problem.stall_speed_m_s > 0):
-        bad("uav.stall_speed_m_s", "must be finite and > 0 m/s")
+        bad(f"{owner}.stall_speed_m_s", "must be finite and > 0 m/s")
     if not problem.cords:
-        bad("search.cord_ids", "needs at least one cord to choose from")
+        bad(f"{owner}.cords", "needs at least one cord to choose from")
     if not 1 <= problem.max_cords <= MAX_CORD_COUNT:
-        bad("search.max_cords", f"must lie in [1, {MAX_CORD_COUNT}]")
+        bad(f"{owner}.max_cords", f"must lie in [1, {MAX_CORD_COUNT}]")
     if problem.cord_length_m is not None and not (math.isfinite(problem.cord_length_m) and problem.cord_length_m > 0):
-        bad("search.cord_length_m", "must be finite and > 0 m" + length_note)
+        bad(f"{owner}.cord_length_m", "must be finite and > 0 m" + length_note)
     if not 0 <= problem.alternatives <= MAX_ALTERNATIVES:
-        bad("search.alternatives", f"must lie in [0, {MAX_ALTERNATIVES}]")
+        bad(f"{owner}.alternatives", f"must lie in [0, {MAX_ALTERNATIVES}]")

@@ -191,11 +191,11 @@ def test_json_ready(outcome):
 
 
 @pytest.mark.parametrize("changes, field", [
-    (dict(uav_masses_kg=()), "robust.uav_masses_kg"),
-    (dict(uav_masses_kg=tuple(range(40, 80, 2)), temperatures_c=(-10.0, 0.0, 30.0)), "robust.uav_masses_kg"),
-    (dict(temperatures_c=(float("inf"),)), "robust.temperatures_c"),
-    (dict(cords=()), "search.cord_ids"),
-    (dict(vehicle=Vehicle(65.0, 5.0, 0.1), include_thrust_lost=True), "robust.include_thrust_lost"),
+    (dict(uav_masses_kg=()), "robust_problem.uav_masses_kg"),
+    (dict(uav_masses_kg=tuple(range(40, 80, 2)), temperatures_c=(-10.0, 0.0, 30.0)), "robust_problem.uav_masses_kg"),
+    (dict(temperatures_c=(float("inf"),)), "robust_problem.temperatures_c"),
+    (dict(cords=()), "robust_problem.cords"),
+    (dict(vehicle=Vehicle(65.0, 5.0, 0.1), include_thrust_lost=True), "robust_problem.include_thrust_lost"),
 ])
 def test_bad_requests_say_what_to_change(changes, field):
     with pytest.raises(ValueError) as info:

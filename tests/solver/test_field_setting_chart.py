@@ -265,10 +265,10 @@ def test_missing_temperature_coefficient_is_noted(design):
 
 
 @pytest.mark.parametrize("masses, temps, field", [
-    ([], [20.0], "chart.uav_masses_kg"),
-    ([60.0, -1.0], [20.0], "chart.uav_masses_kg"),
-    ([60.0], [float("nan")], "chart.temperatures_c"),
-    ([60.0], [-400.0], "environment.temperature_c"),   # force scale would be negative
+    ([], [20.0], "setting_chart.uav_masses_kg"),
+    ([60.0, -1.0], [20.0], "setting_chart.uav_masses_kg"),
+    ([60.0], [float("nan")], "setting_chart.temperatures_c"),
+    ([60.0], [-400.0], "field_design.temperature_c"),   # force scale would be negative
 ])
 def test_bad_grids_say_what_to_change(design, masses, temps, field):
     with pytest.raises(ValueError) as info:

@@ -197,25 +197,25 @@ _CURVE = ForceCurve.linear(330.0, 979.2)
 
 
 @pytest.mark.parametrize("build, field", [
-    (lambda: Vehicle(-70.0), "uav.mass_kg"),
-    (lambda: Vehicle(0.0), "uav.mass_kg"),
-    (lambda: Vehicle(float("nan")), "uav.mass_kg"),
-    (lambda: Vehicle(65.0, -5.0), "cradle.mass_kg"),
-    (lambda: Vehicle(65.0, 5.0, -0.1), "cradle.friction_coefficient"),
-    (lambda: Vehicle(65.0, 5.0, 0.1, wing_area_m2=-1.0), "uav.wing_area_m2"),
+    (lambda: Vehicle(-70.0), "vehicle.uav_mass_kg"),
+    (lambda: Vehicle(0.0), "vehicle.uav_mass_kg"),
+    (lambda: Vehicle(float("nan")), "vehicle.uav_mass_kg"),
+    (lambda: Vehicle(65.0, -5.0), "vehicle.cradle_mass_kg"),
+    (lambda: Vehicle(65.0, 5.0, -0.1), "vehicle.friction_coefficient"),
+    (lambda: Vehicle(65.0, 5.0, 0.1, wing_area_m2=-1.0), "vehicle.wing_area_m2"),
     (lambda: Thrust(-250.0), "thrust.static_n"),
     (lambda: Thrust(250.0, 0.0), "thrust.zero_thrust_speed_m_s"),
     (lambda: Rail(0.0, 0.175, 14.5), "rail.stroke_m"),
-    (lambda: Rail(5.0, math.radians(46.0), 14.5), "rail.elevation_deg"),
-    (lambda: Rail(5.0, -0.01, 14.5), "rail.elevation_deg"),
+    (lambda: Rail(5.0, math.radians(46.0), 14.5), "rail.elevation_rad"),
+    (lambda: Rail(5.0, -0.01, 14.5), "rail.elevation_rad"),
     (lambda: Rail(5.0, 0.175, 4.0), "rail.cord_path_length_m"),
     (lambda: Rail(5.0, 0.175, 14.5, -0.1), "rail.roller_travel_m"),
-    (lambda: CordSet(_CURVE, 0, 8.0), "configuration.count"),
-    (lambda: CordSet(_CURVE, 4, -8.0), "configuration.cord_length_m"),
-    (lambda: CordSet(_CURVE, 4, 8.0, strain_limit=1.2), "cord.max_strain"),
-    (lambda: CordSet(_CURVE, 4, 8.0, force_scale=0.0), "cord.force_scale"),
+    (lambda: CordSet(_CURVE, 0, 8.0), "cord_set.count"),
+    (lambda: CordSet(_CURVE, 4, -8.0), "cord_set.length_m"),
+    (lambda: CordSet(_CURVE, 4, 8.0, strain_limit=1.2), "cord_set.strain_limit"),
+    (lambda: CordSet(_CURVE, 4, 8.0, force_scale=0.0), "cord_set.force_scale"),
     (lambda: Launch(Vehicle(65.0, 5.0), Rail(5.0, 0.175, 14.5, 0.5), CordSet(_CURVE, 4, 8.0), -0.1),
-     "configuration.roller_displacement_m"),
+     "launch.roller_displacement_m"),
 ])
 def test_invalid_input(build, field):
     with pytest.raises(LaunchError) as info:

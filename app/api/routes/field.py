@@ -64,7 +64,7 @@ def chart_query(
 ChartQuery = Annotated[dict[str, Any], Depends(chart_query)]
 
 
-#: The solver's names of what the tools' query parameters set → the parameter.
+#: The request paths of what the tools' query parameters set (:mod:`app.core.solver_fields`) → the parameter.
 QUERY_FIELDS = {"uav.mass_kg": "uav_mass_kg", "chart.uav_masses_kg": "uav_mass_min_kg",
                 "environment.temperature_c": "temperature_c", "chart.temperatures_c": "temperature_c"}
 
