@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from app.schemas.base import ResponseModel, quantity
 
@@ -77,15 +77,12 @@ class ChartLinks(ResponseModel):
     svg: str = Field(description="The same chart as a printable SVG")
 
 
-class SettingChart(ResponseModel):
-    """Rear-roller settings of a design (its cords fixed) over UAV masses × temperatures."""
+class ChartFigures(ResponseModel):
+    """A setting chart's figures: rear-roller settings of cords fixed, over UAV masses × temperatures."""
 
-    design_id: str
     cord_id: str
     count: int = quantity(description="Number of cords", unit="-")
     cord_length_m: float = quantity(description="Un-stretched cord length", unit="m")
-    design_uav_mass_kg: float = quantity(description="The design's own UAV mass", unit="kg")
-    design_roller_displacement_m: float = quantity(description="The design's own roller setting", unit="m")
     max_acceleration_g: float = quantity(description="The request's acceleration limit", unit="g")
     gravity_m_s2: float = quantity(description="g used for accelerations", unit="m/s²")
     elongation_window: list[float] = quantity(description="[lo, hi] strain window", unit="-")
@@ -96,6 +93,22 @@ class SettingChart(ResponseModel):
     thrust_lost: bool
     cells: list[RollerSetting] = Field(description="Temperature by temperature, mass increasing")
     notes: list[str] = Field(description="Assumptions, e.g. a cord with no known temperature coefficient")
+
+    @field_validator("cells", mode="before")
+    @classmethod
+    def _temperature_by_temperature(cls, cells):
+        """The solver's chart holds one row of cells per temperature; the answer lists them row after row."""
+        if isinstance(cells, tuple) and cells and isinstance(cells[0], tuple):
+            return [cell for row in cells for cell in row]
+        return cells
+
+
+class SettingChart(ChartFigures):
+    """Rear-roller settings of a stored design (its cords fixed) over UAV masses × temperatures."""
+
+    design_id: str
+    design_uav_mass_kg: float = quantity(description="The design's own UAV mass", unit="kg")
+    design_roller_displacement_m: float = quantity(description="The design's own roller setting", unit="m")
     links: ChartLinks
 
 

@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
 from pydantic import ConfigDict, Field, model_validator
 
 from app.schemas.base import RequestModel, ResponseModel, StoredRequest, StoredResource, quantity
 from app.schemas.designs import ConstraintMargin, DesignRequest, DesignStatus, SolverStats
 from app.schemas.examples import DESIGN_EXAMPLE
-from app.schemas.field import EngineOutCheck
+from app.schemas.field import ChartFigures, EngineOutCheck
 from app.schemas.inputs import MIN_UAV_MASS_KG
 from solver import limits
 from solver.limits import MAX_SCENARIOS
@@ -97,7 +97,7 @@ class RobustChoice(ResponseModel):
     nlp_worst_peak_g: float = quantity(description="The optimiser's own worst peak (its coarse grid)", unit="g")
     interior_feasible: bool | None = Field(description="Every cell of interior_check is feasible (null: not "
                                                        "checked)")
-    interior_check: dict[str, Any] | None = Field(description="The design charted over a finer mass × "
+    interior_check: ChartFigures | None = Field(description="The design charted over a finer mass × "
                                                               "temperature grid (a setting chart, thrust on)")
 
 

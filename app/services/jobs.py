@@ -14,6 +14,7 @@ from typing import Any, Sequence
 
 from app.core.json_values import json_safe
 from app.schemas.field import EngineOutCheck, SensitivityReport
+from app.schemas.robust import Scenario
 from app.services import results
 from catalog.cord import Cord
 from catalog.curves import ForceCurve
@@ -172,7 +173,7 @@ def run_setting_chart(design, uav_masses_kg: Sequence[float],
     from app.services.setting_chart_export import chart_csv
 
     chart = _chart(design, uav_masses_kg, temperatures_c)
-    return {"chart": json_safe(chart.to_dict()), "csv": chart_csv(chart)}
+    return {"chart": results.setting_chart(chart), "csv": chart_csv(chart)}
 
 
 def run_setting_chart_svg(design, uav_masses_kg: Sequence[float], temperatures_c: Sequence[float | None],
@@ -190,9 +191,9 @@ def run_robust(problem) -> dict[str, Any]:
     answer = size_robust(problem)
     checks = None
     if answer.best is not None:
-        checks = [{"scenario": s.to_dict(), **run_engine_out(problem.field_design_for(answer.best, s))}
+        checks = [{"scenario": results.block(Scenario, s), **run_engine_out(problem.field_design_for(answer.best, s))}
                   for s in answer.scenarios if not s.thrust_lost]
-    return {**json_safe(answer.to_dict()), "engine_out": checks}
+    return {**results.robust_outcome(answer), "engine_out": checks}
 
 
 def paper_launch() -> Launch:

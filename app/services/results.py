@@ -15,8 +15,10 @@ from pydantic import BaseModel
 
 from app.core.json_values import json_safe
 from app.schemas.designs import ConstraintMargin, DesignChoice, Diagnosis, SolverStats
+from app.schemas.field import ChartFigures
 from app.schemas.performance import Performance
 from app.schemas.requirements_sheet import ComplianceRow, CornerSetting
+from app.schemas.robust import RobustChoice, Scenario, ScenarioVerdict
 from solver.simulate import LaunchResult
 from solver.sizing.problem import DesignCandidate, DesignOutcome
 
@@ -126,4 +128,24 @@ def sheet_outcome(answer, objective: str) -> dict[str, Any]:
         "warnings": list(sized.warnings),
         "compliance": [block(ComplianceRow, row) for row in answer.compliance],
         "settings": [block(CornerSetting, s) for s in answer.settings] if answer.ranges_asked else None,
+    }
+
+
+def setting_chart(chart) -> dict[str, Any]:
+    """A :class:`~solver.field.SettingChart` as the chart's figures (the stored design adds where it sits)."""
+    return block(ChartFigures, chart)
+
+
+def robust_outcome(answer) -> dict[str, Any]:
+    """A :class:`~solver.field.RobustOutcome` as the robust response without what the service adds."""
+    return {
+        "success": bool(answer.success),
+        "status": answer.status,
+        "message": answer.message,
+        "scenarios": [block(Scenario, s) for s in answer.scenarios],
+        "best": None if answer.best is None else block(RobustChoice, answer.best),
+        "alternatives": [block(RobustChoice, a) for a in answer.alternatives],
+        "impossible_scenarios": [block(ScenarioVerdict, v) for v in answer.impossible_scenarios],
+        "solver": block(SolverStats, answer.stats),
+        "warnings": list(answer.warnings),
     }

@@ -94,10 +94,6 @@ class Scenario:
         t = "catalogue force" if self.temperature_c is None else f"T = {self.temperature_c:g} °C"
         return f"m = {self.uav_mass_kg:g} kg, {t}" + (", thrust lost" if self.thrust_lost else "")
 
-    def to_dict(self) -> dict:
-        return {"uav_mass_kg": self.uav_mass_kg, "temperature_c": self.temperature_c,
-                "thrust_lost": self.thrust_lost, "label": self.label}
-
 
 @dataclass(frozen=True)
 class RobustProblem:
@@ -250,15 +246,38 @@ class ScenarioSetting:
     performance: LaunchResult
     margins: list[ConstraintMargin]
 
-    def to_dict(self) -> dict:
-        p = self.performance
-        return {"scenario": self.scenario.to_dict(), "force_scale": self.force_scale,
-                "required_speed_m_s": self.required_speed_m_s, "roller_displacement_m": self.roller_displacement_m,
-                "set_by": self.set_by, "exit_speed_m_s": p.exit_speed_m_s,
-                "peak_acceleration_g": p.peak_acceleration_g, "launch_time_s": p.launch_time_s,
-                "start_elongation": p.start_elongation, "end_elongation": p.end_elongation,
-                "max_cord_force_n": p.max_cord_force_n, "stored_energy_j": p.stored_energy_j,
-                "margins": [dataclasses.asdict(m) for m in self.margins], "warnings": list(p.warnings)}
+    # -- the re-simulation's headline figures, as the scenario's own ------------------------------------
+    @property
+    def exit_speed_m_s(self) -> float:
+        return self.performance.exit_speed_m_s
+
+    @property
+    def peak_acceleration_g(self) -> float:
+        return self.performance.peak_acceleration_g
+
+    @property
+    def launch_time_s(self) -> float:
+        return self.performance.launch_time_s
+
+    @property
+    def start_elongation(self) -> float:
+        return self.performance.start_elongation
+
+    @property
+    def end_elongation(self) -> float:
+        return self.performance.end_elongation
+
+    @property
+    def max_cord_force_n(self) -> float:
+        return self.performance.max_cord_force_n
+
+    @property
+    def stored_energy_j(self) -> float:
+        return self.performance.stored_energy_j
+
+    @property
+    def warnings(self) -> list[str]:
+        return list(self.performance.warnings)
 
 
 @dataclass
@@ -310,15 +329,6 @@ class RobustDesign:
                 return s
         raise KeyError(f"scenario {scenario.label} is not one of this design's")
 
-    def to_dict(self) -> dict:
-        return {"cord_id": self.cord_id, "diameter_mm": self.diameter_mm, "count": self.count,
-                "cord_length_m": self.cord_length_m, "worst_peak_acceleration_g": self.worst_peak_acceleration_g,
-                "worst_scenario": self.worst_scenario.to_dict(),
-                "least_speed_margin_m_s": self.least_speed_margin_m_s, "objective_value": self.objective_value,
-                "settings": [s.to_dict() for s in self.settings], "nlp_worst_peak_g": self.nlp_worst_peak_g,
-                "interior_feasible": self.interior_feasible,
-                "interior_check": None if self.interior_check is None else self.interior_check.to_dict()}
-
 
 @dataclass(frozen=True)
 class ScenarioVerdict:
@@ -339,10 +349,6 @@ class ScenarioVerdict:
     reason: str
     message: str
     binding: tuple[str, ...] = ()
-
-    def to_dict(self) -> dict:
-        return {"scenario": self.scenario.to_dict(), "reason": self.reason, "message": self.message,
-                "binding": list(self.binding)}
 
 
 @dataclass
@@ -375,14 +381,6 @@ class RobustOutcome:
     impossible_scenarios: list[ScenarioVerdict]
     stats: SolverStats
     warnings: list[str] = field(default_factory=list)
-
-    def to_dict(self) -> dict:
-        return {"success": self.success, "status": self.status, "message": self.message,
-                "scenarios": [s.to_dict() for s in self.scenarios],
-                "best": None if self.best is None else self.best.to_dict(),
-                "alternatives": [a.to_dict() for a in self.alternatives],
-                "impossible_scenarios": [v.to_dict() for v in self.impossible_scenarios],
-                "solver": dataclasses.asdict(self.stats), "warnings": list(self.warnings)}
 
 
 # -- the search --------------------------------------------------------------------------------------

@@ -439,20 +439,50 @@ class SettingChart:
     def all_feasible(self) -> bool:
         return not self.impossible
 
-    def to_dict(self) -> dict:
-        """JSON-ready summary and cells (no NaN; None where a figure does not exist)."""
-        d, r = self.design, self.roller_range
-        return {
-            "cord_id": d.cord.id, "count": d.count, "cord_length_m": d.cord_length_m,
-            "max_acceleration_g": d.requirements.max_acceleration_g, "gravity_m_s2": G,
-            "elongation_window": list(r.window),
-            "roller_range_m": {"floor_m": r.floor_m, "ceiling_m": r.ceiling_m, "ceiling_limit": r.ceiling_limit,
-                               "roller_travel_m": d.rail.roller_travel_m},
-            "uav_masses_kg": list(self.uav_masses_kg), "temperatures_c": list(self.temperatures_c),
-            "thrust_lost": self.thrust_lost,
-            "cells": [c.to_dict() for c in self.rows()],
-            "notes": list(self.notes),
-        }
+    # -- the chart's header, as a crew reads it ---------------------------------------------------------
+    @property
+    def cord_id(self) -> str:
+        return self.design.cord.id
+
+    @property
+    def count(self) -> int:
+        return self.design.count
+
+    @property
+    def cord_length_m(self) -> float:
+        """Un-stretched cord length [m]."""
+        return self.design.cord_length_m
+
+    @property
+    def max_acceleration_g(self) -> float:
+        """The design's acceleration limit [g]."""
+        return self.design.requirements.max_acceleration_g
+
+    @property
+    def gravity_m_s2(self) -> float:
+        """g of every acceleration in g [m/s²]."""
+        return G
+
+    @property
+    def elongation_window(self) -> tuple[float, float]:
+        """``(lo, hi)`` strain window [-]."""
+        return self.roller_range.window
+
+    @property
+    def roller_range_m(self) -> RailRollerRange:
+        """The settings the window and the travel allow, with the rail's travel [m]."""
+        r = self.roller_range
+        return RailRollerRange(r.floor_m, r.ceiling_m, r.ceiling_limit, self.design.rail.roller_travel_m)
+
+
+@dataclass(frozen=True)
+class RailRollerRange:
+    """The roller settings a chart allows [m] (:class:`~solver.field.design.RollerRange`), and the rail's travel [m]."""
+
+    floor_m: float
+    ceiling_m: float
+    ceiling_limit: str
+    roller_travel_m: float
 
 
 def value_grid(values: Iterable, name: str, unit: str, positive: bool, allow_none: bool = False) -> tuple:

@@ -11,7 +11,6 @@ lengths and counts.
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 
 import numpy as np
@@ -183,11 +182,6 @@ def test_fewest_cords_objective():
 def test_nlp_is_built_once_per_structure():
     assert robust_nlp(4, 2) is robust_nlp(4, 2)
     assert robust_nlp(4, 2) is not robust_nlp(2, 2)
-
-
-def test_json_ready(outcome):
-    text = json.dumps(outcome.to_dict(), allow_nan=False)
-    assert json.loads(text)["best"]["count"] == outcome.best.count
 
 
 @pytest.mark.parametrize("changes, field", [

@@ -12,7 +12,6 @@ stiffness per +10 °C at room temperature.
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 
 import numpy as np
@@ -246,13 +245,6 @@ def test_engine_out_chart_needs_more_preload(design):
     d_ref = bisect_setting(lambda d: reference_speed(55.0, 20.0, d, thrust=Thrust()), lo, hi, REQUIRED_M_S)
     assert without.roller_displacement_m == pytest.approx(d_ref, abs=1e-6)
     assert without.roller_displacement_m > with_thrust.roller_displacement_m
-
-
-def test_json_ready(chart):
-    text = json.dumps(chart.to_dict(), allow_nan=False)
-    back = json.loads(text)
-    assert len(back["cells"]) == len(MASSES_KG) * len(TEMPERATURES_C)
-    assert back["cells"][0]["uav_mass_kg"] == MASSES_KG[0]
 
 
 def test_missing_temperature_coefficient_is_noted(design):

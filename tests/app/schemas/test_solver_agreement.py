@@ -18,7 +18,10 @@ import pytest
 from app.schemas import designs as design_schemas
 from app.schemas import field as field_schemas
 from app.schemas import performance as performance_schemas
+from app.schemas import robust as robust_schemas
 from solver import simulate
+from solver.field import robust
+from solver.field.setting_chart import LimitViolation, RailRollerRange, RollerSetting, SettingChart
 from solver.field.engine_out import EngineOutCheck as SolverEngineOutCheck
 from solver.field.sensitivity import Sensitivity as SolverSensitivity, SensitivityReport as SolverSensitivityReport
 from solver.sizing import problem
@@ -34,6 +37,18 @@ PAIRS = [
     (SolverEngineOutCheck, field_schemas.EngineOutCheck, {"performance"}, set()),
     (SolverSensitivity, field_schemas.Sensitivity, set(), set()),
     (SolverSensitivityReport, field_schemas.SensitivityReport, set(), {"gravity_m_s2"}),
+    (SettingChart, field_schemas.ChartFigures, {"design", "roller_range"},
+     {"cord_id", "count", "cord_length_m", "max_acceleration_g", "gravity_m_s2", "elongation_window",
+      "roller_range_m"}),
+    (RailRollerRange, field_schemas.RollerRange, set(), set()),
+    (RollerSetting, field_schemas.RollerSetting, set(), {"limit", "message"}),
+    (LimitViolation, field_schemas.LimitViolation, set(), set()),
+    (robust.Scenario, robust_schemas.Scenario, set(), {"label"}),
+    (robust.ScenarioSetting, robust_schemas.ScenarioSetting, {"performance"},
+     {"exit_speed_m_s", "peak_acceleration_g", "launch_time_s", "start_elongation", "end_elongation",
+      "max_cord_force_n", "stored_energy_j", "warnings"}),
+    (robust.RobustDesign, robust_schemas.RobustChoice, set(), set()),
+    (robust.ScenarioVerdict, robust_schemas.ScenarioVerdict, set(), set()),
 ]
 
 
