@@ -11,6 +11,7 @@ import numbers
 from dataclasses import dataclass, field
 
 from catalog.curves import ForceCurve
+from solver.limits import MAX_AIR_DENSITY_KG_M3, MAX_ELEVATION_DEG, MAX_FRICTION_COEFFICIENT
 
 #: Standard gravity used throughout the solver and in every "g" it reports [m/s²].
 #: 9.81, not 9.80665: the paper's figures (and the brief's recomputed table) use it.
@@ -22,7 +23,11 @@ class LaunchError(ValueError):
 
     ``reason`` is a stable code (``invalid_input``, ``cannot_start``,
     ``stops_on_rail``, ``elongation_out_of_range``); ``details`` holds the
-    numbers that say by how much.
+    numbers that say by how much. An ``invalid_input`` names the input in
+    ``details["field"]`` (and first in the message) in the solver's own terms,
+    ``<owner>.<parameter>``: the dataclass (snake_case) or function whose
+    parameter it is, e.g. ``vehicle.uav_mass_kg``, ``cord_set.count``,
+    ``robust_problem.uav_masses_kg``, ``setting_chart.temperatures_c``.
     """
 
     def __init__(self, reason: str, message: str, **details: float | str):
@@ -101,13 +106,15 @@ class Vehicle:
     def __post_init__(self) -> None:
         _require(_finite(self.uav_mass_kg) and self.uav_mass_kg > 0, "vehicle.uav_mass_kg", "must be finite and > 0 kg", self.uav_mass_kg)
         _require(_finite(self.cradle_mass_kg) and self.cradle_mass_kg >= 0, "vehicle.cradle_mass_kg", "must be >= 0 kg", self.cradle_mass_kg)
-        _require(_finite(self.friction_coefficient) and 0 <= self.friction_coefficient <= 2,
-                 "vehicle.friction_coefficient", "must lie in [0, 2]", self.friction_coefficient)
+        _require(_finite(self.friction_coefficient) and 0 <= self.friction_coefficient <= MAX_FRICTION_COEFFICIENT,
+                 "vehicle.friction_coefficient", f"must lie in [0, {MAX_FRICTION_COEFFICIENT:g}]",
+                 self.friction_coefficient)
         for name in ("wing_area_m2", "drag_coefficient", "lift_coefficient"):
             value = getattr(self, name)
             _require(_finite(value) and value >= 0, f"vehicle.{name}", "must be finite and >= 0", value)
-        _require(_finite(self.air_density_kg_m3) and 0 <= self.air_density_kg_m3 <= 2,
-                 "vehicle.air_density_kg_m3", "must lie in [0, 2] kg/m³", self.air_density_kg_m3)
+        _require(_finite(self.air_density_kg_m3) and 0 <= self.air_density_kg_m3 <= MAX_AIR_DENSITY_KG_M3,
+                 "vehicle.air_density_kg_m3", f"must lie in [0, {MAX_AIR_DENSITY_KG_M3:g}] kg/m³",
+                 self.air_density_kg_m3)
 
     @property
     def mass_kg(self) -> float:
@@ -126,8 +133,8 @@ class Rail:
 
     def __post_init__(self) -> None:
         _require(_finite(self.stroke_m) and self.stroke_m > 0, "rail.stroke_m", "must be finite and > 0 m", self.stroke_m)
-        _require(_finite(self.elevation_rad) and 0 <= self.elevation_rad <= math.radians(45),
-                 "rail.elevation_rad", "must lie in [0, 45] degrees",
+        _require(_finite(self.elevation_rad) and 0 <= self.elevation_rad <= math.radians(MAX_ELEVATION_DEG),
+                 "rail.elevation_rad", f"must lie in [0, {MAX_ELEVATION_DEG:g}] degrees",
                  math.degrees(self.elevation_rad) if _finite(self.elevation_rad) else self.elevation_rad)
         _require(_finite(self.cord_path_length_m) and self.cord_path_length_m > self.stroke_m,
                  "rail.cord_path_length_m", f"must exceed the stroke ({self.stroke_m} m)", self.cord_path_length_m)

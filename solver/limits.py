@@ -6,6 +6,12 @@ pydantic models use the same numbers, so a request the API accepts is one
 the solver accepts.
 """
 
+#: Steepest rail elevation [deg].
+MAX_ELEVATION_DEG = 45
+#: Largest friction coefficient of the cradle on the rail [-].
+MAX_FRICTION_COEFFICIENT = 2
+#: Densest air [kg/m³] (sea-level air is 1.225).
+MAX_AIR_DENSITY_KG_M3 = 2
 #: Most cords of one set [-].
 MAX_CORD_COUNT = 64
 #: Most runner-up designs a sizing (nominal or robust) returns [-].

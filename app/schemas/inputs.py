@@ -63,7 +63,8 @@ class Cradle(RequestModel):
 
     mass_kg: float = quantity(description="Cradle mass, accelerated with the UAV", unit="kg", ge=0, le=5000)
     friction_coefficient: float = quantity(description="Coulomb friction coefficient μ of the cradle on the "
-                                                       "rail (on the normal force)", unit="-", ge=0, le=2)
+                                                       "rail (on the normal force)", unit="-", ge=0,
+                                                       le=limits.MAX_FRICTION_COEFFICIENT)
 
 
 class RailGeometry(RequestModel):
@@ -71,7 +72,8 @@ class RailGeometry(RequestModel):
 
     stroke_m: float = quantity(description="Effective stroke L: cradle travel from the locked start to the "
                                            "damper", unit="m", gt=0, le=100)
-    elevation_deg: float = quantity(description="Rail elevation above horizontal", unit="deg", ge=0, le=45)
+    elevation_deg: float = quantity(description="Rail elevation above horizontal", unit="deg", ge=0,
+                                  le=limits.MAX_ELEVATION_DEG)
     cord_path_length_m: float = quantity(description="Cord path length at the locked start with the rear "
                                                      "roller at home (P0); must exceed the stroke", unit="m",
                                          gt=0, le=1000)
@@ -86,7 +88,7 @@ class RailGeometry(RequestModel):
 
 class Environment(RequestModel):
     air_density_kg_m3: float = quantity(1.225, description="Air density ρ (ISA sea level by default)",
-                                        unit="kg/m³", ge=0, le=2)
+                                        unit="kg/m³", ge=0, le=limits.MAX_AIR_DENSITY_KG_M3)
     temperature_c: float | None = quantity(
         None, description="Air and cord temperature; scales cord force by the cord's temperature coefficient "
                           "where the catalogue knows one", unit="°C", ge=limits.TEMPERATURE_RANGE_C[0],

@@ -7,8 +7,9 @@ from typing import Annotated, Literal
 from pydantic import Field, field_validator
 
 from app.schemas.base import RequestModel, ResponseModel, quantity
+from solver.limits import MAX_ELEVATION_DEG
 
-AnglePair = Annotated[list[Annotated[float, Field(ge=0, le=45)]], Field(min_length=2, max_length=2)]
+AnglePair = Annotated[list[Annotated[float, Field(ge=0, le=MAX_ELEVATION_DEG)]], Field(min_length=2, max_length=2)]
 MassPair = Annotated[list[Annotated[float, Field(gt=0, le=5000)]], Field(min_length=2, max_length=2)]
 TemperaturePair = Annotated[list[Annotated[float, Field(ge=-90, le=90)]], Field(min_length=2, max_length=2)]
 

@@ -30,6 +30,7 @@ from solver.domain import LaunchError
 from solver.field.design import FieldDesign, invalid
 from solver.field.robust import RobustOutcome, RobustProblem, size_robust
 from solver.field.setting_chart import roller_setting
+from solver.limits import MAX_ELEVATION_DEG
 from solver.simulate import DEFAULT_WINCH_MECHANICAL_ADVANTAGE, LaunchResult, simulate
 from solver.sizing.problem import DesignProblem
 
@@ -76,7 +77,8 @@ class RequirementsSheet:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "launch_angle_range_deg",
-                           _pair(self.launch_angle_range_deg, "launch_angle_range_deg", "deg", 0.0, 45.0))
+                           _pair(self.launch_angle_range_deg, "launch_angle_range_deg", "deg", 0.0,
+                                 MAX_ELEVATION_DEG))
         object.__setattr__(self, "take_off_mass_range_kg",
                            _pair(self.take_off_mass_range_kg, "take_off_mass_range_kg", "kg", 1e-9, 5000.0))
         object.__setattr__(self, "temperature_range_c",
