@@ -94,10 +94,6 @@ class Scenario:
         t = "catalogue force" if self.temperature_c is None else f"T = {self.temperature_c:g} °C"
         return f"m = {self.uav_mass_kg:g} kg, {t}" + (", thrust lost" if self.thrust_lost else "")
 
-    def to_dict(self) -> dict:
-        return {"uav_mass_kg": self.uav_mass_kg, "temperature_c": self.temperature_c,
-                "thrust_lost": self.thrust_lost, "label": self.label}
-
 
 @dataclass(frozen=True)
 class RobustProblem:
@@ -158,31 +154,31 @@ class RobustProblem:
     time_limit_s: float | None = None
 
     def __post_init__(self) -> None:
-        masses = value_grid(self.uav_masses_kg, "robust.uav_masses_kg", "kg", positive=True)
-        temps = value_grid(self.temperatures_c, "robust.temperatures_c", "°C", positive=False)
+        masses = value_grid(self.uav_masses_kg, "robust_problem.uav_masses_kg", "kg", positive=True)
+        temps = value_grid(self.temperatures_c, "robust_problem.temperatures_c", "°C", positive=False)
         object.__setattr__(self, "uav_masses_kg", masses)
         object.__setattr__(self, "temperatures_c", temps)
         object.__setattr__(self, "cords", tuple(self.cords))
         count = len(masses) * len(temps) * (2 if self.include_thrust_lost else 1)
         if count > MAX_SCENARIOS:
-            raise invalid("robust.uav_masses_kg", f"{count} scenarios exceed the {MAX_SCENARIOS} allowed: "
+            raise invalid("robust_problem.uav_masses_kg", f"{count} scenarios exceed the {MAX_SCENARIOS} allowed: "
                                                   "give fewer masses or temperatures (the range's ends suffice)")
-        check_search(self, length_note=", or omitted")
+        check_search(self, length_note=", or omitted", owner="robust_problem")
         if self.include_thrust_lost and self.vehicle.thrust.static_n == 0:
-            raise invalid("robust.include_thrust_lost", "the vehicle has no thrust to lose: leave it False")
+            raise invalid("robust_problem.include_thrust_lost", "the vehicle has no thrust to lose: leave it False")
         if self.check_grid is not None and (len(self.check_grid) != 2 or min(self.check_grid) < 1
                                             or self.check_grid[0] * self.check_grid[1] > MAX_CHECK_CELLS):
-            raise invalid("robust.check_grid", f"must be (masses, temperatures), each >= 1, at most "
+            raise invalid("robust_problem.check_grid", f"must be (masses, temperatures), each >= 1, at most "
                                                f"{MAX_CHECK_CELLS} cells, or None")
         ref = self.stall_speed_reference_mass_kg
         if ref is not None and not (math.isfinite(ref) and ref > 0):
-            raise invalid("uav.stall_speed_reference_mass_kg", "must be finite and > 0 kg, or omitted")
+            raise invalid("robust_problem.stall_speed_reference_mass_kg", "must be finite and > 0 kg, or omitted")
         for cord in self.cords:
             for t in temps:
                 try:
                     cord.force_scale(t, self.derating)
                 except ValueError as exc:
-                    raise invalid("robust.temperatures_c", f"{exc}: narrow the temperature range") from None
+                    raise invalid("robust_problem.temperatures_c", f"{exc}: narrow the temperature range") from None
 
     @property
     def scenarios(self) -> tuple[Scenario, ...]:
@@ -250,15 +246,38 @@ class ScenarioSetting:
     performance: LaunchResult
     margins: list[ConstraintMargin]
 
-    def to_dict(self) -> dict:
-        p = self.performance
-        return {"scenario": self.scenario.to_dict(), "force_scale": self.force_scale,
-                "required_speed_m_s": self.required_speed_m_s, "roller_displacement_m": self.roller_displacement_m,
-                "set_by": self.set_by, "exit_speed_m_s": p.exit_speed_m_s,
-                "peak_acceleration_g": p.peak_acceleration_g, "launch_time_s": p.launch_time_s,
-                "start_elongation": p.start_elongation, "end_elongation": p.end_elongation,
-                "max_cord_force_n": p.max_cord_force_n, "stored_energy_j": p.stored_energy_j,
-                "margins": [dataclasses.asdict(m) for m in self.margins], "warnings": list(p.warnings)}
+    # -- the re-simulation's headline figures, as the scenario's own ------------------------------------
+    @property
+    def exit_speed_m_s(self) -> float:
+        return self.performance.exit_speed_m_s
+
+    @property
+    def peak_acceleration_g(self) -> float:
+        return self.performance.peak_acceleration_g
+
+    @property
+    def launch_time_s(self) -> float:
+        return self.performance.launch_time_s
+
+    @property
+    def start_elongation(self) -> float:
+        return self.performance.start_elongation
+
+    @property
+    def end_elongation(self) -> float:
+        return self.performance.end_elongation
+
+    @property
+    def max_cord_force_n(self) -> float:
+        return self.performance.max_cord_force_n
+
+    @property
+    def stored_energy_j(self) -> float:
+        return self.performance.stored_energy_j
+
+    @property
+    def warnings(self) -> list[str]:
+        return list(self.performance.warnings)
 
 
 @dataclass
@@ -310,15 +329,6 @@ class RobustDesign:
                 return s
         raise KeyError(f"scenario {scenario.label} is not one of this design's")
 
-    def to_dict(self) -> dict:
-        return {"cord_id": self.cord_id, "diameter_mm": self.diameter_mm, "count": self.count,
-                "cord_length_m": self.cord_length_m, "worst_peak_acceleration_g": self.worst_peak_acceleration_g,
-                "worst_scenario": self.worst_scenario.to_dict(),
-                "least_speed_margin_m_s": self.least_speed_margin_m_s, "objective_value": self.objective_value,
-                "settings": [s.to_dict() for s in self.settings], "nlp_worst_peak_g": self.nlp_worst_peak_g,
-                "interior_feasible": self.interior_feasible,
-                "interior_check": None if self.interior_check is None else self.interior_check.to_dict()}
-
 
 @dataclass(frozen=True)
 class ScenarioVerdict:
@@ -339,10 +349,6 @@ class ScenarioVerdict:
     reason: str
     message: str
     binding: tuple[str, ...] = ()
-
-    def to_dict(self) -> dict:
-        return {"scenario": self.scenario.to_dict(), "reason": self.reason, "message": self.message,
-                "binding": list(self.binding)}
 
 
 @dataclass
@@ -375,14 +381,6 @@ class RobustOutcome:
     impossible_scenarios: list[ScenarioVerdict]
     stats: SolverStats
     warnings: list[str] = field(default_factory=list)
-
-    def to_dict(self) -> dict:
-        return {"success": self.success, "status": self.status, "message": self.message,
-                "scenarios": [s.to_dict() for s in self.scenarios],
-                "best": None if self.best is None else self.best.to_dict(),
-                "alternatives": [a.to_dict() for a in self.alternatives],
-                "impossible_scenarios": [v.to_dict() for v in self.impossible_scenarios],
-                "solver": dataclasses.asdict(self.stats), "warnings": list(self.warnings)}
 
 
 # -- the search --------------------------------------------------------------------------------------

@@ -12,7 +12,6 @@ stiffness per +10 °C at room temperature.
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 
 import numpy as np
@@ -248,13 +247,6 @@ def test_engine_out_chart_needs_more_preload(design):
     assert without.roller_displacement_m > with_thrust.roller_displacement_m
 
 
-def test_json_ready(chart):
-    text = json.dumps(chart.to_dict(), allow_nan=False)
-    back = json.loads(text)
-    assert len(back["cells"]) == len(MASSES_KG) * len(TEMPERATURES_C)
-    assert back["cells"][0]["uav_mass_kg"] == MASSES_KG[0]
-
-
 def test_missing_temperature_coefficient_is_noted(design):
     plain = dataclasses.replace(design, cord=builtin_catalog().get("sandow-18"))
     chart = setting_chart(plain, [65.0], [-20.0, 20.0])
@@ -265,10 +257,10 @@ def test_missing_temperature_coefficient_is_noted(design):
 
 
 @pytest.mark.parametrize("masses, temps, field", [
-    ([], [20.0], "chart.uav_masses_kg"),
-    ([60.0, -1.0], [20.0], "chart.uav_masses_kg"),
-    ([60.0], [float("nan")], "chart.temperatures_c"),
-    ([60.0], [-400.0], "environment.temperature_c"),   # force scale would be negative
+    ([], [20.0], "setting_chart.uav_masses_kg"),
+    ([60.0, -1.0], [20.0], "setting_chart.uav_masses_kg"),
+    ([60.0], [float("nan")], "setting_chart.temperatures_c"),
+    ([60.0], [-400.0], "field_design.temperature_c"),   # force scale would be negative
 ])
 def test_bad_grids_say_what_to_change(design, masses, temps, field):
     with pytest.raises(ValueError) as info:
