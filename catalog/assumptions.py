@@ -84,6 +84,9 @@ def assumptions(cord: Cord, *, temperature_c: float | None = None, include_cord_
                    f"{100 * TYPICAL_HYSTERESIS_LOSS:.0f} % is lost: {TYPICAL_HYSTERESIS_SOURCE})")
         out.append(_entry(cord, "unloading", f"no unloading branch: the loading curve is used; {why}"))
 
+    for fit in cord.curve_fit:
+        out.append(_entry(cord, "curve_fit", fit.text()))
+
     mass_source = cord.sources.get("mass_kg_per_m", {})
     if cord.mass_kg_per_m is None or cord.mass_kg_per_m == 0:
         if include_cord_mass:

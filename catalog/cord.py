@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from catalog.curves import ForceCurve
+from catalog.curves import CurveFit, ForceCurve, fit_to_slots
 from catalog.quality import force_band
 
 #: Working window recommended by cord makers (the paper, "Dynamic System Description").
@@ -47,6 +47,18 @@ class Cord:
     notes: tuple[str, ...] = ()
     #: ``published``, ``measured`` or ``estimated`` (:mod:`catalog.quality`); None: not stated (an inline cord).
     data_quality: str | None = None
+    #: How curves of more than :data:`catalog.curves.MAX_SEGMENTS` segments were fitted onto that many
+    #: (set on construction; empty: the curves are the data's own).
+    curve_fit: tuple[CurveFit, ...] = field(default=(), compare=False)
+
+    def __post_init__(self) -> None:
+        # Every solver function is built per segment slot, so a curve of many points is fitted
+        # once here, and the NLP, the simulator and every check see the same fitted curve.
+        fitted, fits = fit_to_slots({"loading": self.loading, "unloading": self.unloading})
+        if fits:
+            object.__setattr__(self, "loading", fitted["loading"])
+            object.__setattr__(self, "unloading", fitted["unloading"])
+            object.__setattr__(self, "curve_fit", tuple(self.curve_fit) + fits)
 
     @property
     def force_band(self) -> tuple[float, float] | None:
@@ -91,6 +103,7 @@ class Cord:
         note = self.temperature_note(temperature_c)
         if note:
             out.append(note)
+        out.extend(f"cord {self.id}: {fit.text()}" for fit in self.curve_fit)
         out.extend(f"cord {self.id}: {n}" for n in self.notes)
         return out
 

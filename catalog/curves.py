@@ -319,3 +319,131 @@ def piecewise_cubic_antiderivative_symbolic(strain, parameters, segment_slots: i
         value = ca.if_else(strain < bp[k + 1], cumulative[k] + partial(k, strain - bp[k]), value)
     below = strain - bp[0]
     return ca.if_else(strain < bp[0], below * (coef[0][0] + 0.5 * slope_lo * below), value)
+
+
+# -- segment slots ----------------------------------------------------------------------------------------
+#: Segment counts the CasADi functions and NLPs are built for. A curve runs in the smallest slot that
+#: holds its segments (the unused ones are padded beyond the data, see :meth:`ForceCurve.parameter_vector`),
+#: so at most this many structures exist per kind of function, whatever the cords. 1: a line; 2: the
+#: built-in entries (three points); 8: a tensile test's own fit (nine knots,
+#: :data:`catalog.tensile.DEFAULT_KNOTS`). The solver's functions for slot 8 cost 1.6–1.8 times those for
+#: slot 2 (build time and memory: the simulator's sensitivities 80 MB against 49 MB) and those for slot 16
+#: 1.5–2 times those for slot 8 again (121 MB, 11 s to build the simulator's RK4 function): a larger top
+#: slot costs every worker that much more for a fit error already small on a cord's smooth curve.
+SEGMENT_SLOTS = (1, 2, 4, 8)
+#: The most segments a curve may have; a curve with more is fitted onto this many by :func:`fit_to_slots`.
+MAX_SEGMENTS = SEGMENT_SLOTS[-1]
+#: Samples per original segment on which a fit's error is measured (besides the original points).
+FIT_ERROR_SAMPLES_PER_SEGMENT = 16
+
+
+def segment_slot(segment_count: int) -> int:
+    """The smallest of :data:`SEGMENT_SLOTS` that holds ``segment_count`` curve segments.
+
+    Raises ValueError above :data:`MAX_SEGMENTS`: fit the curve first (:func:`fit_to_slots`).
+    """
+    for slot in SEGMENT_SLOTS:
+        if segment_count <= slot:
+            return slot
+    raise ValueError(f"a curve of {segment_count} segments is more than the {MAX_SEGMENTS} the solver is built "
+                     "for: fit it onto fewer with catalog.curves.fit_to_slots (a Cord does so itself)")
+
+
+@dataclass(frozen=True)
+class CurveFit:
+    """How a curve with many points was fitted onto at most :data:`MAX_SEGMENTS` segments.
+
+    The fitted curve is the monotone cubic (PCHIP) through ``segments + 1`` of the
+    original points, the ends included, so it passes through those points exactly,
+    keeps the data range and is monotone where the data are. The error is measured
+    against the original curve (the PCHIP through every point) at every original
+    point and :data:`FIT_ERROR_SAMPLES_PER_SEGMENT` strains inside each original segment.
+    """
+
+    branch: str                      # ``loading`` or ``unloading``
+    original_points: int
+    segments: int
+    max_force_error_n: float         # largest |F_fit − F_original| of one cord [N]
+    strain_at_max_error: float       # where it occurs [-]
+    max_relative_error: float        # max_force_error_n / the largest force of the original curve [-]
+
+    def text(self) -> str:
+        return (f"the {self.branch} curve's {self.original_points} points are fitted onto {self.segments} cubic "
+                f"segments (the monotone cubic through {self.segments + 1} of them), so that the solver's "
+                f"functions stay small; the fit differs from the curve through every point by at most "
+                f"{self.max_force_error_n:.3g} N per cord ({100 * self.max_relative_error:.3g} % of its largest "
+                f"force) at strain {self.strain_at_max_error:.4g}")
+
+
+def _error_grid(curve: ForceCurve) -> np.ndarray:
+    """The original points and :data:`FIT_ERROR_SAMPLES_PER_SEGMENT` strains inside each segment [-]."""
+    bp = curve.breakpoints
+    fractions = np.arange(1, FIT_ERROR_SAMPLES_PER_SEGMENT + 1) / (FIT_ERROR_SAMPLES_PER_SEGMENT + 1)
+    inner = (bp[:-1, None] + np.diff(bp)[:, None] * fractions[None, :]).ravel()
+    return np.sort(np.concatenate([bp, inner]))
+
+
+def _greedy_knots(curves: list[ForceCurve], max_segments: int) -> np.ndarray:
+    """Indices of the original points to keep: the ends, then each time the point worst fitted.
+
+    ``curves`` share their break points; a point's misfit is the largest over the curves,
+    relative to each curve's largest force, so two branches keep one set of strains.
+    """
+    x = curves[0].breakpoints
+    values = [c.force_n(x) for c in curves]
+    scales = [max(float(np.max(np.abs(v))), 1e-300) for v in values]
+    keep = np.zeros(len(x), dtype=bool)
+    keep[[0, -1]] = True
+    while int(keep.sum()) - 1 < max_segments:
+        misfit = np.zeros(len(x))
+        for v, scale in zip(values, scales):
+            fitted = ForceCurve.from_points(x[keep], v[keep]).force_n(x)
+            misfit = np.maximum(misfit, np.abs(fitted - v) / scale)
+        misfit[keep] = -1.0
+        worst = int(np.argmax(misfit))
+        if misfit[worst] <= 0.0:
+            break   # every remaining point already lies on the fit
+        keep[worst] = True
+    return np.flatnonzero(keep)
+
+
+def fit_error(original: ForceCurve, fitted: ForceCurve) -> tuple[float, float, float]:
+    """``(max |ΔF| [N], strain there [-], relative to the original's largest force [-])`` of a fit."""
+    grid = _error_grid(original)
+    reference = original.force_n(grid)
+    error = np.abs(fitted.force_n(grid) - reference)
+    worst = int(np.argmax(error))
+    return float(error[worst]), float(grid[worst]), float(error[worst] / max(float(np.max(np.abs(reference))), 1e-300))
+
+
+def fit_to_slots(curves: dict[str, ForceCurve], max_segments: int = MAX_SEGMENTS
+                 ) -> tuple[dict[str, ForceCurve], tuple[CurveFit, ...]]:
+    """The curves fitted onto at most ``max_segments`` segments each, and how well each fits.
+
+    ``curves`` maps a branch name to its curve; curves of ``max_segments`` or fewer
+    segments come back unchanged (their points exactly, no :class:`CurveFit`).
+    Branches with the same break points keep one set of strains.
+    """
+    if max_segments < 1 or max_segments > MAX_SEGMENTS:
+        raise ValueError(f"max_segments must lie in 1 … {MAX_SEGMENTS}, got {max_segments}")
+    out = dict(curves)
+    fits = []
+    long = {name: c for name, c in curves.items() if c is not None and c.segment_count > max_segments}
+    groups: list[list[str]] = []
+    for name, curve in long.items():
+        for group in groups:
+            if np.array_equal(long[group[0]].breakpoints, curve.breakpoints):
+                group.append(name)
+                break
+        else:
+            groups.append([name])
+    for group in groups:
+        members = [long[name] for name in group]
+        knots = _greedy_knots(members, max_segments)
+        for name, curve in zip(group, members):
+            x = curve.breakpoints
+            fitted = ForceCurve.from_points(x[knots], curve.force_n(x)[knots])
+            error_n, at, relative = fit_error(curve, fitted)
+            out[name] = fitted
+            fits.append(CurveFit(name, len(x), fitted.segment_count, error_n, at, relative))
+    return out, tuple(fits)

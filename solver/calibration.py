@@ -39,7 +39,7 @@ from dataclasses import dataclass, field, replace
 import casadi as ca
 import numpy as np
 
-from catalog.curves import ForceCurve
+from catalog.curves import ForceCurve, segment_slot
 from solver.domain import CordSet, Launch, LaunchError, Rail, Vehicle, _finite
 from solver.forces import INDEX, pack_parameters
 from solver.integrator import GRID_OUTPUTS, launch_function, sampled_launch_function
@@ -380,7 +380,7 @@ class _Packed:
 
     def __init__(self, launcher: Launcher, shots: tuple[Shot, ...], prior: dict[str, float],
                  weights: dict[str, float], launch_times: np.ndarray, prior_weight: float):
-        slots = launcher.curve.segment_count
+        slots = segment_slot(launcher.curve.segment_count)
         zero = {name: 0.0 for name in ESTIMABLE}
         # θ enters additively (μ, drag area) or as a factor on each shot's temperature factor (k).
         base = [pack_parameters(shot_launch(launcher, replace(s, force_scale=1.0), {**zero, "force_factor": 1.0}),

@@ -14,6 +14,7 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from catalog.curves import segment_slot
 from solver.domain import G, Launch, LaunchError
 from solver.forces import forces_at, pack_parameters, parameter_count
 from solver.integrator import END_OUTPUTS, GRID_OUTPUTS, launch_function
@@ -160,7 +161,7 @@ def simulate(launch: Launch, n_steps: int = DEFAULT_STEPS,
         raise LaunchError("invalid_input", f"winch_mechanical_advantage: must be finite and > 0 "
                           f"(got {winch_mechanical_advantage!r})", field="winch_mechanical_advantage")
     check_elongation(launch)
-    slots = launch.cords.curve.segment_count
+    slots = segment_slot(launch.cords.curve.segment_count)
     p = pack_parameters(launch, slots)
     stroke = launch.rail.stroke_m
     net_fn = _force_function(slots)

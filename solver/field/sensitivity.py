@@ -51,6 +51,7 @@ import casadi as ca
 import numpy as np
 
 import solver.simulate as simulate_module
+from catalog.curves import segment_slot
 from solver.domain import G
 from solver.field.design import FieldDesign
 from solver.forces import INDEX, pack_parameters
@@ -209,7 +210,7 @@ def sensitivities(design: FieldDesign, uav_mass_kg: float | None = None, tempera
     steps = simulate_module.DEFAULT_STEPS if n_steps is None else int(n_steps)
     launch = design.launch(uav_mass_kg, temperature_c)
     result = simulate(launch, n_steps=steps, compare_without_cord_mass=False)
-    slots = launch.cords.curve.segment_count
+    slots = segment_slot(launch.cords.curve.segment_count)
     p = pack_parameters(launch, slots)
     tf = result.launch_time_s
     j_s, j_v, j_a = _jacobians(steps, slots, tf, p)

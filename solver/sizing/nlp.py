@@ -39,7 +39,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from catalog.curves import piecewise_cubic_antiderivative_symbolic, piecewise_cubic_symbolic
+from catalog.curves import piecewise_cubic_antiderivative_symbolic, piecewise_cubic_symbolic, segment_slot
 from solver.domain import G
 from solver.forces import INDEX, SCALAR_PARAMETERS, parameter_count, strain_at
 from solver.integrator import trajectory_expressions
@@ -435,8 +435,5 @@ def worst_case_nlp(scenario_count: int, segment_slots: int, n_steps: int = NLP_S
 
 
 def segment_slots_for(segment_count: int) -> int:
-    """Round a curve's segment count up so that few NLP structures serve all cords."""
-    slots = 2
-    while slots < segment_count:
-        slots *= 2
-    return slots
+    """Round a curve's segment count up to a slot (at least 2) so that few NLP structures serve all cords."""
+    return max(2, segment_slot(segment_count))

@@ -21,6 +21,7 @@ from typing import Callable
 import casadi as ca
 import numpy as np
 
+from catalog.curves import segment_slot
 from solver.domain import Launch, LaunchError
 from solver.forces import CORD_MASS_FRACTION, pack_parameters, parameter_count
 from solver.geometry import strongest_setting
@@ -66,7 +67,7 @@ def exit_speed_upper_bound_m_s(strongest: Launch, length_range_m: tuple[float, f
     moving_per_m = moving_cord_mass_per_m(strongest)
     lightest = vehicle.mass_kg + moving_per_m * length_range_m[0]
     heaviest = vehicle.mass_kg + moving_per_m * length_range_m[1]
-    slots = cords.curve.segment_count
+    slots = segment_slot(cords.curve.segment_count)
     p = np.concatenate([pack_parameters(strongest, slots), [lightest, heaviest]])
     fn = LastCall(_bound_function(slots, n_steps))
     stroke = rail.stroke_m
