@@ -17,6 +17,9 @@ so an optimiser may probe there; the constraints keep solutions inside).
 from __future__ import annotations
 
 import bisect
+import hashlib
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import casadi as ca
@@ -335,6 +338,10 @@ SEGMENT_SLOTS = (1, 2, 4, 8)
 MAX_SEGMENTS = SEGMENT_SLOTS[-1]
 #: Samples per original segment on which a fit's error is measured (besides the original points).
 FIT_ERROR_SAMPLES_PER_SEGMENT = 16
+#: Fits remembered by the curves' content: a catalogue is read on every request, its cords rebuilt.
+FIT_CACHE_SIZE = 512
+_fit_cache: OrderedDict[tuple, tuple[dict, tuple]] = OrderedDict()
+_fit_cache_lock = threading.Lock()
 
 
 def segment_slot(segment_count: int) -> int:
@@ -426,6 +433,29 @@ def fit_to_slots(curves: dict[str, ForceCurve], max_segments: int = MAX_SEGMENTS
     """
     if max_segments < 1 or max_segments > MAX_SEGMENTS:
         raise ValueError(f"max_segments must lie in 1 … {MAX_SEGMENTS}, got {max_segments}")
+    if all(c is None or c.segment_count <= max_segments for c in curves.values()):
+        return dict(curves), ()
+    key = (max_segments, tuple((name, _digest(c)) for name, c in curves.items()))
+    with _fit_cache_lock:
+        known = _fit_cache.get(key)
+        if known is not None:
+            _fit_cache.move_to_end(key)
+    if known is None:
+        known = _fit(curves, max_segments)
+        with _fit_cache_lock:
+            _fit_cache[key] = known
+            while len(_fit_cache) > FIT_CACHE_SIZE:
+                _fit_cache.popitem(last=False)
+    return dict(known[0]), known[1]
+
+
+def _digest(curve: ForceCurve | None) -> bytes | None:
+    if curve is None:
+        return None
+    return hashlib.blake2b(curve.breakpoints.tobytes() + curve.coefficients.tobytes(), digest_size=16).digest()
+
+
+def _fit(curves: dict[str, ForceCurve], max_segments: int) -> tuple[dict[str, ForceCurve], tuple[CurveFit, ...]]:
     out = dict(curves)
     fits = []
     long = {name: c for name, c in curves.items() if c is not None and c.segment_count > max_segments}

@@ -10,7 +10,7 @@ from app.schemas.base import RequestModel, ResponseModel, quantity
 from app.schemas.examples import CORD_EXAMPLE
 
 SLUG_PATTERN = r"^[a-z0-9]+(?:-[a-z0-9]+)*$"
-_POINTS = {"min_length": 2, "max_length": 200}
+_POINTS = {"min_length": 2, "max_length": 1000}   # as an inline curve (inputs.MAX_CURVE_POINTS)
 #: Where a catalogue cord comes from, as every answer that uses one names it.
 CordProvenance = Literal["built-in", "user-approved", "user-own", "user-pending"]
 Strain = Annotated[float, Field(ge=0, le=10)]

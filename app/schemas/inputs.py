@@ -11,7 +11,8 @@ from solver import limits
 
 #: Cord ids: what the catalogue and POST /api/v1/cords accept.
 CORD_ID_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$"
-MAX_CURVE_POINTS = 200
+#: Points of a tabulated curve; a curve of more than 9 is fitted onto 8 cubic segments (catalog.curves).
+MAX_CURVE_POINTS = 1000
 MAX_FORCE_N = 1e6
 #: Lightest UAV mass accepted [kg]: 1 g, below any aircraft launched from a rail, and far from the subnormal
 #: numbers (5e-324) that "> 0" alone would let through.
