@@ -32,8 +32,6 @@ answer then says which extra shot would.
 from __future__ import annotations
 
 import math
-import threading
-from collections import OrderedDict
 from dataclasses import dataclass, field, replace
 
 import casadi as ca
@@ -43,6 +41,7 @@ from catalog.curves import ForceCurve, segment_slot
 from solver.domain import CordSet, Launch, LaunchError, Rail, Vehicle, _finite
 from solver.forces import INDEX, pack_parameters
 from solver.integrator import GRID_OUTPUTS, launch_function, sampled_launch_function
+from solver.per_thread import per_thread
 from solver.simulate import DEFAULT_STEPS, simulate
 
 #: The parameters a calibration can estimate, in this order inside the solver.
@@ -64,8 +63,6 @@ SUCCESS_STATUSES = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
 #: A launch's field names, as the shots' fields.
 SHOT_FIELDS = {"configuration.roller_displacement_m": "shots.{}.roller_displacement_m",
                "uav.mass_kg": "shots.{}.uav_mass_kg", "cord.force_scale": "shots.{}.temperature_c"}
-#: Calibration NLPs kept per thread (each data shape builds its own; the oldest unused one goes first).
-NLP_CACHE_SIZE = 16
 #: The time series a shot may carry, and the name of their measurement noise.
 SERIES_KINDS = {"travel": "travel_m", "acceleration": "acceleration_m_s2"}
 _TRAVEL, _SPEED, _ACCELERATION = (GRID_OUTPUTS.index(name) for name in ("travel_m", "speed_m_s", "acceleration_m_s2"))
@@ -357,22 +354,13 @@ class CalibrationNLP:
         return np.asarray(sol["x"]).ravel(), success, status, int(stats.get("iter_count", -1))
 
 
-_thread_nlps = threading.local()
+_thread_nlp = per_thread(CalibrationNLP)
 
 
 def calibration_nlp(segment_slots: int, shots: int, series: tuple[tuple[int, str, int], ...]) -> CalibrationNLP:
-    """The thread's NLP for that data shape, built on first use; at most :data:`NLP_CACHE_SIZE` are kept."""
-    cache = getattr(_thread_nlps, "cache", None)
-    if cache is None:
-        cache = _thread_nlps.cache = OrderedDict()
-    key = (segment_slots, shots, series)
-    if key in cache:
-        cache.move_to_end(key)
-    else:
-        cache[key] = CalibrationNLP(*key)
-        while len(cache) > NLP_CACHE_SIZE:
-            cache.popitem(last=False)
-    return cache[key]
+    """The thread's NLP for that data shape, built on first use and kept within the thread cache's bounds
+    (:mod:`solver.per_thread`: each data shape builds its own; the least recently used goes first)."""
+    return _thread_nlp(segment_slots, shots, series)
 
 
 class _Packed:
