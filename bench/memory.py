@@ -12,8 +12,9 @@ engine-out, sensitivities). The requests are :mod:`bench.request_family`'s
 CURVES: the family's Ø-scaled 330 N + 980 N per unit strain line, bent by a
 seeded S-shape and a small seeded ripple, half with 5–9 points ("few"), half
 with 200 … ``--max-points`` points ("many", the last exactly that many), a third
-with an unloading branch. Design ``i`` uses cord ``i mod --cords``, so every
-cord is used ``designs / cords`` times, and a cord's first design pays for
+with an unloading branch. Design ``i`` sends request ``i // 2`` to cord
+``i mod --cords`` (so each request goes to a few-point and a many-point cord),
+every cord is used ``designs / cords`` times, and a cord's first design pays for
 whatever its curve's structure needs built.
 
 It prints the resident set size (``/proc/self/statm``) after the warm-up, at
@@ -142,8 +143,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--limit-mb", type=float, default=RSS_LIMIT_MB)
     parser.add_argument("--time-limit-s", type=float, default=30.0, help="the search's time limit per design")
     args = parser.parse_args(argv)
-    if args.cords < 2:
-        parser.error("--cords must be >= 2 (few-point and many-point ones)")
+    if args.cords < 2 or args.cords % 2:
+        parser.error("--cords must be even and >= 2 (as many few-point as many-point ones)")
 
     from app.schemas.designs import DesignRequest
     from app.services import designs, jobs
@@ -166,7 +167,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{len(fits)} curves fitted onto at most {max(f.segments for _, f in fits)} segments; worst fit "
               f"{worst[1].max_force_error_n:.3g} N ({100 * worst[1].max_relative_error:.3g} % of the largest "
               f"force), {worst[0]} {worst[1].branch}")
-    requests = family(args.designs)
+    # Designs 2k and 2k+1 send the same request, to a few-point and to a many-point cord in turn, so the
+    # two groups' times compare like with like.
+    requests = family((args.designs + 1) // 2)
     baseline = rss_mb()
     print(f"{args.cords} cords ({args.cords - args.cords // 2} with 5–9 points, {args.cords // 2} with "
           f"{MANY_POINTS_MIN} … {args.max_points}); {args.designs} designs; RSS before the designs "
@@ -175,9 +178,11 @@ def main(argv: list[str] | None = None) -> int:
     sampler = PeakSampler()
     times: dict[tuple[str, bool], list[float]] = {(kind, first): [] for kind in ("few", "many")
                                                   for first in (True, False)}
+    by_segments: dict[tuple[str, int], list[float]] = {}
     statuses: dict[str, int] = {}
     used: set[str] = set()
-    for i, body in enumerate(requests):
+    for i in range(args.designs):
+        body = requests[i // 2]
         cord = bodies[i % len(bodies)]
         body = {**body, "search": {**body["search"], "cord_ids": [cord["id"]]}}
         kind = "few" if len(cord["elongation"]) < MANY_POINTS_MIN else "many"
@@ -190,7 +195,11 @@ def main(argv: list[str] | None = None) -> int:
             status = job(*job_args)["outcome"].get("status", "?")
         except Exception as exc:   # noqa: BLE001 - a refused request is counted, not fatal
             status = type(exc).__name__
-        times[(kind, first)].append(time.perf_counter() - t)
+        elapsed = time.perf_counter() - t
+        times[(kind, first)].append(elapsed)
+        if not first:
+            segments = catalog.get(cord["id"]).launch_curve().segment_count
+            by_segments.setdefault((kind, segments), []).append(elapsed)
         statuses[status] = statuses.get(status, 0) + 1
         peak = sampler.peak_mb
         if (i + 1) % max(1, args.designs // 20) == 0 or i + 1 == args.designs:
@@ -207,6 +216,8 @@ def main(argv: list[str] | None = None) -> int:
     for kind in ("few", "many"):
         print(summary(f"{kind}-point cords, first use", times[(kind, True)]))
         print(summary(f"{kind}-point cords, later", times[(kind, False)]))
+    for (kind, segments), values in sorted(by_segments.items()):
+        print(summary(f"  {kind}, {segments} segments, later", values))
     few = times[("few", False)] or times[("few", True)]
     many = times[("many", False)] or times[("many", True)]
     ratio = statistics.median(many) / statistics.median(few) if few and many else float("nan")
