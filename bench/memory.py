@@ -10,9 +10,10 @@ over (``designs.prepare`` then ``designs.job_for``: sizing, diagnosis,
 engine-out, sensitivities). The requests are :mod:`bench.request_family`'s
 (seeded), each searching ONE user cord; the cords are SYNTHETIC BENCHMARK
 CURVES: the family's Ø-scaled 330 N + 980 N per unit strain line, bent by a
-seeded S-shape and a small seeded ripple, half with 5–9 points ("few"), half
-with 200 … ``--max-points`` points ("many", the last exactly that many), a third
-with an unloading branch. Design ``i`` sends request ``i // 2`` to cord
+seeded S-shape and a small seeded ripple, in pairs of one diameter: one with
+5–9 points ("few"), one
+with 200 … ``--max-points`` points ("many", the last exactly that many); a third
+of the pairs with an unloading branch. Design ``i`` sends request ``i // 2`` to cord
 ``i mod --cords`` (so each request goes to a few-point and a many-point cord),
 every cord is used ``designs / cords`` times, and a cord's first design pays for
 whatever its curve's structure needs built.
@@ -89,7 +90,7 @@ def bench_cords(count: int, max_points: int, seed: int = SEED) -> list[dict]:
     many_count = count // 2
     cords = []
     for i in range(count):
-        diameter_mm = float(DIAMETERS_MM[i % len(DIAMETERS_MM)])
+        diameter_mm = float(DIAMETERS_MM[(i // 2) % len(DIAMETERS_MM)])   # a pair's two cords alike
         scale = (diameter_mm / 18.0) ** 2
         if i % 2 == 0:
             points = int(rng.integers(*FEW_POINTS))
@@ -110,7 +111,7 @@ def bench_cords(count: int, max_points: int, seed: int = SEED) -> list[dict]:
                 "elongation": [round(float(s), 6) for s in strains],
                 "force_n": [round(float(f), 3) for f in force],
                 "mass_kg_per_m": round(0.29 * scale, 4)}
-        if i % 3 == 0:
+        if (i // 2) % 3 == 0:
             loss = float(rng.uniform(0.08, 0.20))
             body["unloading_force_n"] = [round(float(f) * (1 - loss), 3) for f in force]
         cords.append(body)
