@@ -54,6 +54,7 @@ from solver.forces import CORD_MASS_FRACTION, pack_parameters
 from solver.limits import MAX_CHECK_CELLS, MAX_SCENARIOS
 from solver.geometry import roller_ceiling_m, roller_floor_m, start_strain
 from solver.simulate import LaunchResult, linearised_launch_time, simulate
+from solver.sizing.budget import SearchBudget
 from solver.sizing.nlp import WorstCaseSolution, objective_weights, segment_slots_for, worst_case_nlp
 from solver.sizing.problem import ConstraintMargin, DesignProblem, Objective, Requirements, SolverStats
 from solver.sizing.search import (BACKOFF, STRAIN_BACKOFF, ScenarioSearch, branch_and_bound, breaks_text,
@@ -137,6 +138,9 @@ class RobustProblem:
     check_grid : tuple of int or None, default (5, 3)
         Masses × temperatures of the interior check chart of the best design (None: no check).
     time_limit_s : float or None
+        CPU seconds of the search, the blame included (:mod:`solver.sizing.budget`).
+    deadline_monotonic_s : float or None
+        The request's hard stop, a :func:`time.monotonic` instant [s].
     """
 
     vehicle: Vehicle
@@ -156,6 +160,7 @@ class RobustProblem:
     stall_speed_reference_mass_kg: float | None = None
     check_grid: tuple[int, int] | None = (5, 3)
     time_limit_s: float | None = None
+    deadline_monotonic_s: float | None = None
 
     def __post_init__(self) -> None:
         masses = value_grid(self.uav_masses_kg, "robust.uav_masses_kg", "kg", positive=True)
@@ -417,8 +422,9 @@ class RobustRun(ScenarioSearch):
     """One call of :func:`size_robust`: the scenarios' cases, searched by
     :func:`solver.sizing.search.branch_and_bound`."""
 
-    def __init__(self, problem: RobustProblem, scenarios: Sequence[Scenario] | None = None):
-        super().__init__(problem)
+    def __init__(self, problem: RobustProblem, scenarios: Sequence[Scenario] | None = None,
+                 budget: SearchBudget | None = None):
+        super().__init__(problem, budget)
         self.scenarios = tuple(problem.scenarios if scenarios is None else scenarios)
         self.cases: dict[str, list[_Case]] = {}
         self.blocked: dict[str, str] = {}
@@ -487,6 +493,8 @@ class RobustRun(ScenarioSearch):
         return (design.objective_value, design.worst_peak_acceleration_g)
 
     def attempt(self, cand: _Candidate, objective: Objective, rank_limit=None) -> RobustDesign | None:
+        if self.out_of_time():
+            return None
         design, _ = self.solve(cand)
         return design
 
@@ -693,25 +701,24 @@ def _blame(run: RobustRun) -> tuple[list[ScenarioVerdict], str]:
                 f"No cord of the request fits the rail: {text}.")
     verdicts = []
     for sc in run.scenarios:
-        remaining = None
-        if p.time_limit_s is not None:
-            # The per-request limit covers the whole answer, the blame included.
-            remaining = p.time_limit_s - (time.perf_counter() - run.started)
-            if remaining <= 0:
-                run.stats.timed_out = True
-                break
+        # The per-request budget covers the whole answer, the blame included.
+        if run.out_of_time():
+            break
         single = DesignProblem(p.vehicle_for(sc), p.rail, p.stall_speed_at(sc.uav_mass_kg), p.cords, p.requirements,
                                Objective.MIN_PEAK_ACCELERATION, p.max_cords, p.cord_length_m, alternatives=0,
                                include_cord_mass=p.include_cord_mass, temperature_c=sc.temperature_c,
-                               derating=p.derating, time_limit_s=remaining)
-        outcome = size_catapult(single)
+                               derating=p.derating, time_limit_s=p.time_limit_s,
+                               deadline_monotonic_s=p.deadline_monotonic_s)
+        outcome = size_catapult(single, run.budget)
         run.stats.nlp_solves += outcome.stats.nlp_solves
+        if outcome.stats.timed_out:
+            run.stats.timed_out = True
+            break
         if not outcome.success:
             binding = tuple(outcome.diagnosis.binding) if outcome.diagnosis is not None else ()
             verdicts.append(ScenarioVerdict(sc, "impossible_alone", outcome.message, binding))
     if run.stats.timed_out and not verdicts:
-        return [], (f"the {p.time_limit_s:g} s time limit ran out before a cord set or the scenario to blame "
-                    "was found: narrow the catalogue (search.cord_ids) or the scenario set")
+        return [], _out_of_time_text(run)
     if verdicts:
         names = "; ".join(f"scenario {v.scenario.label} is impossible even alone: {v.message.rstrip('.')}"
                           for v in verdicts)
@@ -722,8 +729,12 @@ def _blame(run: RobustRun) -> tuple[list[ScenarioVerdict], str]:
     lively = min(range(len(cases)), key=lambda i: (cases[i].vehicle.mass_kg / cases[i].force_scale,
                                                    -cases[i].vehicle.thrust.static_n))
     pair = [run.scenarios[hungry], run.scenarios[lively]] if hungry != lively else [run.scenarios[hungry]]
-    sub = RobustRun(dataclasses.replace(p, check_grid=None), pair)
-    if len(pair) == 2 and not _search(sub, keep=1):
+    sub = RobustRun(dataclasses.replace(p, check_grid=None), pair, run.budget)
+    found_pair = _search(sub, keep=1) if len(pair) == 2 else None
+    if sub.stats.timed_out:
+        run.stats.timed_out = True
+        return [], _out_of_time_text(run)
+    if len(pair) == 2 and not found_pair:
         a, b = pair
         why = _prune_summary(sub, p.requirements.max_acceleration_g)
         text = (f"scenarios {a.label} (it needs the most cord energy) and {b.label} (it is the most prone to high "
@@ -736,6 +747,11 @@ def _blame(run: RobustRun) -> tuple[list[ScenarioVerdict], str]:
     if run.rejections:
         text += "; " + "; ".join(run.rejections[:3])
     return [], f"No single cord set works: {text}"
+
+
+def _out_of_time_text(run: RobustRun) -> str:
+    return (f"{run.budget.describe()} ran out before a cord set or the scenario to blame was found: "
+            "narrow the catalogue (search.cord_ids) or the scenario set")
 
 
 def _prune_summary(run: RobustRun, a_max: float) -> str:

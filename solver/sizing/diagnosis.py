@@ -9,6 +9,10 @@ needs against what the path allows, and the roller travel that would be needed.
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
+
 from solver.domain import G
 from solver.geometry import roller_floor_m, shortest_length_m, window_length_m
 from solver.sizing.problem import DesignProblem, Diagnosis, Objective
@@ -16,6 +20,9 @@ from solver.sizing.space import start_acceleration_lower_bound_g
 
 #: Acceleration limit used when asking "how gentle could it be?" [g].
 UNLIMITED_ACCELERATION_G = 100.0
+#: The exit-speed bound's integration error is below this (relative): a cord is passed over only when its
+#: bound falls this much short of the fastest launch found.
+SPEED_BOUND_RTOL = 1e-5
 
 
 def diagnose(run) -> Diagnosis:
@@ -59,8 +66,10 @@ def diagnose(run) -> Diagnosis:
         suggestions.extend(_geometry_suggestions(run))
     usable = [s for s in run.spaces if s.feasible]
 
-    # 4. Strongest allowed set: fastest launch within the acceleration limit.
+    # 4. Strongest allowed set: fastest launch within the acceleration limit. The cords are taken by their
+    # exit-speed bound, highest first; one whose bound cannot beat the fastest launch found needs no NLP.
     best_speed = None
+    tops = []
     for space in usable:
         counts = [n for n in range(1, p.max_cords + 1)
                   if start_acceleration_lower_bound_g(space, n, p.vehicle, p.rail, run.demand, p.include_cord_mass,
@@ -69,7 +78,13 @@ def diagnose(run) -> Diagnosis:
             findings.append(f"cord {space.cord.id}: even one cord exceeds the {req.max_acceleration_g:g} g "
                             "limit at release")
             continue
-        n_top = max(counts)
+        bound = math.inf if run.out_of_time() else run.speed_upper_bound_m_s(space, max(counts))
+        tops.append((bound, space, max(counts)))
+    for bound, space, n_top in sorted(tops, key=lambda top: -top[0]):
+        if best_speed is not None and bound * (1 + SPEED_BOUND_RTOL) < best_speed.performance.exit_speed_m_s:
+            break
+        if run.out_of_time():
+            break
         design, _ = run.solve(space, n_top, Objective.MIN_PEAK_ACCELERATION, speed_required=False)
         if design is not None and (best_speed is None or
                                    design.performance.exit_speed_m_s > best_speed.performance.exit_speed_m_s):
@@ -87,13 +102,21 @@ def diagnose(run) -> Diagnosis:
             suggestions.append(f"about {energy_ratio:.2f}× the launch energy is needed: a stronger cord, more "
                                f"cords than max_cords = {p.max_cords}, more roller travel or a longer stroke")
 
-    # 5. Gentlest launch that does reach the speed, ignoring the acceleration limit.
+    # 5. Gentlest launch that does reach the speed, ignoring the acceleration limit. The cords are taken by
+    # their lower bound on that peak, lowest first; one whose bounds cannot beat the gentlest found needs no NLP.
     gentlest = None
+    unlimited = run.demand_below(UNLIMITED_ACCELERATION_G)
+    ranked = []
     for space in usable:
-        for cand in run.bounded(space, Objective.MIN_PEAK_ACCELERATION):
-            if cand.pruned == "energy":
-                continue
-            n = cand.count
+        counts = [cand.count for cand in run.bounded(space, Objective.MIN_PEAK_ACCELERATION) if cand.pruned != "energy"]
+        if counts:
+            ranked.append((run.peak_lower_bounds_g(space, np.asarray(counts), unlimited), space, counts))
+    for bounds, space, counts in sorted(ranked, key=lambda r: float(np.min(r[0]))):
+        for i, n in enumerate(counts):
+            if gentlest is not None and float(np.min(bounds[i:])) >= gentlest.objective_value:
+                break   # no count left can be gentler than the launch found
+            if run.out_of_time():
+                break
             design, _ = run.solve(space, n, Objective.MIN_PEAK_ACCELERATION,
                                   acceleration_limit_g=UNLIMITED_ACCELERATION_G)
             if design is not None:
@@ -118,7 +141,7 @@ def diagnose(run) -> Diagnosis:
         findings.extend(run.rejections[:3])
     if run.stats.timed_out:
         binding.append("time_limit")
-        findings.append(f"the search stopped at the {p.time_limit_s:g} s time limit")
+        findings.append(time_limit_finding(run))
     if not binding:
         binding.append("combined")
         findings.append("each requirement can be met alone, but no cord, count, length and roller setting meets "
@@ -126,6 +149,17 @@ def diagnose(run) -> Diagnosis:
     message = "No design meets every requirement: " + "; ".join(findings) + "."
     return Diagnosis(binding=list(dict.fromkeys(binding)), message=message,
                      suggestions=list(dict.fromkeys(suggestions)), quantities=quantities)
+
+
+def time_limit_finding(run) -> str:
+    return f"the search stopped at {run.budget.describe()}"
+
+
+def note_time_limit(diagnosis: Diagnosis, run) -> None:
+    """Add the time limit to a diagnosis made before the run (or a search it started) ran out of time."""
+    if run.stats.timed_out and "time_limit" not in diagnosis.binding:
+        diagnosis.binding.append("time_limit")
+        diagnosis.message = diagnosis.message[:-1] + "; " + time_limit_finding(run) + "."
 
 
 def _geometry_suggestions(run) -> list[str]:

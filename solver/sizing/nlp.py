@@ -34,6 +34,7 @@ Adding a constraint means one row in :func:`scenario_rows` (with its bounds in
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import casadi as ca
@@ -417,6 +418,12 @@ class SizingNLP:
             launch_time_s=x[K + 1:2 * K + 1].copy(), worst_peak_g=float(self._peaks(x, p)),
             objective=float(sol["f"]), iterations=int(stats.get("iter_count", -1)))
 
+
+#: What :meth:`solver.sizing.search.SizingRun.solve` answers once the time budget is used up: no NLP was solved.
+TIMED_OUT = NlpSolution(
+    success=False, return_status="time_limit", cord_length_m=math.nan, roller_displacement_m=math.nan,
+    launch_time_s=math.nan, peak_acceleration_g=math.nan, exit_speed_m_s=math.nan, stored_energy_j=math.nan,
+    objective=math.nan, iterations=0, x=np.full(4, math.nan), lam_g=np.zeros(0), lam_x=np.zeros(4))
 
 _thread_nlp = per_thread(SizingNLP)
 

@@ -56,7 +56,11 @@ class DesignProblem:
 
     ``cord_length_m`` fixes the un-stretched cord length; ``None`` lets the
     optimiser choose it. ``temperature_c`` and ``derating`` scale every cord's
-    force (:meth:`catalog.cord.Cord.force_scale`).
+    force (:meth:`catalog.cord.Cord.force_scale`). ``time_limit_s`` is the
+    search's budget in CPU seconds of the thread that runs it (the same case
+    stops at the same point under any load); ``deadline_monotonic_s`` is a
+    :func:`time.monotonic` instant, the request's hard stop in wall time
+    (:mod:`solver.sizing.budget`).
     """
 
     vehicle: Vehicle
@@ -72,6 +76,7 @@ class DesignProblem:
     temperature_c: float | None = None
     derating: float = 1.0
     time_limit_s: float | None = None
+    deadline_monotonic_s: float | None = None
 
     @property
     def required_speed_m_s(self) -> float:

@@ -31,11 +31,12 @@ from solver.forces import CORD_MASS_FRACTION, pack_parameters
 from solver.limits import MAX_ALTERNATIVES, MAX_CORD_COUNT
 from solver.geometry import roller_floor_m, start_strain
 from solver.simulate import LaunchResult, linearised_launch_time, simulate
-from solver.sizing.diagnosis import diagnose
-from solver.sizing.nlp import EXTRA, objective_weights, segment_slots_for, sizing_nlp
+from solver.sizing.budget import SearchBudget
+from solver.sizing.diagnosis import diagnose, note_time_limit
+from solver.sizing.nlp import EXTRA, TIMED_OUT, objective_weights, segment_slots_for, sizing_nlp
 from solver.sizing.problem import (ConstraintMargin, DesignCandidate, DesignChoice, DesignOutcome, DesignProblem,
                                    Objective, SolverStats)
-from solver.sizing.reach import moving_cord_mass_per_m, set_cannot_reach
+from solver.sizing.reach import exit_speed_upper_bound_m_s, moving_cord_mass_per_m, set_cannot_reach
 from solver.sizing.space import (CordSpace, LaunchDemand, build_space, launch_demand,
                                  release_acceleration_lower_bound_g, start_acceleration_lower_bound_g)
 
@@ -156,9 +157,12 @@ class ScenarioSearch:
     NLP, then verification by simulation of every scenario.
     """
 
-    def __init__(self, problem):
+    def __init__(self, problem, budget: SearchBudget | None = None):
         self.problem = problem
         self.started = time.perf_counter()
+        #: The CPU-time limit and the request's deadline; shared with the searches this one starts.
+        self.budget = budget if budget is not None else SearchBudget(
+            problem.time_limit_s, getattr(problem, "deadline_monotonic_s", None))
         self.stats = SolverStats()
         self.notes: list[str] = []
         self.rejections: list[str] = []
@@ -167,8 +171,11 @@ class ScenarioSearch:
         return time.perf_counter() - self.started
 
     def out_of_time(self) -> bool:
-        limit = self.problem.time_limit_s
-        return limit is not None and self.elapsed_s() > limit
+        """True (and noted in the stats) once the search's CPU-time limit or its request's deadline is past."""
+        if self.budget.expired():
+            self.stats.timed_out = True
+            return True
+        return False
 
     def candidates(self, objective: Objective) -> list:
         raise NotImplementedError
@@ -189,8 +196,8 @@ class ScenarioSearch:
 class SizingRun(ScenarioSearch):
     """One call of :func:`size_catapult`; holds the problem and what was learnt so far."""
 
-    def __init__(self, problem: DesignProblem):
-        super().__init__(problem)
+    def __init__(self, problem: DesignProblem, budget: SearchBudget | None = None):
+        super().__init__(problem, budget)
         p = problem
         self.required_speed = p.required_speed_m_s
         self.spaces = [build_space(c, p.rail, p.requirements, p.cord_length_m, p.temperature_c, p.derating,
@@ -241,16 +248,29 @@ class SizingRun(ScenarioSearch):
         for that lower acceleration, and storing it costs a release pull; if
         that pull already exceeds the threshold, the set cannot beat it.
         """
-        p = self.problem
-        demand = self._demand_below.get(threshold_g)
+        bound = self.peak_lower_bounds_g(cand.space, cand.count, self.demand_below(threshold_g))
+        return float(np.max(bound)) >= threshold_g
+
+    def demand_below(self, peak_limit_g: float) -> LaunchDemand:
+        """The launch demand of a launch that never exceeds ``peak_limit_g`` (cached per limit)."""
+        demand = self._demand_below.get(peak_limit_g)
         if demand is None:
-            demand = self._demand_below[threshold_g] = launch_demand(
-                p.vehicle, p.rail, self.required_speed, self.max_speed_m_s, threshold_g)
-        bound = max(start_acceleration_lower_bound_g(cand.space, cand.count, p.vehicle, p.rail, demand,
-                                                     p.include_cord_mass),
-                    release_acceleration_lower_bound_g(cand.space, cand.count, p.vehicle, demand,
-                                                       p.include_cord_mass))
-        return bound >= threshold_g
+            p = self.problem
+            demand = self._demand_below[peak_limit_g] = launch_demand(
+                p.vehicle, p.rail, self.required_speed, self.max_speed_m_s, peak_limit_g)
+        return demand
+
+    def peak_lower_bounds_g(self, space: CordSpace, counts, demand: LaunchDemand):
+        """No setting of ``counts`` cords that meets ``demand`` peaks lower [g] (one bound per count)."""
+        p = self.problem
+        return np.maximum(start_acceleration_lower_bound_g(space, counts, p.vehicle, p.rail, demand,
+                                                           p.include_cord_mass),
+                          release_acceleration_lower_bound_g(space, counts, p.vehicle, demand, p.include_cord_mass))
+
+    def speed_upper_bound_m_s(self, space: CordSpace, n: int) -> float:
+        """No setting of ``n`` cords of this space leaves the rail faster [m/s] (:mod:`solver.sizing.reach`)."""
+        return exit_speed_upper_bound_m_s(self._launch(space, n, space.strongest_length_m, space.strongest_roller_m),
+                                          space.length_range_m)
 
     def bounded(self, space: CordSpace, objective: Objective) -> list[Candidate]:
         """Every count of one cord, with its lower bound on the objective or the reason it is pruned."""
@@ -341,7 +361,7 @@ class SizingRun(ScenarioSearch):
         length; None when this edge cannot reach the speed (or the objective
         ranks by something else).
         """
-        if objective not in (Objective.MIN_PEAK_ACCELERATION, Objective.MIN_CORD_COUNT):
+        if objective not in (Objective.MIN_PEAK_ACCELERATION, Objective.MIN_CORD_COUNT) or self.out_of_time():
             return None
         roller = space.strongest_roller_m
         rail = self.problem.rail
@@ -417,6 +437,8 @@ class SizingRun(ScenarioSearch):
         estimate. A solution that ranks behind ``rank_limit`` (the last
         design kept) is not verified: it could not be returned anyway.
         """
+        if self.out_of_time():
+            return None, TIMED_OUT
         p = self.problem
         req = p.requirements
         b_lo, b_hi = space.length_range_m
@@ -465,6 +487,8 @@ class SizingRun(ScenarioSearch):
         a_max = self.problem.requirements.max_acceleration_g
         if n * space.max_net_energy_per_cord_j >= COMFORTABLE_ENERGY_RATIO * self.demand.estimate_j:
             return True
+        if self.out_of_time():
+            return True     # not ruled out; the NLP that follows answers nothing either
         launch = self._launch(space, n, space.strongest_length_m, space.strongest_roller_m)
         strongest_speed = self.strongest_speed_estimates.get((space.cord.id, n))
         if strongest_speed is None:
@@ -592,14 +616,18 @@ def launch_margins(space: CordSpace, launch: Launch, result: LaunchResult, requi
     return out
 
 
-def size_catapult(problem: DesignProblem) -> DesignOutcome:
+def size_catapult(problem: DesignProblem, budget: SearchBudget | None = None) -> DesignOutcome:
     """Find the best catapult configuration for ``problem``, or say why there is none.
 
     Every returned design has been re-simulated and meets every requirement to
     :data:`VERIFY_RTOL` (relative) and :data:`VERIFY_STRAIN_TOL` (elongation).
+    ``budget`` is the time budget of a search this sizing is part of (default: a
+    new one from ``problem.time_limit_s`` and ``problem.deadline_monotonic_s``);
+    past it the answer is the best design found, or the diagnosis so far, with
+    ``stats.timed_out`` set.
     """
     check_search(problem)
-    run = SizingRun(problem)
+    run = SizingRun(problem, budget)
     objective = problem.objective
     found = branch_and_bound(run, objective, keep=1 + max(problem.alternatives, 0))
     if found:
@@ -620,19 +648,30 @@ def size_catapult(problem: DesignProblem) -> DesignOutcome:
                                 run.stats, warnings)
     else:
         diagnosis = diagnose(run)
-        status = "infeasible" if not run.stats.timed_out else "time_limit"
-        outcome = DesignOutcome(False, status, diagnosis.message, run.required_speed, None, [], diagnosis,
+        outcome = DesignOutcome(False, "infeasible", diagnosis.message, run.required_speed, None, [], diagnosis,
                                 run.stats, warnings)
         if problem.cord_length_m is not None:
-            outcome.free_length_alternative = free_length_alternative(problem)
+            outcome.free_length_alternative = free_length_alternative(problem, run)
+        # The diagnosis or the alternative may have used up the budget too.
+        note_time_limit(diagnosis, run)
+        outcome.message = diagnosis.message
+        outcome.status = "infeasible" if not run.stats.timed_out else "time_limit"
     run.stats.wall_time_ms = run.elapsed_s() * 1e3
     return outcome
 
 
-def free_length_alternative(problem: DesignProblem) -> DesignCandidate | None:
-    """The best design for the same request with the cord length left to the optimiser (a re-sizing)."""
+def free_length_alternative(problem: DesignProblem, run: ScenarioSearch | None = None) -> DesignCandidate | None:
+    """The best design for the same request with the cord length left to the optimiser (a re-sizing).
+
+    Within ``run``'s budget when given: None (and ``run`` timed out) when it runs out first.
+    """
+    if run is not None and run.out_of_time():
+        return None
     free = dataclasses.replace(problem, cord_length_m=None, alternatives=0)
-    return size_catapult(free).best
+    outcome = size_catapult(free, None if run is None else run.budget)
+    if run is not None and outcome.stats.timed_out:
+        run.stats.timed_out = True
+    return outcome.best
 
 
 def branch_and_bound(run: ScenarioSearch, objective: Objective, keep: int) -> list:
