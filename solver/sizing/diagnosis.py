@@ -89,11 +89,16 @@ def diagnose(run) -> Diagnosis:
         if design is not None and (best_speed is None or
                                    design.performance.exit_speed_m_s > best_speed.performance.exit_speed_m_s):
             best_speed = design
+    # Cut short by the time limit, the figures are the best found so far: they bound, but prove nothing.
+    speed_cut_short = run.stats.timed_out
     if best_speed is not None:
         v_top = best_speed.performance.exit_speed_m_s
         quantities["fastest_allowed_exit_speed_m_s"] = v_top
         d = best_speed.design
-        if v_top < v_req:
+        if v_top < v_req and speed_cut_short:
+            findings.append(f"before the time limit, the fastest allowed set found, {d.count} × {d.cord_id}, "
+                            f"reaches {v_top:.2f} m/s of the {v_req:.2f} m/s required")
+        elif v_top < v_req:
             binding.append("exit_speed")
             findings.append(f"the strongest allowed set, {d.count} × {d.cord_id} (b = {d.cord_length_m:.3f} m, "
                             f"roller {d.roller_displacement_m:.3f} m), reaches {v_top:.2f} m/s of the "
@@ -123,17 +128,21 @@ def diagnose(run) -> Diagnosis:
                 if gentlest is None or design.objective_value < gentlest.objective_value:
                     gentlest = design
                 break  # more cords of the same type only pull harder at release
+    gentlest_cut_short = run.stats.timed_out
     if gentlest is not None:
         g_need = gentlest.performance.peak_acceleration_g
         quantities["gentlest_peak_acceleration_g"] = g_need
         d = gentlest.design
-        if g_need > req.max_acceleration_g:
+        if g_need > req.max_acceleration_g and gentlest_cut_short:
+            findings.append(f"before the time limit, the gentlest launch found reaching {v_req:.2f} m/s, "
+                            f"{d.count} × {d.cord_id}, peaks at {g_need:.2f} g")
+        elif g_need > req.max_acceleration_g:
             binding.append("peak_acceleration")
             findings.append(f"the gentlest launch reaching {v_req:.2f} m/s, {d.count} × {d.cord_id} "
                             f"(b = {d.cord_length_m:.3f} m), peaks at {g_need:.2f} g, above the "
                             f"{req.max_acceleration_g:g} g limit")
             suggestions.append(f"allow at least {g_need:.2f} g, or lengthen the stroke")
-    elif usable and best_speed is None:
+    elif usable and best_speed is None and not gentlest_cut_short:
         findings.append("no cord set starts the cradle within the limits")
         binding.append("exit_speed")
 

@@ -1,9 +1,10 @@
 """Time limits hold in every phase of a sizing, and the same case gives the same status under any load.
 
 The request: the paper's rail (70 kg, L = 5 m, path 14.5 m, roller travel 1 m, T = 250 N, μ = 0.1, 15°)
-asked for a stall speed of 26 m/s (29.9 m/s at the rail end) with the cord length fixed at 8 m, over the
-whole built-in catalogue: infeasible, so the answer runs the search, the diagnosis and the free-length
-alternative. Whether a budget has run out is asked of :class:`SearchBudget`; a budget that runs out at the
+asked for a stall speed of 26 m/s (29.9 m/s at the rail end) with the cord length fixed at 9 m, over the
+whole built-in catalogue: infeasible (some cords fit the window at 9 m, none reaches the speed within
+10 g), so the answer runs the search, a diagnosis with NLPs and the free-length alternative (a search and
+a diagnosis of its own). Whether a budget has run out is asked of :class:`SearchBudget`; a budget that runs out at the
 k-th question lets every phase be stopped in turn, without timing anything.
 """
 
@@ -27,21 +28,21 @@ def slow_infeasible_problem(**changes) -> DesignProblem:
     problem = DesignProblem(
         Vehicle(65.0, 5.0, 0.1, Thrust(250.0)), Rail(5.0, math.radians(15.0), 14.5, 1.0), stall_speed_m_s=26.0,
         cords=tuple(catalog.get(i) for i in sorted(catalog.ids)), objective=Objective.MIN_PEAK_ACCELERATION,
-        max_cords=16, cord_length_m=8.0, alternatives=3)
+        max_cords=16, cord_length_m=9.0, alternatives=3)
     return DesignProblem(**{**problem.__dict__, **changes})
 
 
 class ExpiresAtQuestion(SearchBudget):
-    """A budget that runs out when asked for the ``k``-th time, noting the phase it ran out in."""
+    """A budget that runs out when asked for the ``k``-th time; it logs the phase of every question."""
 
     def __init__(self, k: int, phases: list[str]):
         super().__init__(None)
-        self.k, self.asked, self.phases, self.expired_in = k, 0, phases, None
+        self.k, self.phases, self.asked_in, self.expired_in = k, phases, [], None
 
     def expired(self) -> bool:
-        self.asked += 1
-        if self.asked >= self.k and self.expired_in is None:
-            self.expired_in = self.phases[-1]
+        self.asked_in.append("/".join(self.phases))
+        if len(self.asked_in) >= self.k and self.expired_in is None:
+            self.expired_in = self.asked_in[-1]
         return self.expired_in is not None
 
 
@@ -68,32 +69,33 @@ def test_the_slow_case_is_infeasible_with_an_alternative_when_given_time():
     outcome = size_catapult(slow_infeasible_problem())
     assert outcome.status == "infeasible" and not outcome.stats.timed_out
     assert "time_limit" not in outcome.diagnosis.binding
-    assert outcome.free_length_alternative is None or outcome.free_length_alternative.design.cord_length_m != 8.0
+    assert outcome.stats.nlp_solves > 0
 
 
 def test_a_budget_that_runs_out_in_any_phase_gives_a_timed_out_answer(phases):
     problem = slow_infeasible_problem()
-    full = size_catapult(problem, ExpiresAtQuestion(10**9, phases))
-    seen = set()
-    k = 1
-    while True:
+    whole = ExpiresAtQuestion(10**9, phases)
+    full = size_catapult(problem, whole)
+    # The first question of each phase (the alternative's own search and diagnosis included).
+    first = {path: whole.asked_in.index(path) + 1 for path in dict.fromkeys(whole.asked_in)}
+    assert "search/diagnosis" in first and "search/diagnosis/alternative" in first
+    for path, k in first.items():
         phases[:] = ["search"]
         budget = ExpiresAtQuestion(k, phases)
         outcome = size_catapult(problem, budget)
-        if budget.expired_in is None:
-            break                          # the budget outlived the whole answer
-        seen.add(budget.expired_in)
+        assert budget.expired_in == path
         # A timed-out answer is still an answer: the diagnosis so far, marked as such.
         assert outcome.stats.timed_out and outcome.status == "time_limit" and not outcome.success
         assert outcome.diagnosis is not None and "time_limit" in outcome.diagnosis.binding
-        assert "time limit" in outcome.message or "deadline" in outcome.message
-        # Once out of time, no more NLPs: never more solves than the whole answer's.
+        assert "the search stopped at" in outcome.message
+        # Nothing the search did not finish is claimed: only what the bounds and the NLPs solved show.
+        assert "no cord set starts the cradle" not in outcome.message
+        assert set(outcome.diagnosis.binding) <= set(full.diagnosis.binding) | {"time_limit"}
+        # Once out of time, no more NLPs: fewer solves than the whole answer's, and no alternative.
         assert outcome.stats.nlp_solves <= full.stats.nlp_solves
-        if budget.expired_in == "diagnosis":
-            assert outcome.free_length_alternative is None
-        k += max(1, k // 4)
-    # Every cord set of this request is ruled out by the analytic bounds: its search asks nothing.
-    assert seen == {"diagnosis", "alternative"}
+        assert outcome.free_length_alternative is None
+        if path == "search/diagnosis":
+            assert outcome.stats.nlp_solves < full.stats.nlp_solves
 
 
 def test_a_budget_that_runs_out_in_the_search_keeps_the_best_design_found(phases):
