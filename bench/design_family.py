@@ -8,7 +8,8 @@ them infeasible). One warm-up pass builds the NLPs, then ``--passes`` timed
 passes call ``size_catapult`` on every request. Printed, with the targets:
 
 - p50 / p99 of the wall time (time.perf_counter) per request, feasible and
-  infeasible apart, and the infeasible-to-feasible p50 ratio;
+  infeasible apart, and the infeasible-to-feasible p50 ratio; the same in the
+  thread's CPU time (time.thread_time), which a loaded machine disturbs less;
 - the mean IPOPT solves (and KKT-certified vertices) per request of each group;
 - the brute-force ratio at the service's accuracy on bench/design_latency.py's
   reference request (its own machinery: the fastest brute force reaching
@@ -57,14 +58,15 @@ def pin(cores: int) -> list[int]:
 def time_family(problems: list, passes: int) -> dict:
     """Per-request times [ms] and solver counters over ``passes`` passes, after one warm-up pass."""
     feasible = [size_catapult(p).success for p in problems]     # the warm-up pass
-    groups = {True: {"ms": [], "solves": [], "certified": []}, False: {"ms": [], "solves": [], "certified": []}}
+    groups = {ok: {"ms": [], "cpu_ms": [], "solves": [], "certified": []} for ok in (True, False)}
     for _ in range(passes):
         for problem, ok in zip(problems, feasible):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.thread_time()
             outcome = size_catapult(problem)
-            elapsed_ms = (time.perf_counter() - t0) * 1e3
+            elapsed_ms, cpu_ms = (time.perf_counter() - t0) * 1e3, (time.thread_time() - c0) * 1e3
             group = groups[ok]
             group["ms"].append(elapsed_ms)
+            group["cpu_ms"].append(cpu_ms)
             group["solves"].append(outcome.stats.nlp_solves)
             group["certified"].append(outcome.stats.nlp_certified)
     out = {}
@@ -72,9 +74,11 @@ def time_family(problems: list, passes: int) -> dict:
         g = groups[ok]
         ms = np.asarray(g["ms"])
         out[name] = {"requests": feasible.count(ok), "p50_ms": float(np.percentile(ms, 50)),
-                     "p99_ms": float(np.percentile(ms, 99)), "mean_ipopt_solves": float(np.mean(g["solves"])),
+                     "p99_ms": float(np.percentile(ms, 99)), "cpu_p50_ms": float(np.percentile(g["cpu_ms"], 50)),
+                     "cpu_p99_ms": float(np.percentile(g["cpu_ms"], 99)), "mean_ipopt_solves": float(np.mean(g["solves"])),
                      "mean_certified": float(np.mean(g["certified"]))}
     out["infeasible_to_feasible_p50"] = out["infeasible"]["p50_ms"] / out["feasible"]["p50_ms"]
+    out["infeasible_to_feasible_cpu_p50"] = out["infeasible"]["cpu_p50_ms"] / out["feasible"]["cpu_p50_ms"]
     return out
 
 
@@ -131,12 +135,13 @@ def main() -> None:
     for name in ("feasible", "infeasible"):
         g = figures[name]
         print(f"  {name:10s} ({g['requests']:2d} requests): p50 {g['p50_ms']:8.2f} ms   p99 {g['p99_ms']:8.2f} ms   "
+              f"(CPU p50 {g['cpu_p50_ms']:8.2f} ms, p99 {g['cpu_p99_ms']:8.2f} ms)   "
               f"IPOPT solves/request {g['mean_ipopt_solves']:5.1f}   KKT-certified/request {g['mean_certified']:5.1f}")
     f50 = figures["feasible"]["p50_ms"]
     ratio = figures["infeasible_to_feasible_p50"]
     print(f"  feasible p50 {f50:.2f} ms            target <= {FEASIBLE_P50_TARGET_MS:g} ms on one core: "
           f"{_mark(f50 <= FEASIBLE_P50_TARGET_MS)}")
-    print(f"  infeasible / feasible p50 {ratio:.2f}x   target <= {INFEASIBLE_RATIO_TARGET:g}x: "
+    print(f"  infeasible / feasible p50 {ratio:.2f}x (CPU time: {figures['infeasible_to_feasible_cpu_p50']:.2f}x)   target <= {INFEASIBLE_RATIO_TARGET:g}x: "
           f"{_mark(ratio <= INFEASIBLE_RATIO_TARGET)}")
     bfr = figures["brute_force"]
     if bfr is not None:
