@@ -17,9 +17,10 @@ and sometimes a per-request time limit. For each:
   inside the roller travel and the rated load;
 * every infeasible answer carries a diagnosis with a non-empty ``binding``
   and ``message``;
-* the time limit holds: ``wall_time_ms`` is at most the limit plus the
-  overrun allowance below (the search checks the clock between NLP solves,
-  and an infeasible answer's diagnosis and free-length retry follow it).
+* the time limit holds: the CPU time the search's thread spent (the clock
+  the limit counts, so the check does not depend on the machine's load) is
+  at most the limit plus the overrun allowance below (the search checks its
+  budget before every NLP solve, and the solve in flight finishes).
 """
 
 from __future__ import annotations
@@ -47,8 +48,8 @@ CI_EXAMPLES = 400
 FULL_EXAMPLES = 2000
 #: Integration slack of the reference itself (DOP853 at rtol 1e-10; the peak is sampled on 4001 points).
 REFERENCE_RTOL = 2e-6
-#: How far past ``time_limit_s`` an answer may come [s]: the NLP solve in flight when the limit passes, and for an
-#: infeasible answer its diagnosis (a few NLP solves per cord) and, with a fixed length, the free-length retry.
+#: How far past ``time_limit_s`` (CPU seconds of the search's thread) an answer may come [s]: the NLP solve in
+#: flight when the budget runs out, and the re-simulation of what was found.
 OVERRUN_ALLOWANCE_S = 2.5
 
 BUILTIN = builtin_catalog()
@@ -204,16 +205,15 @@ def window(problem: DesignProblem, cord: Cord) -> tuple[float, float]:
 
 
 def check_answer(problem: DesignProblem) -> str:
-    started = time.perf_counter()
+    started = time.thread_time()
     outcome = size_catapult(problem)                        # nothing may escape
-    elapsed_s = time.perf_counter() - started
+    cpu_s = time.thread_time() - started
     record("solver properties: requests sized", 1)
     if problem.time_limit_s is not None:
         record("solver properties: requests with a time limit", 1)
-        record("solver properties: worst wall time past the time limit [s]",
-               round(outcome.stats.wall_time_ms / 1e3 - problem.time_limit_s, 3), "max")
-        assert outcome.stats.wall_time_ms <= (problem.time_limit_s + OVERRUN_ALLOWANCE_S) * 1e3, outcome.stats
-        assert elapsed_s <= problem.time_limit_s + OVERRUN_ALLOWANCE_S + 0.5
+        record("solver properties: worst CPU time past the time limit [s]",
+               round(cpu_s - problem.time_limit_s, 3), "max")
+        assert cpu_s <= problem.time_limit_s + OVERRUN_ALLOWANCE_S, (cpu_s, outcome.stats)
     if not outcome.success:
         record("solver properties: infeasible answers", 1)
         assert outcome.best is None and outcome.status in ("infeasible", "time_limit")
