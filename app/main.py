@@ -19,6 +19,7 @@ from app.api.access import AccessGate, authorize, document_access
 from app.api.router import api_router
 from app.api.routes import health
 from app.core import auth, migrate, openapi
+from app.core.arrival import StampArrival
 from app.core.body_limit import BodySizeLimit
 from app.core.config import Settings
 from app.core.db import create_db_engine, session_factory
@@ -69,7 +70,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                         "%s", settings.host, auth.FIRST_KEY_HINT)
         else:
             log.info("API keys required: every request needs Authorization: Bearer <key>")
-        pool = SolverPool(settings.worker_processes, warm_up=settings.warm_up_solver)
+        pool = SolverPool.from_settings(settings)
         await pool.start()
         dispatcher = BatchDispatcher(app.state.sessions, pool, app.state.base_catalog, settings)
         await dispatcher.start()
@@ -88,6 +89,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                   generate_unique_id_function=openapi.operation_id, docs_url=None, redoc_url=None)
     app.add_middleware(BodySizeLimit, max_body_bytes=settings.max_body_bytes)
     app.add_middleware(HeadAsGet)
+    app.add_middleware(StampArrival)           # outermost: the deadline counts from here
     app.state.settings = settings
     app.state.engine = engine
     app.state.sessions = session_factory(engine)

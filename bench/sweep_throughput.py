@@ -4,11 +4,13 @@ Run: .venv/bin/python bench/sweep_throughput.py [--workers W] [--save-docs]
 
 Starts the real server (``python -m app``, W solver workers, a temporary
 SQLite database, loopback only), waits until it is warm, then posts the
-paper's rail with the Ø18 cord (the OpenAPI example, no alternatives) over
-UAV mass 40 … 100 kg step 3 × stall speed 15 … 26 m/s step 1 (21 × 12 =
-252 design cases), polls the sweep until every point is done, and prints
-the throughput (points / wall time from the POST to the last point), the
-status counts, and the time to fetch the CSV and the map. ``--save-docs``
+paper's rail over the whole catalogue (the OpenAPI example without
+``search.cord_ids``, no alternatives) over UAV mass 40 … 94 kg step 6 ×
+stall speed 15 … 24.5 m/s step 0.5 (10 × 20 = 200 design cases, the high
+stall speeds infeasible), polls the sweep until every point is done, and
+prints the throughput (points / wall time from the POST to the last point)
+beside the target, the status counts, and the time to fetch the CSV and the
+map. ``--save-docs``
 writes the map to docs/img/sweep-map.svg and the CSV to
 docs/img/sweep-results.csv.
 """
@@ -34,19 +36,22 @@ sys.path.insert(0, str(ROOT / "bench"))
 from app.schemas.examples import DESIGN_EXAMPLE  # noqa: E402
 from http_latency import start_server  # noqa: E402
 
-AXES = [{"path": "uav.mass_kg", "start": 40, "stop": 100, "step": 3},
-        {"path": "uav.stall_speed_m_s", "start": 15, "stop": 26, "step": 1}]
+AXES = [{"path": "uav.mass_kg", "start": 40, "stop": 94, "step": 6},
+        {"path": "uav.stall_speed_m_s", "start": 15, "stop": 24.5, "step": 0.5}]
+#: End-to-end sweep throughput the service aims for on 2 cores [cases/s].
+TARGET_CASES_PER_S = 50.0
 WARM_DESIGNS = 2
 
 
 def run_sweep(base_url: str, save_docs: bool) -> dict[str, float]:
     base = copy.deepcopy(DESIGN_EXAMPLE)
     base["search"]["alternatives"] = 0
+    del base["search"]["cord_ids"]              # the whole catalogue
     with httpx.Client(base_url=base_url, timeout=300) as http:
         for _ in range(WARM_DESIGNS):          # the workers' first designs build nothing the sweep then pays for
             http.post("/api/v1/designs", json=base).raise_for_status()
         started = time.perf_counter()
-        response = http.post("/api/v1/sweeps", json={"name": "paper rail, Ø18: mass × stall speed",
+        response = http.post("/api/v1/sweeps", json={"name": "paper rail, whole catalogue: mass × stall speed",
                                                      "base": base, "axes": AXES})
         response.raise_for_status()
         location = response.headers["location"]
@@ -71,8 +76,9 @@ def run_sweep(base_url: str, save_docs: bool) -> dict[str, float]:
         (folder / "sweep-results.csv").write_text(csv_text)
         print(f"wrote {folder / 'sweep-map.svg'} and {folder / 'sweep-results.csv'}")
     total = body["total"]
-    print(f"sweep {total} points (21 × 12): accepted in {accepted_s * 1e3:.0f} ms, all done in {wall_s:.1f} s  "
-          f"-> {total / wall_s:.2f} cases/s end to end  ({body['succeeded']} succeeded, {body['failed']} failed); "
+    print(f"sweep {total} points (10 × 20, whole catalogue): accepted in {accepted_s * 1e3:.0f} ms, all done in "
+          f"{wall_s:.1f} s  -> {total / wall_s:.2f} cases/s end to end (target >= {TARGET_CASES_PER_S:g})  "
+          f"({body['succeeded']} succeeded, {body['failed']} failed); "
           f"CSV {csv_s * 1e3:.0f} ms, map {map_s * 1e3:.0f} ms")
     return {"cases_per_s": total / wall_s, "wall_s": wall_s}
 

@@ -48,6 +48,28 @@ class Settings(BaseSettings):
     solver_grace_s: float = Field(
         30.0, ge=0, le=3600,
         description="Extra time past the limit before a request is answered 504 [s]")
+    solver_kill_grace_s: float = Field(
+        5.0, ge=0, le=3600,
+        description="A worker still on a job this long after the job's 504 is killed and replaced [s]")
+    solver_queue_limit: int = Field(
+        64, ge=1, le=100_000, description="Most interactive requests waiting for a solver worker; more are 503")
+    solver_queue_limit_per_caller: int = Field(
+        16, ge=1, le=100_000, description="Most requests of one caller (API key, or address) waiting; more are 503")
+    solver_reserve_workers: int = Field(
+        1, ge=0, le=16, description="Extra solver processes that take only interactive requests of callers whose "
+                                    "recent requests were short, so a small design starts at once under load")
+    solver_reserve_max_job_s: float = Field(
+        1.0, gt=0, le=3600,
+        description="A caller whose mean recent request took longer than this does not use the reserve [s]")
+    worker_nice: int = Field(
+        4, ge=0, le=19, description="Nice value of the general solver processes (the reserve runs at 0), so the "
+                                    "reserve's small requests win the CPU from long ones")
+    worker_max_rss_mb: float = Field(
+        600.0, gt=0, description="A solver process holding more resident memory than this after a job is "
+                                 "replaced by a fresh one [MB]")
+    batch_group_size: int = Field(
+        16, ge=1, le=1000, description="Most batch or sweep items one worker solves in one go (one catalogue read, "
+                                       "one hand-over, one database transaction)")
     max_body_bytes: int = Field(1_048_576, ge=1024, description="Largest request body accepted [bytes]; more is 413")
     max_batch_cases: int = Field(200, ge=1, le=100_000, description="Most design cases one batch may hold")
     max_sweep_points: int = Field(10_000, ge=1, le=100_000, description="Most grid points one sweep may hold")

@@ -13,7 +13,9 @@ design case are written in one transaction.
 from __future__ import annotations
 
 import asyncio
+import itertools
 import logging
+import math
 import os
 import socket
 import uuid
@@ -23,7 +25,7 @@ from typing import Any
 
 from catalog.loader import Catalog
 from pydantic import ValidationError
-from sqlalchemy import or_, select, update
+from sqlalchemy import func, or_, select, update
 from sqlalchemy.orm import Session, sessionmaker
 from starlette.concurrency import run_in_threadpool
 
@@ -31,17 +33,31 @@ from app.core import auth
 from app.core.config import Settings
 from app.core.db import write_transaction
 from app.core.errors import Problem, launch_problem, validation_problem
-from app.models import BatchItem, utc_now
+from app.models import Batch, BatchItem, utc_now
 from app.schemas.designs import DesignRequest
-from app.services import designs
+from app.services import batch_jobs, designs
 from app.services.cords import catalog_for
-from app.services.solver_pool import SolverPool
+from app.services.solver_pool import BATCH, SolverPool
 from solver.domain import LaunchError
 
 log = logging.getLogger(__name__)
 
 #: Problems worth another run of the item: the worker died or was unavailable.
 RETRYABLE_SLUGS = {"solver-crashed", "solver-unavailable"}
+#: Groups per worker a queue is cut into (at most ``batch_group_size`` items each).
+GROUP_ROUNDS = 4
+
+
+def problem_of(exc: BaseException, item_id: str) -> Problem:
+    """The problem document an item's failure is recorded as."""
+    if isinstance(exc, Problem):
+        return exc
+    if isinstance(exc, LaunchError):
+        return launch_problem(exc.reason, exc.message, exc.details)
+    if isinstance(exc, ValidationError):          # a stored request that no longer validates
+        return validation_problem(exc.errors())
+    log.error("batch item %s failed", item_id, exc_info=exc)
+    return Problem(500, "the service failed on this case; it has been logged", slug="internal-error")
 
 
 @dataclass(frozen=True)
@@ -85,6 +101,8 @@ class BatchDispatcher:
         self._tasks: set[asyncio.Task] = set()
         self._loops: list[asyncio.Task] = []
         self._loop: asyncio.AbstractEventLoop | None = None
+        self._owner_turns: dict[str, int] = {}
+        self._turns = itertools.count()
 
     # -- life cycle -----------------------------------------------------------
     async def start(self) -> None:
@@ -110,10 +128,10 @@ class BatchDispatcher:
             self._wake.clear()                    # before claiming: a wake-up during the claims is not lost
             try:
                 while len(self._tasks) < self.pool.slots:
-                    item = await run_in_threadpool(self.claim_next)
-                    if item is None:
+                    group = await run_in_threadpool(self.claim_group)
+                    if not group:
                         break
-                    task = asyncio.create_task(self._run(item), name=f"batch-item-{item.id}")
+                    task = asyncio.create_task(self._run(group), name=f"batch-items-{group[0].id}")
                     self._tasks.add(task)
                     task.add_done_callback(self._finished)
             except asyncio.CancelledError:
@@ -139,51 +157,90 @@ class BatchDispatcher:
             except Exception:
                 log.exception("batch dispatcher: lease renewal failed")
 
-    async def _run(self, item: ClaimedItem) -> None:
+    async def _run(self, group: list[ClaimedItem]) -> None:
+        """Solve a group of one owner's items as one pool job: one catalogue read, one hand-over, one commit."""
         settings = self.settings
-        auth.set_principal(auth.owner(item.created_by))          # this task's own context
+        owner = group[0].created_by
+        auth.set_principal(auth.owner(owner))          # this task's own context
+        done: list[tuple[ClaimedItem, Any]] = []       # (item, design case) or (item, (problem, retry))
         try:
-            request = DesignRequest.model_validate(item.request)
             with self.sessions() as session:
                 catalog = await run_in_threadpool(catalog_for, session, self.base)
-            prepared = designs.prepare(request, catalog, settings.solver_time_limit_s)
-            solved = await designs.solve(self.pool, prepared, settings.solver_deadline_s)
-            await run_in_threadpool(self.succeed, item, designs.new_case(prepared.request, solved, catalog))
+            ready: list[tuple[ClaimedItem, designs.PreparedDesign]] = []
+            for item in group:
+                try:
+                    request = DesignRequest.model_validate(item.request)
+                    ready.append((item, designs.prepare(request, catalog, settings.solver_time_limit_s)))
+                except Exception as exc:         # noqa: BLE001 - this item's problem, not the group's
+                    done.append((item, (problem_of(exc, item.id), False)))
+            if ready:
+                entries = [designs.job_for(prepared) for _, prepared in ready]
+                try:
+                    answers = await self.pool.run(
+                        batch_jobs.run_group, entries, settings.solver_time_limit_s,
+                        timeout_s=len(entries) * settings.solver_deadline_s, kind=BATCH,
+                        caller=f"batch:{owner}")
+                except Problem as problem:
+                    answers = [(False, problem)] * len(ready)
+                for (item, prepared), (ok, answer) in zip(ready, answers):
+                    if ok:
+                        done.append((item, designs.new_case(prepared.request, answer, catalog)))
+                    else:
+                        problem = problem_of(answer, item.id)
+                        retry = problem.slug in RETRYABLE_SLUGS and item.attempts < settings.batch_max_attempts
+                        done.append((item, (problem, retry)))
         except asyncio.CancelledError:
             raise
-        except Problem as problem:
-            retry = problem.slug in RETRYABLE_SLUGS and item.attempts < settings.batch_max_attempts
-            await run_in_threadpool(self.fail, item, problem, retry)
-        except LaunchError as exc:
-            await run_in_threadpool(self.fail, item, launch_problem(exc.reason, exc.message, exc.details), False)
-        except ValidationError as exc:          # a stored request that no longer validates
-            await run_in_threadpool(self.fail, item, validation_problem(exc.errors()), False)
-        except Exception:
-            log.exception("batch item %s failed", item.id)
-            await run_in_threadpool(self.fail, item, Problem(500, "the service failed on this case; it has been "
-                                                                  "logged", slug="internal-error"), False)
+        except Exception as exc:
+            done = [(item, (problem_of(exc, item.id), False)) for item in group]
+        await run_in_threadpool(self.record, done)
 
     # -- database steps (run in a thread) ----------------------------------------
     def claim_next(self) -> ClaimedItem | None:
-        """Claim the oldest queued item, or None when there is none."""
+        """Claim the oldest queued item of the next owner, or None when there is none."""
+        group = self.claim_group(1)
+        return group[0] if group else None
+
+    def group_size(self, queued: int) -> int:
+        """Items per group: a few rounds per worker (progress, fairness), at most ``batch_group_size``."""
+        return max(1, min(self.settings.batch_group_size, math.ceil(queued / (self.pool.slots * GROUP_ROUNDS))))
+
+    def claim_group(self, limit: int | None = None) -> list[ClaimedItem]:
+        """Claim up to a group of queued items of one owner (owners take turns; oldest items first); [] when none."""
         with self.sessions() as session:
             for _ in range(10):
                 with write_transaction(session):
-                    item = session.scalars(
-                        select(BatchItem).where(BatchItem.status == "queued")
-                        .order_by(BatchItem.created_at, BatchItem.position).limit(1)
-                        .with_for_update(skip_locked=True)).first()
-                    if item is None:
-                        return None
+                    owners = session.execute(
+                        select(Batch.created_by, func.count(), func.min(BatchItem.created_at))
+                        .join(BatchItem, BatchItem.batch_id == Batch.id).where(BatchItem.status == "queued")
+                        .group_by(Batch.created_by)).all()
+                    if not owners:
+                        return []
+                    owner = min(owners, key=lambda row: (self._owner_turns.get(row[0], -1), row[2]))[0]
+                    size = limit or self.group_size(sum(row[1] for row in owners))
+                    rows = session.execute(
+                        select(BatchItem.id, BatchItem.request, BatchItem.attempts)
+                        .join(Batch, BatchItem.batch_id == Batch.id)
+                        .where(BatchItem.status == "queued", Batch.created_by == owner)
+                        .order_by(BatchItem.created_at, BatchItem.position).limit(size)
+                        .with_for_update(skip_locked=True, of=BatchItem)).all()
+                    if not rows:
+                        continue
                     now = utc_now()
-                    claimed = session.execute(
-                        update(BatchItem).where(BatchItem.id == item.id, BatchItem.status == "queued")
+                    ids = [row.id for row in rows]
+                    session.execute(
+                        update(BatchItem).where(BatchItem.id.in_(ids), BatchItem.status == "queued")
                         .values(status="running", claimed_by=self.server_id, attempts=BatchItem.attempts + 1,
                                 started_at=now, lease_expires_at=now + self.lease)
-                        .execution_options(synchronize_session=False)).rowcount
-                    if claimed == 1:
-                        return ClaimedItem(item.id, item.request, item.attempts + 1, item.batch.created_by)
-            return None                           # lost every race: try again on the next tick
+                        .execution_options(synchronize_session=False))
+                    ours = set(session.scalars(select(BatchItem.id).where(
+                        BatchItem.id.in_(ids), BatchItem.claimed_by == self.server_id,
+                        BatchItem.started_at == now, BatchItem.status == "running")).all())
+                    if ours:
+                        self._owner_turns[owner] = next(self._turns)
+                        return [ClaimedItem(row.id, row.request, row.attempts + 1, owner)
+                                for row in rows if row.id in ours]
+            return []                             # lost every race: try again on the next tick
 
     def _owned(self, session: Session, item_id: str) -> BatchItem | None:
         item = session.get(BatchItem, item_id)
@@ -193,26 +250,32 @@ class BatchDispatcher:
         return item
 
     def succeed(self, claimed: ClaimedItem, case) -> None:
-        with self.sessions() as session, write_transaction(session):
-            item = self._owned(session, claimed.id)
-            if item is None:
-                return
-            session.add(case)
-            session.flush()                       # the design row before the item that refers to it
-            item.status, item.design_id, item.error = "succeeded", case.id, None
-            item.finished_at, item.claimed_by, item.lease_expires_at = utc_now(), None, None
+        self.record([(claimed, case)])
 
     def fail(self, claimed: ClaimedItem, problem: Problem, retry: bool) -> None:
         """Record why the item failed; re-queue it when ``retry``."""
+        self.record([(claimed, (problem, retry))])
+
+    def record(self, outcomes: list[tuple[ClaimedItem, Any]]) -> None:
+        """Write a group's outcomes in one transaction: each a design case (succeeded) or (problem, retry)."""
         with self.sessions() as session, write_transaction(session):
-            item = self._owned(session, claimed.id)
-            if item is None:
-                return
-            item.claimed_by, item.lease_expires_at, item.error = None, None, problem.document()
-            if retry:
-                item.status = "queued"
-            else:
-                item.status, item.finished_at = "failed", utc_now()
+            for claimed, outcome in outcomes:
+                item = self._owned(session, claimed.id)
+                if item is None:
+                    continue
+                item.claimed_by, item.lease_expires_at = None, None
+                if isinstance(outcome, tuple):
+                    problem, retry = outcome
+                    item.error = problem.document()
+                    if retry:
+                        item.status = "queued"
+                    else:
+                        item.status, item.finished_at = "failed", utc_now()
+                    continue
+                session.add(outcome)
+                session.flush()                   # the design row before the item that refers to it
+                item.status, item.design_id, item.error = "succeeded", outcome.id, None
+                item.finished_at = utc_now()
 
     def renew_leases(self) -> None:
         with self.sessions() as session, write_transaction(session):

@@ -1,32 +1,54 @@
-"""Where the solver runs: a pool of worker processes, or one thread for tests.
+"""Where the solver runs: worker processes of our own, or one thread for tests.
 
 IPOPT is not thread-safe and the solver caches CasADi functions per thread,
 so solver objects are never shared: in process mode each worker is a
-separate ``spawn``-ed process that warms its own solver in its initializer;
-in thread mode (``worker_processes=0``) everything runs on a single solver
-thread. Requests ``await`` the pool (``asyncio.wrap_future``), so a long
-solve blocks nobody.
+separate ``spawn``-ed process, talking to the server over its own pipe, that
+warms its own solver first; in thread mode (``worker_processes=0``)
+everything runs on a single solver thread. Requests ``await`` their job, so
+a long solve blocks nobody.
 
-Admission: at most one job per worker is handed over at a time (a
-semaphore); the time limit runs from the hand-over, not from the queue. A
-worker that dies (``BrokenProcessPool``) is answered with a 503 problem and
-the pool is replaced; a job past its limit is answered 504 (its slot stays
-taken until the worker really finishes).
+The pool is its own scheduler, so that it can keep its promises:
+
+- **Deadlines from arrival.** A request's deadline counts from the instant it
+  arrived (:mod:`app.core.arrival`), queue time included; a batch item's from
+  the moment a worker takes it (it waited in the database, not in a
+  request). The solver is handed the deadline minus the grace
+  (``deadline_monotonic_s`` of the problem), so it stops with its best
+  answer; at the deadline the request is answered 504, and a worker still on
+  the job ``kill_grace_s`` later is killed and replaced.
+- **A bounded queue.** At most ``queue_limit`` interactive jobs wait (and
+  ``queue_limit_per_caller`` of one caller); past that, a 503 problem with
+  ``Retry-After``.
+- **Interactive first, fair shares.** A free worker takes interactive work
+  (designs, simulations, field tools) before batch items, and within each
+  class serves callers (API key, or client address) round-robin.
+- **A reserve.** ``reserve_workers`` extra processes (nice 0, the general
+  workers run at ``worker_nice``) take only interactive jobs of callers whose
+  recent jobs were short, so that a small design starts at once even while
+  heavy callers hold every general worker.
+- **Bounded memory.** A worker whose resident memory passes
+  ``max_rss_bytes`` after a job is retired and a fresh one started.
+
+A worker that dies is answered with a 503 problem and replaced.
 """
 
 from __future__ import annotations
 
 import asyncio
-import gc
+import dataclasses
+import itertools
 import logging
+import math
 import multiprocessing
 import os
 import threading
 import time
-from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
-from concurrent.futures.process import BrokenProcessPool
+from collections import OrderedDict, deque
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
 from typing import Any, Callable
 
+from app.core import arrival, auth
 from app.core.errors import Problem
 from app.services import jobs
 
@@ -37,8 +59,24 @@ log = logging.getLogger(__name__)
 ORPHAN_CHECK_INTERVAL_S = 1.0
 #: How long the start waits for every worker to warm up [s].
 WARM_UP_TIMEOUT_S = 300.0
-#: How long shutdown waits for jobs in flight before leaving the workers to exit on their own [s].
+#: How long shutdown waits for jobs in flight before stopping the workers anyway [s].
 SHUTDOWN_WAIT_S = 15.0
+#: Weight of the latest job in a caller's running mean job time (what the reserve looks at).
+JOB_TIME_WEIGHT = 0.5
+#: Longest Retry-After a full queue suggests [s].
+RETRY_AFTER_MAX_S = 60
+INTERACTIVE, BATCH = "interactive", "batch"
+KINDS = (INTERACTIVE, BATCH)
+
+
+# -- inside a worker process ---------------------------------------------------------------------------------------
+def resident_bytes() -> int | None:
+    """This process's resident set size [bytes] (Linux ``/proc``; None elsewhere)."""
+    try:
+        with open("/proc/self/statm") as statm:
+            return int(statm.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError, IndexError):
+        return None
 
 
 def _exit_when_orphaned(parent_pid: int) -> None:
@@ -52,138 +90,490 @@ def _exit_when_orphaned(parent_pid: int) -> None:
 def _warm_up() -> None:
     try:
         report = jobs.warm_up()
-        log.info("solver worker %s warm in %.2f s", report["pid"], report["seconds"])
+        log.info("solver worker warm in %.2f s", report["seconds"])
     except Exception:                       # a failed warm-up must not break the pool: jobs build lazily
         log.exception("solver warm-up failed; functions will be built on first use")
 
 
-def _initialize_worker(warm: bool, check_ins) -> None:
-    """Runs first in every worker: watch the parent, warm the solver, then say so on ``check_ins``."""
+def _worker_main(conn, warm: bool, nice: int) -> None:
+    """A worker process: warm up, say so, then run ``("run", fn, args)`` messages until ``("stop",)``."""
     threading.Thread(target=_exit_when_orphaned, args=(os.getppid(),), name="orphan-watch", daemon=True).start()
+    if nice:
+        try:
+            os.nice(nice)
+        except OSError:
+            pass
     if warm:
         _warm_up()
-    check_ins.put(os.getpid())
+    conn.send(("ready", os.getpid(), resident_bytes()))
+    while True:
+        try:
+            message = conn.recv()
+        except (EOFError, OSError):
+            return
+        if message[0] != "run":
+            return
+        _, fn, args = message
+        try:
+            reply = ("done", True, fn(*args), resident_bytes())
+        except BaseException as exc:          # noqa: BLE001 - every failure goes back to the caller
+            reply = ("done", False, exc, resident_bytes())
+        try:
+            conn.send(reply)
+        except Exception as exc:              # noqa: BLE001 - an answer that does not pickle
+            conn.send(("done", False, RuntimeError(f"the job's answer could not be sent: {exc}"), resident_bytes()))
+
+
+# -- in the server ----------------------------------------------------------------------------------------------
+def with_deadline(args: tuple[Any, ...], deadline_monotonic_s: float) -> tuple[Any, ...]:
+    """``args`` with every problem that takes a deadline (a dataclass with ``deadline_monotonic_s``) given this one,
+    unless it has an earlier one."""
+    out = []
+    for arg in args:
+        if dataclasses.is_dataclass(arg) and not isinstance(arg, type) and hasattr(arg, "deadline_monotonic_s"):
+            current = arg.deadline_monotonic_s
+            if current is None or current > deadline_monotonic_s:
+                arg = dataclasses.replace(arg, deadline_monotonic_s=deadline_monotonic_s)
+        out.append(arg)
+    return tuple(out)
+
+
+@dataclass(eq=False)
+class _Job:
+    fn: Callable[..., Any]
+    args: tuple[Any, ...]
+    kind: str
+    caller: str
+    timeout_s: float | None
+    #: Absolute (``time.monotonic()``) instant of the 504; None until a worker takes it when it counts from there.
+    deadline_s: float | None
+    future: asyncio.Future
+    sequence: int
+    started_s: float | None = None
+    worker: "_Worker | None" = None
+    abandoned: bool = False
+    timers: list[asyncio.TimerHandle] = field(default_factory=list)
+
+
+class _Worker:
+    """One solver: a process and its pipe, or (thread mode) a one-thread executor."""
+
+    def __init__(self, pool: "SolverPool", number: int, reserve: bool):
+        self.pool = pool
+        self.number = number
+        self.reserve = reserve
+        self.state = "starting"            # starting -> idle <-> busy -> stopped
+        self.job: _Job | None = None
+        self.pid: int | None = None
+        self.rss_bytes: int | None = None
+        self.jobs_done = 0
+        self._process = None
+        self._conn = None
+        self._executor: ThreadPoolExecutor | None = None
+
+    # -- start / stop ---------------------------------------------------------------------------------------
+    def start(self) -> None:
+        pool = self.pool
+        if pool.mode == "thread":
+            self._executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="solver")
+            self.pid = os.getpid()
+            if pool.warm_up:
+                self.state = "busy"
+                future = self._executor.submit(_warm_up)
+                future.add_done_callback(lambda _: pool._call_soon(pool._checked_in, self, os.getpid(), None))
+            else:
+                self.state = "idle"
+            return
+        context = multiprocessing.get_context("spawn")
+        parent_end, child_end = context.Pipe()
+        nice = 0 if self.reserve else pool.worker_nice
+        self._process = context.Process(target=_worker_main, args=(child_end, pool.warm_up, nice),
+                                        name=f"solver-{self.number}", daemon=True)
+        self._process.start()
+        child_end.close()
+        self._conn = parent_end
+        threading.Thread(target=self._read, name=f"solver-{self.number}-reader", daemon=True).start()
+
+    def _read(self) -> None:
+        """Reader thread: hand every message of the worker to the event loop; say when the pipe closes."""
+        pool = self.pool
+        while True:
+            try:
+                message = self._conn.recv()
+            except (EOFError, OSError):
+                pool._call_soon(pool._worker_died, self)
+                return
+            except Exception as exc:         # noqa: BLE001 - an answer that does not unpickle here
+                message = ("done", False, RuntimeError(f"the job's answer could not be read: {exc}"), None)
+            if message[0] == "ready":
+                pool._call_soon(pool._checked_in, self, message[1], message[2])
+            else:
+                pool._call_soon(pool._job_done, self, message[1], message[2], message[3])
+
+    def kill(self) -> None:
+        """Stop at once (a job past its deadline): SIGKILL the process; in thread mode, abandon the thread."""
+        self.state = "stopped"
+        if self._process is not None:
+            self._process.kill()
+        if self._executor is not None:
+            self._executor.shutdown(wait=False, cancel_futures=True)
+
+    def stop(self, wait: bool) -> None:
+        """Ask the worker to exit after its job; ``wait``: join it (kill it if it will not go)."""
+        self.state = "stopped"
+        if self._executor is not None:
+            self._executor.shutdown(wait=wait, cancel_futures=True)
+            return
+        if self._conn is not None:
+            try:
+                self._conn.send(("stop",))
+            except (OSError, ValueError):
+                pass
+        if wait and self._process is not None:
+            self._process.join(SHUTDOWN_WAIT_S)
+            if self._process.is_alive():
+                self._process.kill()
+                self._process.join(5)
+
+    # -- running ------------------------------------------------------------------------------------------------
+    def submit(self, job: _Job, args: tuple[Any, ...]) -> None:
+        self.job, self.state = job, "busy"
+        pool = self.pool
+        if self._executor is not None:
+            def run() -> tuple[bool, Any]:
+                try:
+                    return True, job.fn(*args)
+                except BaseException as exc:      # noqa: BLE001 - back to the caller
+                    return False, exc
+
+            future = self._executor.submit(run)
+            future.add_done_callback(lambda done: pool._call_soon(
+                pool._job_done, self, *(done.result() if not done.cancelled() else (False, None)), resident_bytes()))
+            return
+
+        def send() -> None:
+            try:
+                self._conn.send(("run", job.fn, args))
+            except (OSError, ValueError):
+                pass                                   # the reader thread reports the dead worker
+            except Exception as exc:                   # noqa: BLE001 - arguments that do not pickle
+                pool._call_soon(pool._job_done, self, False, exc, None)
+
+        threading.Thread(target=send, name=f"solver-{self.number}-send", daemon=True).start()
 
 
 class SolverPool:
-    """Runs :mod:`app.services.jobs` functions off the event loop."""
+    """Runs :mod:`app.services.jobs` functions off the event loop, on the terms of the module docstring."""
 
-    def __init__(self, worker_processes: int, warm_up: bool = True):
+    def __init__(self, worker_processes: int, warm_up: bool = True, *, reserve_workers: int = 1,
+                 queue_limit: int = 64, queue_limit_per_caller: int = 16, solver_grace_s: float = 0.0,
+                 kill_grace_s: float = 5.0, max_rss_bytes: int | None = None, reserve_max_job_s: float = 1.0,
+                 worker_nice: int = 0):
         self.worker_processes = worker_processes
         self.warm_up = warm_up
         self.mode = "process" if worker_processes > 0 else "thread"
+        #: General workers: how many jobs (batch groups included) run at once besides the reserve.
         self.slots = max(worker_processes, 1)
+        self.reserve_workers = reserve_workers if self.mode == "process" else 0
+        self.queue_limit = queue_limit
+        self.queue_limit_per_caller = queue_limit_per_caller
+        self.solver_grace_s = solver_grace_s
+        self.kill_grace_s = kill_grace_s
+        self.max_rss_bytes = max_rss_bytes
+        self.reserve_max_job_s = reserve_max_job_s
+        self.worker_nice = worker_nice
         self.ready = False
         self.warm_up_error: str | None = None
         self.restarts = 0
-        self.worker_pids: list[int] = []
-        self._executor: Executor | None = None
-        self._semaphore: asyncio.Semaphore | None = None
-        self._warm_task: asyncio.Task | None = None
-        self._check_ins = None
+        self.killed = 0
+        self.recycled = 0
+        self.timed_out = 0
+        self.refused = 0
+        self._workers: list[_Worker] = []
+        self._numbers = itertools.count()
+        self._sequence = itertools.count()
+        self._queues: dict[str, OrderedDict[str, deque[_Job]]] = {kind: OrderedDict() for kind in KINDS}
+        self._last_served: dict[str, int] = {}
+        self._turns = itertools.count()
+        self._mean_job_s: dict[str, float] = {}
+        self._overall_job_s = 1.0
+        self._loop: asyncio.AbstractEventLoop | None = None
+        self._all_in: asyncio.Event | None = None
+        self._closing = False
 
-    # -- life cycle -----------------------------------------------------------
-    def _new_executor(self) -> Executor:
-        if self.mode == "thread":
-            return ThreadPoolExecutor(max_workers=1, thread_name_prefix="solver")
-        context = multiprocessing.get_context("spawn")
-        self._check_ins = context.Queue()
-        return ProcessPoolExecutor(max_workers=self.worker_processes, mp_context=context,
-                                   initializer=_initialize_worker, initargs=(self.warm_up, self._check_ins))
+    @classmethod
+    def from_settings(cls, settings) -> "SolverPool":
+        return cls(settings.worker_processes, warm_up=settings.warm_up_solver,
+                   reserve_workers=settings.solver_reserve_workers, queue_limit=settings.solver_queue_limit,
+                   queue_limit_per_caller=settings.solver_queue_limit_per_caller,
+                   solver_grace_s=settings.solver_grace_s, kill_grace_s=settings.solver_kill_grace_s,
+                   max_rss_bytes=int(settings.worker_max_rss_mb * 2**20),
+                   reserve_max_job_s=settings.solver_reserve_max_job_s, worker_nice=settings.worker_nice)
 
+    @property
+    def worker_pids(self) -> list[int]:
+        return sorted(w.pid for w in self._workers if w.pid is not None and w.state != "stopped")
+
+    # -- life cycle -----------------------------------------------------------------------------------------
     async def start(self) -> None:
-        """Create the workers and warm them in the background (see :attr:`ready`)."""
-        self._semaphore = asyncio.Semaphore(self.slots)
-        self._executor = self._new_executor()
-        self._warm_task = asyncio.create_task(self._warm_all(), name="solver-warm-up")
+        """Create the workers; each warms up in the background and checks in (see :attr:`ready`)."""
+        self._loop = asyncio.get_running_loop()
+        self._all_in = asyncio.Event()
+        for index in range(self.slots + self.reserve_workers):
+            self._add_worker(reserve=index >= self.slots)
+        self._check_all_in()
 
-    async def _warm_all(self) -> None:
+    def _add_worker(self, reserve: bool) -> _Worker:
+        worker = _Worker(self, next(self._numbers), reserve)
+        self._workers.append(worker)
+        worker.start()
+        return worker
+
+    def _call_soon(self, callback: Callable[..., Any], *args: Any) -> None:
+        """From any thread: ``callback(*args)`` on the event loop (dropped once the loop is closed)."""
         try:
-            if self.mode == "thread":
-                if self.warm_up:
-                    await self.run(_warm_up, timeout_s=None)
-            else:
-                # Workers are spawned on demand: one task each starts them all; each checks in once warm.
-                check_ins = self._check_ins
-                await asyncio.gather(*(self.run(jobs.process_id, timeout_s=None)
-                                       for _ in range(self.worker_processes)))
-                self.worker_pids = sorted([await asyncio.to_thread(check_ins.get, True, WARM_UP_TIMEOUT_S)
-                                           for _ in range(self.worker_processes)])
-                log.info("solver pool ready: %d workers (pids %s)", len(self.worker_pids), self.worker_pids)
+            self._loop.call_soon_threadsafe(callback, *args)
+        except RuntimeError:
+            pass
+
+    def _checked_in(self, worker: _Worker, pid: int, rss_bytes: int | None) -> None:
+        if worker.state == "stopped":
+            return
+        worker.pid, worker.rss_bytes, worker.state = pid, rss_bytes, "idle"
+        self._check_all_in()
+        self._schedule()
+
+    def _check_all_in(self) -> None:
+        if not self.ready and self._workers and all(w.state != "starting" and not (w.state == "busy" and w.job is None)
+                                                    for w in self._workers):
             self.ready = True
-        except Exception as exc:  # noqa: BLE001 - reported by /health
-            self.warm_up_error = f"{type(exc).__name__}: {exc}"
-            log.exception("solver pool failed to start")
+            log.info("solver pool ready: %d %s worker(s) + %d reserve", self.slots, self.mode, self.reserve_workers)
+            self._all_in.set()
 
     async def wait_ready(self, timeout_s: float | None = None) -> bool:
-        if self._warm_task is not None:
-            await asyncio.wait_for(asyncio.shield(self._warm_task), timeout_s)
+        if self._all_in is not None:
+            await asyncio.wait_for(self._all_in.wait(), timeout_s)
         return self.ready
 
     async def close(self) -> None:
-        """Cancel queued jobs, let running ones finish (up to :data:`SHUTDOWN_WAIT_S`), stop the workers."""
-        if self._warm_task is not None and not self._warm_task.done():
-            self._warm_task.cancel()
-        executor, self._executor = self._executor, None
-        if executor is not None:
-            try:
-                await asyncio.wait_for(asyncio.to_thread(executor.shutdown, wait=True, cancel_futures=True),
-                                       SHUTDOWN_WAIT_S)
-            except TimeoutError:
-                log.warning("solver jobs still running after %.0f s at shutdown; not waiting for them",
-                            SHUTDOWN_WAIT_S)
-        if self._check_ins is not None:
-            self._check_ins.close()
-            self._check_ins = None
-        # Free the queues' semaphores now: uvicorn ends the process by re-raising the stop signal, which skips the
-        # interpreter's finalisation (and multiprocessing would report them leaked).
-        del executor
-        gc.collect()
+        """Refuse queued jobs, let running ones finish (up to :data:`SHUTDOWN_WAIT_S`), stop the workers."""
+        self._closing = True
+        for queues in self._queues.values():
+            for queue in queues.values():
+                for job in queue:
+                    self._fail(job, self._unavailable())
+            queues.clear()
+        running = [w.job.future for w in self._workers if w.job is not None and not w.job.future.done()]
+        if running:
+            done, pending = await asyncio.wait(running, timeout=SHUTDOWN_WAIT_S)
+            if pending:
+                log.warning("solver jobs still running after %.0f s at shutdown; stopping them", SHUTDOWN_WAIT_S)
+        workers, self._workers = self._workers, []
+        await asyncio.gather(*(asyncio.to_thread(w.stop, True) for w in workers))
 
-    # -- running ---------------------------------------------------------------
-    def _replace(self, broken: Executor) -> None:
-        if self._executor is broken:
-            log.error("a solver worker died; replacing the pool")
-            self.restarts += 1
-            self.worker_pids = []           # the new workers start on demand
-            if self._check_ins is not None:
-                self._check_ins.close()
-            self._executor = self._new_executor()
-            broken.shutdown(wait=False, cancel_futures=True)
+    # -- admission ------------------------------------------------------------------------------------------
+    @staticmethod
+    def _unavailable() -> Problem:
+        return Problem(503, "the solver is not running (the service is starting or stopping)",
+                       slug="solver-unavailable", headers={"Retry-After": "1"})
 
-    async def run(self, fn: Callable[..., Any], *args: Any, timeout_s: float | None) -> Any:
-        """``fn(*args)`` in a worker. Raises 503 (worker died, or shutting down) / 504 (time limit) problems."""
-        if self._executor is None or self._semaphore is None:
-            raise Problem(503, "the solver is not running (the service is starting or stopping)",
-                          slug="solver-unavailable")
-        loop = asyncio.get_running_loop()
-        await self._semaphore.acquire()
-        executor = self._executor
-        try:
-            future: Future = executor.submit(fn, *args)
-        except (BrokenProcessPool, RuntimeError) as exc:
-            self._semaphore.release()
-            self._replace(executor)
-            raise Problem(503, f"the solver pool was unavailable ({exc}); it has been restarted: retry",
-                          slug="solver-unavailable", headers={"Retry-After": "1"}) from None
-        future.add_done_callback(lambda _: self._release_from_thread(loop))
-        try:
-            return await asyncio.wait_for(asyncio.shield(asyncio.wrap_future(future)), timeout_s)
-        except TimeoutError:
-            raise Problem(504, f"the solver did not answer within {timeout_s:g} s; try a smaller search "
-                               "(fewer cords, a fixed cord length) or retry later",
-                          slug="solver-timeout") from None
-        except BrokenProcessPool:
-            self._replace(executor)
-            raise Problem(503, "the solver worker running this request died; the pool has been restarted: "
-                               "retry", slug="solver-crashed", headers={"Retry-After": "1"}) from None
+    def queued(self, kind: str | None = None) -> int:
+        kinds = KINDS if kind is None else (kind,)
+        return sum(len(q) for k in kinds for q in self._queues[k].values())
 
-    def _release_from_thread(self, loop: asyncio.AbstractEventLoop) -> None:
+    def _retry_after_s(self) -> int:
+        """About how long until the queue has room: the jobs ahead at the mean job time, spread over the workers."""
+        ahead_s = (self.queued(INTERACTIVE) + 1) * self._overall_job_s / (self.slots + self.reserve_workers)
+        return max(1, min(RETRY_AFTER_MAX_S, math.ceil(ahead_s)))
+
+    def _admit(self, kind: str, caller: str) -> None:
+        if kind != INTERACTIVE:
+            return                             # batch items wait in the database; the dispatcher feeds the pool
+        own = len(self._queues[kind].get(caller, ()))
+        if own >= self.queue_limit_per_caller or self.queued(INTERACTIVE) >= self.queue_limit:
+            self.refused += 1
+            whose = "your" if own >= self.queue_limit_per_caller else "the"
+            limit = self.queue_limit_per_caller if whose == "your" else self.queue_limit
+            raise Problem(503, f"the solver queue is full ({whose} {limit} waiting requests): retry after the "
+                               "Retry-After seconds", slug="queue-full", title="The solver queue is full",
+                          headers={"Retry-After": str(self._retry_after_s())})
+
+    # -- running --------------------------------------------------------------------------------------------
+    @staticmethod
+    def caller_of_context() -> str:
+        """Who the work in hand is for: the API key, else the client's address, else anonymous."""
+        principal = auth.current_principal()
+        if principal.key_id:
+            return f"key:{principal.key_id}"
+        address = arrival.client_address()
+        return f"address:{address}" if address else auth.ANONYMOUS
+
+    async def run(self, fn: Callable[..., Any], *args: Any, timeout_s: float | None, kind: str = INTERACTIVE,
+                  caller: str | None = None, arrived_s: float | None = None) -> Any:
+        """``fn(*args)`` in a worker. Raises 503 (queue full, worker died, stopping) / 504 (deadline) problems.
+
+        ``timeout_s`` counts from ``arrived_s``, by default the arrival of the request in hand
+        (:mod:`app.core.arrival`); without one (batch items), from the moment a worker takes the job.
+        ``caller``: whose fair share the job takes (default: the request's key or address).
+        """
+        if self._loop is None or self._closing:
+            raise self._unavailable()
+        caller = caller or self.caller_of_context()
+        if arrived_s is None and kind == INTERACTIVE:
+            arrived_s = arrival.arrived_monotonic_s()
+        self._admit(kind, caller)
+        deadline_s = arrived_s + timeout_s if arrived_s is not None and timeout_s is not None else None
+        job = _Job(fn, args, kind, caller, timeout_s, deadline_s, self._loop.create_future(), next(self._sequence))
+        self._queues[kind].setdefault(caller, deque()).append(job)
+        if deadline_s is not None:
+            job.timers.append(self._loop.call_at(self._loop_time(deadline_s), self._expire, job))
+        self._schedule()
         try:
-            loop.call_soon_threadsafe(self._semaphore.release)
-        except RuntimeError:           # the loop is closed: the service is shutting down
-            pass
+            return await asyncio.shield(job.future)
+        except asyncio.CancelledError:
+            self._abandon(job)                 # the caller went away: a queued job never runs
+            raise
+
+    def _loop_time(self, monotonic_s: float) -> float:
+        return self._loop.time() + (monotonic_s - time.monotonic())
+
+    def _abandon(self, job: _Job) -> None:
+        job.abandoned = True
+        if job.worker is None:
+            self._unqueue(job)
+            for timer in job.timers:
+                timer.cancel()
+
+    def _unqueue(self, job: _Job) -> None:
+        queue = self._queues[job.kind].get(job.caller)
+        if queue is not None and job in queue:
+            queue.remove(job)
+            if not queue:
+                del self._queues[job.kind][job.caller]
+
+    def _expire(self, job: _Job) -> None:
+        """The job's deadline: answer 504; a worker still on it after the kill grace is killed."""
+        if job.future.done():
+            return
+        self.timed_out += 1
+        waited = "in the queue" if job.worker is None else "in the solver"
+        self._fail(job, Problem(504, f"the solver did not answer within {job.timeout_s:g} s of the request's arrival "
+                                     f"(it was still {waited}); try a smaller search (fewer cords, a fixed cord "
+                                     "length) or retry later", slug="solver-timeout"))
+        self._abandon(job)
+        if job.worker is not None:
+            job.timers.append(self._loop.call_later(self.kill_grace_s, self._kill_if_still_on, job))
+
+    def _kill_if_still_on(self, job: _Job) -> None:
+        worker = job.worker
+        if worker is None or worker.job is not job or worker.state != "busy":
+            return
+        log.error("a solver worker was still on a job %.1f s past its deadline; killing and replacing it",
+                  self.kill_grace_s)
+        self.killed += 1
+        self._replace(worker, kill=True)
+
+    def _fail(self, job: _Job, problem: BaseException) -> None:
+        if not job.future.done():
+            job.future.set_exception(problem)
+
+    def _replace(self, worker: _Worker, kill: bool) -> None:
+        if worker in self._workers:
+            self._workers.remove(worker)
+        worker.state = "stopped"
+        if kill:
+            worker.kill()
+        else:
+            threading.Thread(target=worker.stop, args=(True,), daemon=True).start()
+        worker.job = None
+        if not self._closing:
+            self._add_worker(worker.reserve)
+
+    def _worker_died(self, worker: _Worker) -> None:
+        if worker.state == "stopped" or worker not in self._workers:
+            return
+        job = worker.job
+        log.error("a solver worker died; replacing it")
+        self.restarts += 1
+        self._replace(worker, kill=True)
+        if job is not None:
+            self._fail(job, Problem(503, "the solver worker running this request died; it has been replaced: retry",
+                                    slug="solver-crashed", headers={"Retry-After": "1"}))
+        self._schedule()
+
+    def _job_done(self, worker: _Worker, ok: bool, payload: Any, rss_bytes: int | None) -> None:
+        job = worker.job
+        if job is None or worker.state != "busy":
+            return
+        for timer in job.timers:
+            timer.cancel()
+        worker.job, worker.state = None, "idle"
+        worker.jobs_done += 1
+        if rss_bytes is not None:
+            worker.rss_bytes = rss_bytes
+        ran_s = time.monotonic() - (job.started_s or time.monotonic())
+        self._overall_job_s += JOB_TIME_WEIGHT * (ran_s - self._overall_job_s)
+        if job.kind == INTERACTIVE:
+            mean = self._mean_job_s.get(job.caller, ran_s)
+            self._mean_job_s[job.caller] = mean + JOB_TIME_WEIGHT * (ran_s - mean)
+        if not job.future.done():
+            if ok:
+                job.future.set_result(payload)
+            else:
+                job.future.set_exception(payload if isinstance(payload, BaseException)
+                                         else RuntimeError("the solver job was lost"))
+        if (self.mode == "process" and self.max_rss_bytes is not None and rss_bytes is not None
+                and rss_bytes > self.max_rss_bytes):
+            log.warning("a solver worker holds %.0f MB, more than the %.0f MB limit: recycling it",
+                        rss_bytes / 2**20, self.max_rss_bytes / 2**20)
+            self.recycled += 1
+            self._replace(worker, kill=False)
+        self._schedule()
+
+    # -- scheduling -------------------------------------------------------------------------------------------
+    def _light(self, caller: str) -> bool:
+        return self._mean_job_s.get(caller, 0.0) <= self.reserve_max_job_s
+
+    def _next_for(self, worker: _Worker) -> _Job | None:
+        """The job a free worker takes: interactive before batch; the caller served longest ago first."""
+        for kind in ((INTERACTIVE,) if worker.reserve else KINDS):
+            callers = [c for c, q in self._queues[kind].items() if q and (not worker.reserve or self._light(c))]
+            if callers:
+                caller = min(callers, key=lambda c: (self._last_served.get(c, -1), self._queues[kind][c][0].sequence))
+                queue = self._queues[kind][caller]
+                job = queue.popleft()
+                if not queue:
+                    del self._queues[kind][caller]
+                self._last_served[caller] = next(self._turns)
+                return job
+        return None
+
+    def _schedule(self) -> None:
+        if self._closing:
+            return
+        idle = sorted((w for w in self._workers if w.state == "idle"), key=lambda w: w.reserve)
+        for worker in idle:
+            job = self._next_for(worker)
+            if job is None:
+                continue
+            now = time.monotonic()
+            job.started_s, job.worker = now, worker
+            if job.deadline_s is None and job.timeout_s is not None:
+                job.deadline_s = now + job.timeout_s
+                job.timers.append(self._loop.call_later(job.timeout_s, self._expire, job))
+            args = job.args
+            if job.deadline_s is not None:
+                args = with_deadline(args, job.deadline_s - self.solver_grace_s)
+            worker.submit(job, args)
 
     def describe(self) -> dict[str, Any]:
-        return {"mode": self.mode, "workers": self.worker_processes, "ready": self.ready, "restarts": self.restarts,
-                "worker_pids": self.worker_pids, **({"error": self.warm_up_error} if self.warm_up_error else {})}
+        """The pool for /health: mode, workers (with their resident memory, no process ids), queue and counters."""
+        workers = [{"reserve": w.reserve, "state": w.state, "jobs": w.jobs_done,
+                    "rss_mb": None if w.rss_bytes is None else round(w.rss_bytes / 2**20, 1)}
+                   for w in self._workers]
+        return {"mode": self.mode, "workers": self.worker_processes, "reserve_workers": self.reserve_workers,
+                "ready": self.ready, "restarts": self.restarts, "killed": self.killed, "recycled": self.recycled,
+                "timed_out": self.timed_out, "refused": self.refused,
+                "queued": {kind: self.queued(kind) for kind in KINDS}, "worker_memory": workers,
+                "max_rss_mb": None if self.max_rss_bytes is None else round(self.max_rss_bytes / 2**20, 1),
+                **({"error": self.warm_up_error} if self.warm_up_error else {})}

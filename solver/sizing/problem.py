@@ -72,6 +72,7 @@ class DesignProblem:
     temperature_c: float | None = None
     derating: float = 1.0
     time_limit_s: float | None = None
+    deadline_monotonic_s: float | None = None
 
     @property
     def required_speed_m_s(self) -> float:
