@@ -215,6 +215,7 @@ class _Worker:
         self.state = "stopped"
         if self._process is not None:
             self._process.kill()
+            threading.Thread(target=self._process.join, args=(10,), daemon=True).start()   # reap it
         if self._executor is not None:
             self._executor.shutdown(wait=False, cancel_futures=True)
 
@@ -554,9 +555,12 @@ class SolverPool:
         idle = sorted((w for w in self._workers if w.state == "idle"), key=lambda w: w.reserve)
         for worker in idle:
             job = self._next_for(worker)
+            now = time.monotonic()
+            while job is not None and job.deadline_s is not None and job.deadline_s <= now:
+                self._expire(job)                # its time went by in the queue: answered 504, never run
+                job = self._next_for(worker)
             if job is None:
                 continue
-            now = time.monotonic()
             job.started_s, job.worker = now, worker
             if job.deadline_s is None and job.timeout_s is not None:
                 job.deadline_s = now + job.timeout_s

@@ -1,0 +1,247 @@
+"""The solver pool's scheduling: a bounded queue, interactive work first, fair shares, deadlines from arrival,
+stuck workers killed, workers recycled past a memory limit."""
+
+from __future__ import annotations
+
+import asyncio
+import dataclasses
+import os
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from app.core import arrival
+from app.core.errors import Problem
+from app.services import jobs
+from app.services.solver_pool import BATCH, SolverPool
+
+
+def run(coroutine):
+    return asyncio.run(coroutine)
+
+
+class Gate:
+    """Holds the one solver thread busy until opened; records the order in which the jobs behind it ran."""
+
+    def __init__(self):
+        self.opened = threading.Event()
+        self.entered = threading.Event()
+        self.order: list[str] = []
+
+    def hold(self) -> None:
+        self.entered.set()
+        assert self.opened.wait(30), "the test never opened the gate"
+
+    def record(self, name: str) -> str:
+        self.order.append(name)
+        return name
+
+
+async def thread_pool(**options) -> SolverPool:
+    pool = SolverPool(0, warm_up=False, **options)
+    await pool.start()
+    assert await pool.wait_ready(10)
+    return pool
+
+
+async def hold_the_worker(pool: SolverPool, gate: Gate) -> asyncio.Task:
+    held = asyncio.create_task(pool.run(gate.hold, timeout_s=None, caller="holder"))
+    await asyncio.to_thread(gate.entered.wait, 10)
+    return held
+
+
+def test_a_full_queue_is_a_503_with_retry_after():
+    async def scenario():
+        pool = await thread_pool(queue_limit=2, queue_limit_per_caller=5)
+        gate = Gate()
+        try:
+            held = await hold_the_worker(pool, gate)
+            waiting = [asyncio.create_task(pool.run(gate.record, name, timeout_s=None, caller=name))
+                       for name in ("a", "b")]
+            await asyncio.sleep(0)
+            assert pool.queued() == 2
+            with pytest.raises(Problem) as refused:
+                await pool.run(gate.record, "c", timeout_s=None, caller="c")
+            assert refused.value.status == 503 and refused.value.slug == "queue-full"
+            assert int(refused.value.headers["Retry-After"]) >= 1
+            gate.opened.set()
+            assert await asyncio.gather(held, *waiting) == [None, "a", "b"]
+            assert "c" not in gate.order and pool.describe()["refused"] == 1
+        finally:
+            gate.opened.set()
+            await pool.close()
+
+    run(scenario())
+
+
+def test_one_caller_cannot_fill_the_queue_alone():
+    async def scenario():
+        pool = await thread_pool(queue_limit=10, queue_limit_per_caller=1)
+        gate = Gate()
+        try:
+            held = await hold_the_worker(pool, gate)
+            first = asyncio.create_task(pool.run(gate.record, "a1", timeout_s=None, caller="a"))
+            await asyncio.sleep(0)
+            with pytest.raises(Problem) as refused:
+                await pool.run(gate.record, "a2", timeout_s=None, caller="a")
+            assert refused.value.status == 503
+            other = asyncio.create_task(pool.run(gate.record, "b1", timeout_s=None, caller="b"))
+            gate.opened.set()
+            await asyncio.gather(held, first, other)
+            assert gate.order == ["a1", "b1"]
+        finally:
+            gate.opened.set()
+            await pool.close()
+
+    run(scenario())
+
+
+def test_interactive_requests_run_before_batch_items():
+    async def scenario():
+        pool = await thread_pool()
+        gate = Gate()
+        try:
+            held = await hold_the_worker(pool, gate)
+            queued = [asyncio.create_task(pool.run(gate.record, f"batch-{i}", timeout_s=None, kind=BATCH,
+                                                   caller="sweeper")) for i in range(3)]
+            await asyncio.sleep(0)
+            queued.append(asyncio.create_task(pool.run(gate.record, "design", timeout_s=None, caller="user")))
+            await asyncio.sleep(0)
+            gate.opened.set()
+            await asyncio.gather(held, *queued)
+            assert gate.order == ["design", "batch-0", "batch-1", "batch-2"]
+        finally:
+            gate.opened.set()
+            await pool.close()
+
+    run(scenario())
+
+
+def test_two_callers_take_turns():
+    async def scenario():
+        pool = await thread_pool()
+        gate = Gate()
+        try:
+            held = await hold_the_worker(pool, gate)
+            queued = [asyncio.create_task(pool.run(gate.record, f"a{i}", timeout_s=None, caller="a"))
+                      for i in range(4)]
+            await asyncio.sleep(0)
+            queued += [asyncio.create_task(pool.run(gate.record, f"b{i}", timeout_s=None, caller="b"))
+                       for i in range(2)]
+            await asyncio.sleep(0)
+            gate.opened.set()
+            await asyncio.gather(held, *queued)
+            # a came first and queued four; b's two still alternate with a's instead of waiting behind them
+            assert gate.order == ["a0", "b0", "a1", "b1", "a2", "a3"]
+        finally:
+            gate.opened.set()
+            await pool.close()
+
+    run(scenario())
+
+
+def test_the_deadline_counts_from_arrival_and_includes_the_queue():
+    async def scenario():
+        pool = await thread_pool()
+        gate = Gate()
+        try:
+            held = await hold_the_worker(pool, gate)
+            arrival.stamp(time.monotonic(), "192.0.2.7")           # the request arrives now ...
+            with pytest.raises(Problem) as late:                   # ... and waits behind the held worker
+                await pool.run(gate.record, "late", timeout_s=0.3)
+            assert late.value.status == 504 and "in the queue" in late.value.detail
+            gate.opened.set()
+            await held
+            assert await pool.run(gate.record, "next", timeout_s=5) == "next"
+            assert gate.order == ["next"], "a job answered 504 in the queue must never run"
+
+            arrival.stamp(time.monotonic() - 10.0, "192.0.2.7")    # arrived 10 s ago: its 5 s are gone
+            with pytest.raises(Problem) as expired:
+                await pool.run(gate.record, "expired", timeout_s=5)
+            assert expired.value.status == 504 and "expired" not in gate.order
+        finally:
+            gate.opened.set()
+            await pool.close()
+
+    run(scenario())
+
+
+@dataclasses.dataclass(frozen=True)
+class Deadlined:
+    """Stands for a solver problem: a dataclass with an absolute deadline the pool fills in."""
+
+    name: str
+    deadline_monotonic_s: float | None = None
+
+
+def deadline_of(problem: Deadlined) -> float | None:
+    return problem.deadline_monotonic_s
+
+
+def test_the_solver_is_handed_the_deadline_less_the_grace():
+    async def scenario():
+        pool = await thread_pool(solver_grace_s=2.0)
+        try:
+            arrived = time.monotonic() - 1.0
+            handed = await pool.run(deadline_of, Deadlined("p"), timeout_s=10.0, arrived_s=arrived)
+            assert handed == pytest.approx(arrived + 10.0 - 2.0)
+            earlier = await pool.run(deadline_of, Deadlined("p", arrived + 3.0), timeout_s=10.0, arrived_s=arrived)
+            assert earlier == arrived + 3.0                       # a problem's own, earlier deadline stays
+        finally:
+            await pool.close()
+
+    run(scenario())
+
+
+async def wait_for(condition, timeout_s: float = 60.0) -> None:
+    deadline = time.monotonic() + timeout_s
+    while not condition():
+        assert time.monotonic() < deadline, "the pool did not get there in time"
+        await asyncio.sleep(0.05)
+
+
+def test_a_worker_stuck_past_the_grace_is_killed_and_replaced():
+    async def scenario():
+        pool = SolverPool(1, warm_up=False, reserve_workers=0, kill_grace_s=0.5)
+        await pool.start()
+        try:
+            assert await pool.wait_ready(120)
+            stuck_pid = await pool.run(jobs.process_id, timeout_s=60)
+            with pytest.raises(Problem) as late:
+                await pool.run(time.sleep, 600, timeout_s=0.5)    # deliberately sleeps far past its deadline
+            assert late.value.status == 504
+            await wait_for(lambda: pool.killed == 1)
+            await wait_for(lambda: not Path(f"/proc/{stuck_pid}").exists() or _zombie(stuck_pid))
+            fresh_pid = await pool.run(jobs.process_id, timeout_s=120)
+            assert fresh_pid != stuck_pid and pool.describe()["killed"] == 1
+        finally:
+            await pool.close()
+
+    run(scenario())
+
+
+def _zombie(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().split(")")[1].split()[0] == "Z"
+    except OSError:
+        return True
+
+
+def test_a_worker_past_the_memory_limit_is_recycled_between_jobs():
+    async def scenario():
+        pool = SolverPool(1, warm_up=False, reserve_workers=0, max_rss_bytes=1)   # any worker is over 1 byte
+        await pool.start()
+        try:
+            assert await pool.wait_ready(120)
+            first = await pool.run(jobs.process_id, timeout_s=120)     # answered, then its worker is retired
+            assert pool.recycled == 1
+            second = await pool.run(jobs.process_id, timeout_s=120)
+            assert second != first and first != os.getpid()
+            memory = pool.describe()["worker_memory"]
+            assert memory and all(set(worker) == {"reserve", "state", "jobs", "rss_mb"} for worker in memory)
+        finally:
+            await pool.close()
+
+    run(scenario())
