@@ -3,6 +3,8 @@
     python bench/load.py                          # 8 clients × 250 requests, its own server (2 solver workers)
     python bench/load.py --clients 4 --requests 25 --json out.json
 
+    python bench/load.py --starvation             # four attackers and one small design: p99 idle vs attacked
+
 Without ``--url`` it starts ``python -m app`` on a free 127.0.0.1 port with
 ``--workers 2`` on a new SQLite file and stops it afterwards. Each client
 sends its requests one after another, a fixed mix: design POSTs (the paper's
@@ -15,6 +17,16 @@ accepted as targets.
 It then checks, on the database itself, that the number of stored designs
 and simulations equals the number of 201s, and prints p50/p99 latencies per
 kind. Exit status 1 on any error or mismatch.
+
+``--starvation`` measures fair use instead: a fifth client sends small
+designs (the paper's rail with one cord) one after another, first on an idle
+server, then while four attackers send the worst requests they can craft
+(two send slow infeasible whole-catalogue designs, 64 cords, 20
+alternatives, least energy, several at once; two post the largest batches of
+such cases). Each client connects from its own loopback address
+(127.0.0.2 …), so an open server tells them apart as it would tell apart
+API keys. It prints the small design's p50/p99 idle and attacked, and the
+p99 ratio beside the target (≤ 3).
 """
 
 from __future__ import annotations
@@ -205,6 +217,141 @@ def run(base: str, clients: int, requests: int, deadline_s: float, seed: int) ->
     }
 
 
+#: The starvation target: the small design's p99 under attack over its idle p99.
+STARVATION_TARGET_RATIO = 3.0
+#: Requests each design attacker keeps in flight at once.
+ATTACKER_CONCURRENCY = 4
+
+
+def small_design() -> dict:
+    body = copy.deepcopy(DESIGN_EXAMPLE)
+    body["name"] = "small design"
+    body["search"]["alternatives"] = 0
+    return body
+
+
+def worst_design(rng: random.Random) -> dict:
+    """Slow and infeasible: the whole catalogue, 64 cords, 20 alternatives, least energy, a stall speed no
+    catapult of the paper's rail reaches, a heavy vehicle and a tiny cradle."""
+    body = copy.deepcopy(DESIGN_EXAMPLE)
+    body["name"] = "worst design"
+    body["uav"]["mass_kg"] = round(rng.uniform(140.0, 160.0), 2)
+    body["uav"]["stall_speed_m_s"] = round(rng.uniform(30.0, 34.0), 3)
+    body["cradle"]["mass_kg"] = 0.5
+    body["search"] = {"max_cords": 64, "objective": "min_stored_energy", "alternatives": 20}
+    return body
+
+
+def attacker_client(address: str, base: str) -> httpx.Client:
+    return httpx.Client(base_url=base, timeout=300, transport=httpx.HTTPTransport(local_address=address))
+
+
+class Attacker(threading.Thread):
+    """Sends its worst requests until stopped: ``design`` (several in flight) or ``batch`` attackers."""
+
+    def __init__(self, index: int, kind: str, base: str, stop: threading.Event, max_cases: int):
+        super().__init__(name=f"attacker-{index}-{kind}", daemon=True)
+        self.address, self.kind, self.base, self.stop, self.max_cases = f"127.0.0.{2 + index}", kind, base, stop, \
+            max_cases
+        self.statuses: Counter = Counter()
+        self.rng = random.Random(index)
+
+    def run(self) -> None:
+        if self.kind == "design":
+            helpers = [threading.Thread(target=self.designs, daemon=True) for _ in range(ATTACKER_CONCURRENCY)]
+            for helper in helpers:
+                helper.start()
+            for helper in helpers:
+                helper.join()
+        else:
+            self.batches()
+
+    def designs(self) -> None:
+        with attacker_client(self.address, self.base) as http:
+            while not self.stop.is_set():
+                try:
+                    response = http.post("/api/v1/designs", json=worst_design(self.rng))
+                    self.statuses[f"design {response.status_code}"] += 1
+                    if response.status_code == 503:
+                        self.stop.wait(float(response.headers.get("retry-after", 1)))
+                except httpx.HTTPError as exc:
+                    self.statuses[type(exc).__name__] += 1
+
+    def batches(self) -> None:
+        with attacker_client(self.address, self.base) as http:
+            while not self.stop.is_set():
+                cases = [worst_design(self.rng) for _ in range(self.max_cases)]
+                try:
+                    response = http.post("/api/v1/batches", json={"name": "worst batch", "cases": cases})
+                    self.statuses[f"batch {response.status_code}"] += 1
+                except httpx.HTTPError as exc:
+                    self.statuses[type(exc).__name__] += 1
+                self.stop.wait(5.0)                # a new big batch every few seconds keeps the queue deep
+
+
+def small_designs(base: str, count: int, address: str) -> tuple[list[float], Counter]:
+    latencies, statuses = [], Counter()
+    with attacker_client(address, base) as http:
+        for _ in range(count):
+            started = time.perf_counter()
+            response = http.post("/api/v1/designs", json=small_design())
+            latencies.append(time.perf_counter() - started)
+            statuses[response.status_code] += 1
+    return latencies, statuses
+
+
+def starvation(base: str, samples: int, warm_up_s: float, max_cases: int = 200) -> dict:
+    """The fifth client's small design, idle and under attack (see the module docstring)."""
+    victim = "127.0.0.9"
+    small_designs(base, 3, victim)                                  # warm: the first designs build functions
+    idle, idle_statuses = small_designs(base, samples, victim)
+    stop = threading.Event()
+    attackers = [Attacker(i, kind, base, stop, max_cases) for i, kind in enumerate(("design", "design", "batch",
+                                                                                      "batch"))]
+    for attacker in attackers:
+        attacker.start()
+    time.sleep(warm_up_s)                                           # let the attack fill the workers and queues
+    loaded, loaded_statuses = small_designs(base, samples, victim)
+    with httpx.Client(base_url=base, timeout=10) as http:
+        health = http.get("/health").json()
+    stop.set()
+    for attacker in attackers:
+        attacker.join(600)
+    idle_p99, loaded_p99 = percentile(idle, 99), percentile(loaded, 99)
+    return {"samples": samples, "idle_p50_ms": round(1e3 * percentile(idle, 50), 1),
+            "idle_p99_ms": round(1e3 * idle_p99, 1), "loaded_p50_ms": round(1e3 * percentile(loaded, 50), 1),
+            "loaded_p99_ms": round(1e3 * loaded_p99, 1), "p99_ratio": round(loaded_p99 / idle_p99, 2),
+            "target_ratio": STARVATION_TARGET_RATIO, "idle_statuses": dict(idle_statuses),
+            "loaded_statuses": dict(loaded_statuses), "solver": health.get("solver"),
+            "attackers": {a.name: dict(a.statuses) for a in attackers}}
+
+
+def main_starvation(args) -> int:
+    with tempfile.TemporaryDirectory(prefix="catapult-starve-") as scratch:
+        if args.url:
+            summary = starvation(loopback_only(args.url), args.samples, args.attack_warm_up_s)
+        else:
+            with own_server(args.workers, Path(scratch) / "server.log", Path(scratch) / "load.sqlite3") as base:
+                summary = starvation(base, args.samples, args.attack_warm_up_s)
+    ok = summary["p99_ratio"] <= STARVATION_TARGET_RATIO
+    print(f"starvation: small design, {summary['samples']} samples each, 4 attackers (2 × worst designs "
+          f"× {ATTACKER_CONCURRENCY} in flight, 2 × worst batches)")
+    print(f"  idle     p50 {summary['idle_p50_ms']:>8} ms  p99 {summary['idle_p99_ms']:>8} ms  {summary['idle_statuses']}")
+    print(f"  attacked p50 {summary['loaded_p50_ms']:>8} ms  p99 {summary['loaded_p99_ms']:>8} ms  "
+          f"{summary['loaded_statuses']}")
+    print(f"  p99 attacked / idle = {summary['p99_ratio']}  (target <= {STARVATION_TARGET_RATIO:g}: "
+          f"{'met' if ok else 'NOT met'})")
+    for name, statuses in summary["attackers"].items():
+        print(f"  {name}: {statuses}")
+    solver = summary["solver"] or {}
+    print(f"  solver: queued {solver.get('queued')}, refused {solver.get('refused')}, timed out "
+          f"{solver.get('timed_out')}, killed {solver.get('killed')}, worker memory "
+          f"{[w.get('rss_mb') for w in solver.get('worker_memory', [])]} MB")
+    if args.json:
+        args.json.write_text(json.dumps(summary, indent=2))
+    return 0 if ok else 1
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--clients", type=int, default=8)
@@ -214,7 +361,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--url", help="an already running server (loopback only; rows are then not counted)")
     parser.add_argument("--json", type=Path, help="also write the summary here")
+    parser.add_argument("--starvation", action="store_true",
+                        help="measure the fifth client's small design idle and under four attackers")
+    parser.add_argument("--samples", type=int, default=40, help="small designs per phase (--starvation)")
+    parser.add_argument("--attack-warm-up-s", type=float, default=5.0,
+                        help="how long the attack runs before the small designs are timed (--starvation)")
     args = parser.parse_args(argv)
+    if args.starvation:
+        return main_starvation(args)
     if not (1 <= args.clients <= 64 and 1 <= args.requests <= 10_000):
         parser.error("at most 64 clients and 10000 requests per client")
 

@@ -98,13 +98,13 @@ def _warm_up() -> None:
 def _worker_main(conn, warm: bool, nice: int) -> None:
     """A worker process: warm up, say so, then run ``("run", fn, args)`` messages until ``("stop",)``."""
     threading.Thread(target=_exit_when_orphaned, args=(os.getppid(),), name="orphan-watch", daemon=True).start()
-    if nice:
+    if warm:
+        _warm_up()
+    if nice:                                  # after the warm-up: a busy machine must not slow the start
         try:
             os.nice(nice)
         except OSError:
             pass
-    if warm:
-        _warm_up()
     conn.send(("ready", os.getpid(), resident_bytes()))
     while True:
         try:
