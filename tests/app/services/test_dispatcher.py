@@ -92,3 +92,27 @@ def test_a_result_for_an_item_no_longer_ours_is_dropped(sessions):
         session.get(BatchItem, claimed.id).claimed_by = "someone-else/1/x"
     own.fail(claimed, Problem(500, "late"), retry=False)
     assert items(sessions)[claimed.id].status == "running"
+
+
+def add_owned_batch(sessions, owner: str, count: int) -> list[str]:
+    with sessions() as session, write_transaction(session):
+        batch = Batch(total=count, created_by=owner)
+        batch.items = [BatchItem(position=i, request={}, status="queued", attempts=0) for i in range(count)]
+        session.add(batch)
+    return [item.id for item in batch.items]
+
+
+def test_groups_are_claimed_whole_and_owners_take_turns(sessions):
+    first = add_owned_batch(sessions, "key-a", 5)
+    second = add_owned_batch(sessions, "key-b", 3)            # queued after all of key-a's items
+    own = dispatcher(sessions)
+    claims = [own.claim_group(2) for _ in range(5)]
+    assert [[c.id for c in group] for group in claims] == [first[:2], second[:2], first[2:4], second[2:], first[4:]]
+    assert all(c.created_by == "key-a" for c in claims[0]) and all(c.created_by == "key-b" for c in claims[1])
+    assert own.claim_group(2) == []
+    assert {item.status for item in items(sessions).values()} == {"running"}
+
+
+def test_a_group_is_a_few_rounds_per_worker_at_most_the_setting(sessions):
+    own = dispatcher(sessions, batch_group_size=16)            # one worker (thread mode)
+    assert [own.group_size(n) for n in (1, 4, 5, 40, 200)] == [1, 1, 2, 10, 16]
