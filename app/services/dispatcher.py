@@ -166,13 +166,8 @@ class BatchDispatcher:
         try:
             with self.sessions() as session:
                 catalog = await run_in_threadpool(catalog_for, session, self.base)
-            ready: list[tuple[ClaimedItem, designs.PreparedDesign]] = []
-            for item in group:
-                try:
-                    request = DesignRequest.model_validate(item.request)
-                    ready.append((item, designs.prepare(request, catalog, settings.solver_time_limit_s)))
-                except Exception as exc:         # noqa: BLE001 - this item's problem, not the group's
-                    done.append((item, (problem_of(exc, item.id), False)))
+            ready, refused = await run_in_threadpool(self.prepare_group, group, catalog)   # off the event loop
+            done.extend(refused)
             if ready:
                 entries = [designs.job_for(prepared) for _, prepared in ready]
                 try:
@@ -194,6 +189,17 @@ class BatchDispatcher:
         except Exception as exc:
             done = [(item, (problem_of(exc, item.id), False)) for item in group]
         await run_in_threadpool(self.record, done)
+
+    def prepare_group(self, group: list[ClaimedItem], catalog: Catalog) -> tuple[list, list]:
+        """Validate and prepare each item: (item, prepared design) pairs, and (item, (problem, False)) refusals."""
+        ready, refused = [], []
+        for item in group:
+            try:
+                request = DesignRequest.model_validate(item.request)
+                ready.append((item, designs.prepare(request, catalog, self.settings.solver_time_limit_s)))
+            except Exception as exc:             # noqa: BLE001 - this item's problem, not the group's
+                refused.append((item, (problem_of(exc, item.id), False)))
+        return ready, refused
 
     # -- database steps (run in a thread) ----------------------------------------
     def claim_next(self) -> ClaimedItem | None:
