@@ -54,7 +54,8 @@ def test_server_process_pool_and_restart(tmp_path):
             health = http.get("/health").json()
             solver = health["solver"]
             assert (solver["mode"], solver["workers"], solver["ready"]) == ("process", 2, True)
-            assert len(solver["worker_pids"]) == 2 + solver["reserve_workers"] and process.pid not in solver["worker_pids"]
+            pids = solver["worker_pids"]
+            assert len(pids) == 2 + solver["reserve_workers"] and process.pid not in pids
 
             simulation = http.post("/api/v1/simulations", json=SIMULATION_EXAMPLE)
             assert simulation.status_code == 201, simulation.text
