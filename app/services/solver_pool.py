@@ -580,4 +580,5 @@ class SolverPool:
                 "timed_out": self.timed_out, "refused": self.refused,
                 "queued": {kind: self.queued(kind) for kind in KINDS}, "worker_memory": workers,
                 "max_rss_mb": None if self.max_rss_bytes is None else round(self.max_rss_bytes / 2**20, 1),
+                "worker_pids": self.worker_pids,     # /health shows these to admins only
                 **({"error": self.warm_up_error} if self.warm_up_error else {})}
