@@ -345,8 +345,10 @@ class SolverPool:
         self._schedule()
 
     def _check_all_in(self) -> None:
-        if not self.ready and self._workers and all(w.state != "starting" and not (w.state == "busy" and w.job is None)
-                                                    for w in self._workers):
+        """Ready once every general worker is warm (the reserve joins when it is: it must not delay the start)."""
+        general = [w for w in self._workers if not w.reserve]
+        if not self.ready and general and all(w.state != "starting" and not (w.state == "busy" and w.job is None)
+                                              for w in general):
             self.ready = True
             log.info("solver pool ready: %d %s worker(s) + %d reserve", self.slots, self.mode, self.reserve_workers)
             self._all_in.set()
