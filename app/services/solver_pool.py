@@ -320,8 +320,8 @@ class SolverPool:
         """Create the workers; each warms up in the background and checks in (see :attr:`ready`)."""
         self._loop = asyncio.get_running_loop()
         self._all_in = asyncio.Event()
-        for index in range(self.slots + self.reserve_workers):
-            self._add_worker(reserve=index >= self.slots)
+        for _ in range(self.slots):
+            self._add_worker(reserve=False)
         self._check_all_in()
 
     def _add_worker(self, reserve: bool) -> _Worker:
@@ -345,13 +345,16 @@ class SolverPool:
         self._schedule()
 
     def _check_all_in(self) -> None:
-        """Ready once every general worker is warm (the reserve joins when it is: it must not delay the start)."""
+        """Ready once every general worker is warm; then the reserve starts, and joins when it is warm."""
         general = [w for w in self._workers if not w.reserve]
         if not self.ready and general and all(w.state != "starting" and not (w.state == "busy" and w.job is None)
                                               for w in general):
             self.ready = True
-            log.info("solver pool ready: %d %s worker(s) + %d reserve", self.slots, self.mode, self.reserve_workers)
+            log.info("solver pool ready: %d %s worker(s); %d reserve starting", self.slots, self.mode,
+                     self.reserve_workers)
             self._all_in.set()
+            for _ in range(self.reserve_workers):    # started now: warming beside the others would slow the start
+                self._add_worker(reserve=True)
 
     async def wait_ready(self, timeout_s: float | None = None) -> bool:
         if self._all_in is not None:
