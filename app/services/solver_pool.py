@@ -190,6 +190,7 @@ class _Worker:
         self._process = context.Process(target=_worker_main, args=(child_end, pool.warm_up, nice),
                                         name=f"solver-{self.number}", daemon=True)
         self._process.start()
+        self.pid = self._process.pid
         child_end.close()
         self._conn = parent_end
         threading.Thread(target=self._read, name=f"solver-{self.number}-reader", daemon=True).start()
