@@ -302,6 +302,12 @@ def small_designs(base: str, count: int, address: str) -> tuple[list[float], Cou
 def starvation(base: str, samples: int, warm_up_s: float, max_cases: int = 200) -> dict:
     """The fifth client's small design, idle and under attack (see the module docstring)."""
     victim = "127.0.0.9"
+    deadline = time.monotonic() + 600
+    with httpx.Client(base_url=base, timeout=10) as http:          # every worker warm, the reserve too
+        while any(w.get("state") == "starting" for w in http.get("/health").json()["solver"].get("worker_memory", [])):
+            if time.monotonic() > deadline:
+                raise SystemExit("the solver workers did not warm up within 600 s")
+            time.sleep(1.0)
     small_designs(base, 3, victim)                                  # warm: the first designs build functions
     idle, idle_statuses = small_designs(base, samples, victim)
     stop = threading.Event()

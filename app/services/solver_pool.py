@@ -23,9 +23,9 @@ The pool is its own scheduler, so that it can keep its promises:
   (designs, simulations, field tools) before batch items, and within each
   class serves callers (API key, or client address) round-robin.
 - **A reserve.** ``reserve_workers`` extra processes (nice 0, the general
-  workers run at ``worker_nice``) take only interactive jobs of callers whose
-  recent jobs were short, so that a small design starts at once even while
-  heavy callers hold every general worker.
+  workers run at ``worker_nice``) take only interactive jobs of callers with
+  nothing running whose recent jobs were short, so that a small design starts
+  at once even while heavy callers hold every general worker.
 - **Bounded memory.** A worker whose resident memory passes
   ``max_rss_bytes`` after a job is retired and a fresh one started.
 
@@ -539,6 +539,9 @@ class SolverPool:
 
     # -- scheduling -------------------------------------------------------------------------------------------
     def _light(self, caller: str) -> bool:
+        """May use the reserve: nothing of the caller's is running, and its recent jobs were short."""
+        if any(w.job is not None and w.job.caller == caller for w in self._workers):
+            return False
         return self._mean_job_s.get(caller, 0.0) <= self.reserve_max_job_s
 
     def _next_for(self, worker: _Worker) -> _Job | None:
