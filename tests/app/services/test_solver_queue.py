@@ -245,3 +245,30 @@ def test_a_worker_past_the_memory_limit_is_recycled_between_jobs():
             await pool.close()
 
     run(scenario())
+
+
+def test_the_reserve_takes_only_light_callers_interactive_work():
+    from collections import deque
+
+    from app.services.solver_pool import INTERACTIVE, _Job, _Worker
+
+    loop = asyncio.new_event_loop()
+    try:
+        pool = SolverPool(1, warm_up=False, reserve_workers=1, reserve_max_job_s=1.0)   # not started: no processes
+        general, reserve = _Worker(pool, 0, reserve=False), _Worker(pool, 1, reserve=True)
+        pool._workers = [general, reserve]
+
+        def job(kind: str, caller: str, sequence: int) -> _Job:
+            return _Job(len, ((),), kind, caller, None, None, loop.create_future(), sequence)
+
+        general.job, general.state = job(INTERACTIVE, "busy-caller", 0), "busy"
+        pool._mean_job_s["slow-caller"] = 5.0                         # its recent jobs took 5 s
+        for sequence, (kind, caller) in enumerate([(BATCH, "sweeper"), (INTERACTIVE, "busy-caller"),
+                                                   (INTERACTIVE, "slow-caller"), (INTERACTIVE, "small-caller")], 1):
+            pool._queues[kind].setdefault(caller, deque()).append(job(kind, caller, sequence))
+        taken = pool._next_for(reserve)
+        assert taken.caller == "small-caller"
+        assert pool._next_for(reserve) is None       # a caller with a job running, a slow one, a batch: not here
+        assert [pool._next_for(general).caller for _ in range(3)] == ["busy-caller", "slow-caller", "sweeper"]
+    finally:
+        loop.close()
