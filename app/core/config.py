@@ -62,8 +62,9 @@ class Settings(BaseSettings):
         1.0, gt=0, le=3600,
         description="A caller whose mean recent request took longer than this does not use the reserve [s]")
     worker_nice: int = Field(
-        4, ge=0, le=19, description="Nice value of the general solver processes (the reserve runs at 0), so the "
-                                    "reserve's small requests win the CPU from long ones")
+        0, ge=0, le=19, description="Nice value of the general solver processes (the reserve runs at 0): above 0, "
+                                    "the reserve's small requests win the CPU from long ones, and the general "
+                                    "workers lose it to everything else on the host")
     worker_max_rss_mb: float = Field(
         600.0, gt=0, description="A solver process holding more resident memory than this after a job is "
                                  "replaced by a fresh one [MB]")
