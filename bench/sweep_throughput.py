@@ -48,6 +48,11 @@ def run_sweep(base_url: str, save_docs: bool) -> dict[str, float]:
     base["search"]["alternatives"] = 0
     del base["search"]["cord_ids"]              # the whole catalogue
     with httpx.Client(base_url=base_url, timeout=300) as http:
+        deadline = time.monotonic() + 600              # every solver process warm (a reserve warms after /health)
+        while any(w.get("state") == "starting" for w in http.get("/health").json()["solver"].get("worker_memory", [])):
+            if time.monotonic() > deadline:
+                raise SystemExit("the solver workers did not warm up within 600 s")
+            time.sleep(1.0)
         for _ in range(WARM_DESIGNS):          # the workers' first designs build nothing the sweep then pays for
             http.post("/api/v1/designs", json=base).raise_for_status()
         started = time.perf_counter()

@@ -46,6 +46,8 @@ log = logging.getLogger(__name__)
 RETRYABLE_SLUGS = {"solver-crashed", "solver-unavailable"}
 #: Groups per worker a queue is cut into (at most ``batch_group_size`` items each).
 GROUP_ROUNDS = 4
+#: Groups each worker has claimed at once: one solving, one prepared and waiting in the pool's queue.
+GROUPS_IN_FLIGHT_PER_WORKER = 2
 
 
 def problem_of(exc: BaseException, item_id: str) -> Problem:
@@ -127,7 +129,8 @@ class BatchDispatcher:
         while True:
             self._wake.clear()                    # before claiming: a wake-up during the claims is not lost
             try:
-                while len(self._tasks) < self.pool.slots:
+                # One group more per worker than it runs: the next is prepared and queued while one solves.
+                while len(self._tasks) < self.pool.slots * GROUPS_IN_FLIGHT_PER_WORKER:
                     group = await run_in_threadpool(self.claim_group)
                     if not group:
                         break
