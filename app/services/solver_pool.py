@@ -376,7 +376,11 @@ class SolverPool:
             if pending:
                 log.warning("solver jobs still running after %.0f s at shutdown; stopping them", SHUTDOWN_WAIT_S)
         workers, self._workers = self._workers, []
-        await asyncio.gather(*(asyncio.to_thread(w.stop, True) for w in workers))
+        try:
+            await asyncio.wait_for(asyncio.gather(*(asyncio.to_thread(w.stop, True) for w in workers)),
+                                   SHUTDOWN_WAIT_S + 10)
+        except TimeoutError:                   # a thread-mode job that never ends: leave it to the process exit
+            log.warning("solver workers did not stop at shutdown; not waiting for them")
 
     # -- admission ------------------------------------------------------------------------------------------
     @staticmethod
