@@ -59,7 +59,7 @@ class Settings(BaseSettings):
         1, ge=0, le=16, description="Extra solver processes that take only interactive requests of callers whose "
                                     "recent requests were short, so a small design starts at once under load")
     solver_reserve_max_job_s: float = Field(
-        1.0, gt=0, le=3600,
+        0.5, gt=0, le=3600,
         description="A caller whose mean recent request took longer than this does not use the reserve [s]")
     worker_nice: int = Field(
         0, ge=0, le=19, description="Nice value of the general solver processes (the reserve runs at 0): above 0, "

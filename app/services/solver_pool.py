@@ -269,7 +269,7 @@ class SolverPool:
 
     def __init__(self, worker_processes: int, warm_up: bool = True, *, reserve_workers: int = 1,
                  queue_limit: int = 64, queue_limit_per_caller: int = 16, solver_grace_s: float = 0.0,
-                 kill_grace_s: float = 5.0, max_rss_bytes: int | None = None, reserve_max_job_s: float = 1.0,
+                 kill_grace_s: float = 5.0, max_rss_bytes: int | None = None, reserve_max_job_s: float = 0.5,
                  worker_nice: int = 0):
         self.worker_processes = worker_processes
         self.warm_up = warm_up
@@ -552,7 +552,9 @@ class SolverPool:
         """The job a free worker takes: interactive before batch; the caller served longest ago first."""
         for kind in ((INTERACTIVE,) if worker.reserve else KINDS):
             callers = [c for c, q in self._queues[kind].items() if q and (not worker.reserve or self._light(c))]
-            if callers:
+            if callers and worker.reserve:     # the reserve serves the lightest caller waiting
+                caller = min(callers, key=lambda c: (self._mean_job_s.get(c, 0.0), self._queues[kind][c][0].sequence))
+            elif callers:
                 caller = min(callers, key=lambda c: (self._last_served.get(c, -1), self._queues[kind][c][0].sequence))
                 queue = self._queues[kind][caller]
                 job = queue.popleft()

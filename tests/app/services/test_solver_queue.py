@@ -266,8 +266,9 @@ def test_the_reserve_takes_only_light_callers_interactive_work():
         for sequence, (kind, caller) in enumerate([(BATCH, "sweeper"), (INTERACTIVE, "busy-caller"),
                                                    (INTERACTIVE, "slow-caller"), (INTERACTIVE, "small-caller")], 1):
             pool._queues[kind].setdefault(caller, deque()).append(job(kind, caller, sequence))
-        taken = pool._next_for(reserve)
-        assert taken.caller == "small-caller"
+        pool._mean_job_s.update({"small-caller": 0.05, "smaller-caller": 0.01})
+        pool._queues[INTERACTIVE].setdefault("smaller-caller", deque()).append(job(INTERACTIVE, "smaller-caller", 5))
+        assert [pool._next_for(reserve).caller for _ in range(2)] == ["smaller-caller", "small-caller"]
         assert pool._next_for(reserve) is None       # a caller with a job running, a slow one, a batch: not here
         assert [pool._next_for(general).caller for _ in range(3)] == ["busy-caller", "slow-caller", "sweeper"]
     finally:
