@@ -549,19 +549,22 @@ class SolverPool:
         return self._mean_job_s.get(caller, 0.0) <= self.reserve_max_job_s
 
     def _next_for(self, worker: _Worker) -> _Job | None:
-        """The job a free worker takes: interactive before batch; the caller served longest ago first."""
+        """The job a free worker takes: interactive before batch; the caller served longest ago first (the reserve:
+        the lightest caller)."""
         for kind in ((INTERACTIVE,) if worker.reserve else KINDS):
             callers = [c for c, q in self._queues[kind].items() if q and (not worker.reserve or self._light(c))]
-            if callers and worker.reserve:     # the reserve serves the lightest caller waiting
+            if not callers:
+                continue
+            if worker.reserve:                 # the reserve serves the lightest caller waiting
                 caller = min(callers, key=lambda c: (self._mean_job_s.get(c, 0.0), self._queues[kind][c][0].sequence))
-            elif callers:
+            else:
                 caller = min(callers, key=lambda c: (self._last_served.get(c, -1), self._queues[kind][c][0].sequence))
-                queue = self._queues[kind][caller]
-                job = queue.popleft()
-                if not queue:
-                    del self._queues[kind][caller]
-                self._last_served[caller] = next(self._turns)
-                return job
+            queue = self._queues[kind][caller]
+            job = queue.popleft()
+            if not queue:
+                del self._queues[kind][caller]
+            self._last_served[caller] = next(self._turns)
+            return job
         return None
 
     def _schedule(self) -> None:
