@@ -45,7 +45,7 @@ log = logging.getLogger(__name__)
 #: Problems worth another run of the item: the worker died or was unavailable.
 RETRYABLE_SLUGS = {"solver-crashed", "solver-unavailable"}
 #: Groups per worker a queue is cut into (at most ``batch_group_size`` items each).
-GROUP_ROUNDS = 4
+GROUP_ROUNDS = 8
 #: Groups each worker has claimed at once: one solving, one prepared and waiting in the pool's queue.
 GROUPS_IN_FLIGHT_PER_WORKER = 2
 

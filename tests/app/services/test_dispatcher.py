@@ -115,4 +115,4 @@ def test_groups_are_claimed_whole_and_owners_take_turns(sessions):
 
 def test_a_group_is_a_few_rounds_per_worker_at_most_the_setting(sessions):
     own = dispatcher(sessions, batch_group_size=16)            # one worker (thread mode)
-    assert [own.group_size(n) for n in (1, 4, 5, 40, 200)] == [1, 1, 2, 10, 16]
+    assert [own.group_size(n) for n in (1, 8, 9, 40, 200)] == [1, 1, 2, 5, 16]
