@@ -35,12 +35,14 @@ A worker that dies is answered with a 503 problem and replaced.
 from __future__ import annotations
 
 import asyncio
+import ctypes
 import dataclasses
 import itertools
 import logging
 import math
 import multiprocessing
 import os
+import signal
 import threading
 import time
 from collections import OrderedDict, deque
@@ -95,9 +97,29 @@ def _warm_up() -> None:
         log.exception("solver warm-up failed; functions will be built on first use")
 
 
-def _worker_main(conn, warm: bool, nice: int) -> None:
-    """A worker process: warm up, say so, then run ``("run", fn, args)`` messages until ``("stop",)``."""
-    threading.Thread(target=_exit_when_orphaned, args=(os.getppid(),), name="orphan-watch", daemon=True).start()
+#: prctl(2) option: the signal the kernel sends this process when the thread that started it exits.
+PR_SET_PDEATHSIG = 1
+
+
+def _die_with_server() -> None:
+    """Linux: SIGKILL this worker the moment its server goes. The orphan watch thread below needs the GIL, which a
+    worker inside a long CasADi build or IPOPT solve may hold for seconds; the kernel's signal does not wait."""
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    except (OSError, AttributeError):       # not Linux: the watch thread alone
+        pass
+
+
+def _worker_main(conn, warm: bool, nice: int, server_pid: int) -> None:
+    """A worker process: warm up, say so, then run ``("run", fn, args)`` messages until ``("stop",)``.
+
+    ``server_pid``: the process that started it, passed along because a server killed while this one was still
+    importing leaves it a child of init before it could ask for its parent.
+    """
+    _die_with_server()
+    if os.getppid() != server_pid:
+        os._exit(0)
+    threading.Thread(target=_exit_when_orphaned, args=(server_pid,), name="orphan-watch", daemon=True).start()
     if warm:
         _warm_up()
     if nice:                                  # after the warm-up: a busy machine must not slow the start
@@ -187,7 +209,7 @@ class _Worker:
         context = multiprocessing.get_context("spawn")
         parent_end, child_end = context.Pipe()
         nice = 0 if self.reserve else pool.worker_nice
-        self._process = context.Process(target=_worker_main, args=(child_end, pool.warm_up, nice),
+        self._process = context.Process(target=_worker_main, args=(child_end, pool.warm_up, nice, os.getpid()),
                                         name=f"solver-{self.number}", daemon=True)
         self._process.start()
         self.pid = self._process.pid
