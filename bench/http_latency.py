@@ -1,47 +1,75 @@
-"""HTTP design latency and throughput against in-process solving, side by side.
+"""Design latency of the shared request family: in process, the checks' share, and over HTTP, side by side.
 
-Run: .venv/bin/python bench/http_latency.py [--requests N] [--concurrency C] [--workers W]
+Run: .venv/bin/python bench/http_latency.py [--rounds 3] [--requests 60] [--no-http]
 
-1. In-process: ``size_catapult`` called directly on the paper's design
-   problem (the OpenAPI example: paper rail, sandow-18), warm, one call at a
-   time in this process: latency p50/p99 and throughput of one core.
-2. HTTP: the real server (``python -m app``, W solver workers, a temporary
-   SQLite database, loopback only), warm; C concurrent clients POST the same
-   request to /api/v1/designs (each answer is solved and stored).
+The family is ``bench/request_family.py`` (60 seeded requests over six
+synthetic user cords, a third infeasible). Every figure below is measured in
+this one run, so the ratios compare like with like on the same load.
 
-It prints both and the ratios: HTTP latency over in-process latency (what
-validation, the process hop, the database write and HTTP add to one
-request), and HTTP throughput over W × the in-process throughput (how well
-the pool uses its workers). Request counts are bounded (at most 2000).
+1. In process, one call at a time in this process (one BLAS/OpenMP thread):
+   the very job the designs route runs in its worker (``designs.job_for`` of
+   the prepared request, so the design checks are included), p50/p99 over
+   all requests and for the feasible and infeasible ones apart. Each request
+   is timed ``--rounds`` times and its median is kept.
+2. The design checks alone (``jobs.design_checks``: what every answer gets;
+   then the engine-out check and the sensitivities on their own) against the
+   sizing alone (``size_catapult``), per feasible request: the median share
+   and the share of the totals. Target: checks ≤ 20 % of the sizing.
+3. Over HTTP: the real server (``python -m app``, one solver worker, a
+   temporary SQLite database, loopback), the six cords POSTed first, one
+   client posting the family in turn (``--rounds`` times). p50/p99 and the
+   ratio to in-process p50 (and the median of the per-request ratios).
+   Target: HTTP p50 ≤ 1.3 × in-process p50.
+4. Where the HTTP extra goes: each step the route takes around the job, timed
+   here with the service's own functions on a database like the server's —
+   JSON parse + request validation, the catalogue as the caller sees it
+   (``cords.catalog_for``), ``designs.prepare``, pickling the job's arguments
+   and its answer (bytes and time, and a real process round trip carrying
+   them), the database write, the response's validation and JSON encoding —
+   and what is left (HTTP, event loop, scheduling).
 """
 
 from __future__ import annotations
 
-import argparse
-import asyncio
 import os
-import signal
-import socket
-import statistics
-import subprocess
-import sys
-import tempfile
-import time
-from pathlib import Path
 
-import httpx
+# One core's worth of BLAS/OpenMP: set before numpy is imported.
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import pickle  # noqa: E402
+import signal  # noqa: E402
+import socket  # noqa: E402
+import statistics  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from concurrent.futures import ProcessPoolExecutor  # noqa: E402
+from contextlib import contextmanager  # noqa: E402
+from multiprocessing import get_context  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import httpx  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "bench"))
 
-from app.schemas.designs import DesignRequest  # noqa: E402
-from app.schemas.examples import DESIGN_EXAMPLE  # noqa: E402
-from app.services.designs import prepare  # noqa: E402
-from catalog.loader import load_catalog  # noqa: E402
+import request_family  # noqa: E402
+
+from app.core.strict_json import loads_strict  # noqa: E402
+from app.schemas.designs import DesignRequest, DesignResponse  # noqa: E402
+from app.services import designs, jobs  # noqa: E402
 from solver.sizing import size_catapult  # noqa: E402
 
-MAX_REQUESTS = 2000
-WARM_REQUESTS = 5
+#: Targets of the issue, printed beside the figures.
+CHECKS_SHARE_TARGET = 0.20
+HTTP_RATIO_TARGET = 1.3
+TIME_LIMIT_S = 30.0
+WARM_REQUESTS = 6
 
 
 def percentile(samples: list[float], q: float) -> float:
@@ -49,28 +77,75 @@ def percentile(samples: list[float], q: float) -> float:
     return ordered[min(len(ordered) - 1, round(q / 100 * (len(ordered) - 1)))]
 
 
-def summary(label: str, latencies_s: list[float], wall_s: float) -> dict[str, float]:
-    figures = {"p50_ms": 1e3 * statistics.median(latencies_s), "p99_ms": 1e3 * percentile(latencies_s, 99),
-               "throughput_per_s": len(latencies_s) / wall_s}
-    print(f"{label:<34} p50 {figures['p50_ms']:8.2f} ms   p99 {figures['p99_ms']:8.2f} ms   "
-          f"{figures['throughput_per_s']:8.1f} designs/s   ({len(latencies_s)} requests)")
-    return figures
+def ms(seconds: float) -> str:
+    return f"{1e3 * seconds:8.2f} ms"
 
 
-def in_process(requests: int) -> dict[str, float]:
-    problem = prepare(DesignRequest.model_validate(DESIGN_EXAMPLE), load_catalog(use_env=False), 30.0).problem
-    for _ in range(WARM_REQUESTS):
-        size_catapult(problem)
-    latencies = []
-    started = time.perf_counter()
-    for _ in range(requests):
+def line(label: str, samples: list[float]) -> None:
+    if not samples:
+        print(f"  {label:<40} (none)")
+        return
+    print(f"  {label:<40} p50 {ms(statistics.median(samples))}   p99 {ms(percentile(samples, 99))}   "
+          f"({len(samples)} requests)")
+
+
+def timed(fn, *args, rounds: int = 1):
+    """(median wall time [s] of ``rounds`` calls, the last answer)."""
+    times, out = [], None
+    for _ in range(rounds):
         t0 = time.perf_counter()
-        outcome = size_catapult(problem)
-        latencies.append(time.perf_counter() - t0)
-        assert outcome.status == "optimal", outcome.message
-    return summary("in-process size_catapult (1 core)", latencies, time.perf_counter() - started)
+        out = fn(*args)
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
 
 
+def prepared_family(bodies: list[dict], catalog) -> list:
+    return [designs.prepare(DesignRequest.model_validate(body), catalog, TIME_LIMIT_S) for body in bodies]
+
+
+# -- 1 and 2: in process -------------------------------------------------------------------------
+def in_process(prepared: list, rounds: int) -> dict:
+    """The route's job per request (median of ``rounds``), and whether it found a design."""
+    for item in prepared[:WARM_REQUESTS]:           # builds the NLPs and the checks' functions
+        job, args = designs.job_for(item)
+        job(*args)
+    times, feasible, answers = [], [], []
+    for item in prepared:
+        job, args = designs.job_for(item)
+        seconds, answer = timed(job, *args, rounds=rounds)
+        times.append(seconds)
+        feasible.append(answer["outcome"].get("design") is not None)
+        answers.append(answer)
+    return {"times": times, "feasible": feasible, "answers": answers}
+
+
+def checks_share(prepared: list, rounds: int) -> dict:
+    """Per feasible request: sizing alone, the checks every answer gets, and each check on its own [s]."""
+    from solver.field import FieldDesign, engine_out, sensitivities
+
+    rows = []
+    for item in prepared:
+        sizing_s, answer = timed(size_catapult, item.problem, rounds=rounds)
+        if answer.best is None:
+            continue
+        design = FieldDesign.from_sizing(item.problem, answer.best.design)
+        checks_s, _ = timed(jobs.design_checks, design, rounds=rounds)
+        rows.append({"sizing": sizing_s, "checks": checks_s,
+                     "engine_out": _timed_or_nan(engine_out, design, rounds),
+                     "sensitivities": _timed_or_nan(sensitivities, design, rounds)})
+    return {"rows": rows}
+
+
+def _timed_or_nan(fn, design, rounds: int) -> float:
+    from solver.domain import LaunchError
+
+    try:
+        return timed(fn, design, rounds=rounds)[0]
+    except LaunchError:
+        return float("nan")
+
+
+# -- 3: over HTTP ----------------------------------------------------------------------------------
 def free_port() -> int:
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))
@@ -78,13 +153,15 @@ def free_port() -> int:
 
 
 def start_server(workers: int, database: Path, log) -> tuple[subprocess.Popen, str]:
+    """``python -m app`` on a free loopback port with the SQLite ``database``; returns once /health says ready."""
     port = free_port()
     env = {**os.environ, "DATABASE_URL": f"sqlite:///{database}"}
+    env.pop("CATAPULT_USER_CORDS", None)
     process = subprocess.Popen([sys.executable, "-m", "app", "--host", "127.0.0.1", "--port", str(port),
                                 "--workers", str(workers), "--log-level", "warning"],
                                cwd=ROOT, env=env, stdout=log, stderr=subprocess.STDOUT)
     base_url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + 180
     while time.monotonic() < deadline:
         if process.poll() is not None:
             raise SystemExit(f"the server exited with {process.returncode}; see {log.name}")
@@ -95,62 +172,188 @@ def start_server(workers: int, database: Path, log) -> tuple[subprocess.Popen, s
             pass
         time.sleep(0.2)
     process.kill()
-    raise SystemExit("the server did not become healthy within 120 s")
+    raise SystemExit("the server did not become healthy within 180 s")
 
 
-async def http_clients(base_url: str, requests: int, concurrency: int) -> tuple[list[float], float]:
-    latencies: list[float] = []
-    remaining = iter(range(requests))
-
-    async def client(http: httpx.AsyncClient) -> None:
-        for _ in remaining:
-            t0 = time.perf_counter()
-            response = await http.post("/api/v1/designs", json=DESIGN_EXAMPLE)
-            latencies.append(time.perf_counter() - t0)
-            assert response.status_code == 201 and response.json()["status"] == "optimal", response.text
-
-    limits = httpx.Limits(max_connections=concurrency)
-    async with httpx.AsyncClient(base_url=base_url, timeout=120, limits=limits) as http:
-        for _ in range(WARM_REQUESTS):
-            (await http.post("/api/v1/designs", json=DESIGN_EXAMPLE)).raise_for_status()
-        started = time.perf_counter()
-        await asyncio.gather(*(client(http) for _ in range(concurrency)))
-        return latencies, time.perf_counter() - started
-
-
-def over_http(requests: int, concurrency: int, workers: int) -> dict[str, float]:
-    with tempfile.TemporaryDirectory(prefix="catapult-bench-") as folder:
-        log_path = Path(folder) / "server.log"
-        with log_path.open("w") as log:
-            process, base_url = start_server(workers, Path(folder) / "bench.sqlite3", log)
+@contextmanager
+def server(folder: Path, workers: int = 1):
+    """:func:`start_server` with a fresh database in ``folder``, stopped (SIGINT) on exit."""
+    with (folder / "server.log").open("w") as log:
+        process, base_url = start_server(workers, folder / "bench.sqlite3", log)
+        try:
+            yield base_url
+        finally:
+            process.send_signal(signal.SIGINT)
             try:
-                latencies, wall = asyncio.run(http_clients(base_url, requests, concurrency))
-            finally:
-                process.send_signal(signal.SIGINT)
-                try:
-                    process.wait(timeout=30)
-                except subprocess.TimeoutExpired:
-                    process.kill()
-        return summary(f"HTTP, {workers} workers, {concurrency} clients", latencies, wall)
+                process.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                process.kill()
+
+
+def over_http(bodies: list[dict], rounds: int) -> list[float]:
+    """Per request, the median over ``rounds`` of POST /api/v1/designs [s] (one client, one worker)."""
+    with tempfile.TemporaryDirectory(prefix="catapult-bench-") as folder, server(Path(folder)) as base_url, \
+            httpx.Client(base_url=base_url, timeout=120) as http:
+        for cord in request_family.family_cords():
+            response = http.post("/api/v1/cords", json=cord)
+            assert response.status_code == 201, response.text
+        for body in bodies[:WARM_REQUESTS]:
+            http.post("/api/v1/designs", json=body).raise_for_status()
+        samples = [[] for _ in bodies]
+        for _ in range(rounds):
+            for i, body in enumerate(bodies):
+                t0 = time.perf_counter()
+                response = http.post("/api/v1/designs", json=body)
+                samples[i].append(time.perf_counter() - t0)
+                assert response.status_code == 201, response.text
+        return [statistics.median(s) for s in samples]
+
+
+# -- 4: where the HTTP extra goes ------------------------------------------------------------------
+@contextmanager
+def service_database(folder: Path):
+    """A migrated SQLite database holding the six cords, as the server's; (session, base catalogue)."""
+    from app.core import migrate
+    from app.core.db import create_db_engine, session_factory
+    from app.services import cords
+
+    url = f"sqlite:///{folder / 'breakdown.sqlite3'}"
+    migrate.upgrade(url)
+    engine = create_db_engine(url)
+    base = cords.base_catalog(None)
+    try:
+        with session_factory(engine)() as session:
+            for body in request_family.family_cords():
+                cords.add_cord(session, base, body)
+            yield session, base
+    finally:
+        engine.dispose()
+
+
+def breakdown(bodies: list[dict], answers: list[dict], rounds: int) -> dict[str, list[float]]:
+    """Each step the route takes around the job, per request [s] (see the module docstring)."""
+    from app.services import cords
+
+    steps: dict[str, list[float]] = {name: [] for name in (
+        "parse + validate request", "catalogue for the caller", "prepare", "pickle job arguments",
+        "pickle answer", "process round trip (args + answer)", "database write", "validate + encode response")}
+    sizes = {"arguments_bytes": [], "answer_bytes": []}
+    context = get_context("spawn")
+    with tempfile.TemporaryDirectory(prefix="catapult-bench-") as folder, \
+            service_database(Path(folder)) as (session, base), \
+            ProcessPoolExecutor(max_workers=1, mp_context=context) as hop:
+        hop.submit(len, designs.job_for(prepared_family(bodies[:1], cords.catalog_for(session, base))[0])[1]).result()
+        for body, answer in zip(bodies, answers):
+            raw = json.dumps(body).encode()
+            t, request = timed(lambda: DesignRequest.model_validate(loads_strict(raw)), rounds=rounds)
+            steps["parse + validate request"].append(t)
+            t, catalog = timed(cords.catalog_for, session, base, rounds=rounds)
+            steps["catalogue for the caller"].append(t)
+            t, prepared = timed(designs.prepare, request, catalog, TIME_LIMIT_S, rounds=rounds)
+            steps["prepare"].append(t)
+            _, args = designs.job_for(prepared)
+            t, blob = timed(lambda: pickle.loads(pickle.dumps(args)) and pickle.dumps(args), rounds=rounds)
+            steps["pickle job arguments"].append(t)
+            sizes["arguments_bytes"].append(len(blob))
+            t, answer_blob = timed(lambda: pickle.loads(pickle.dumps(answer)) and pickle.dumps(answer),
+                                   rounds=rounds)
+            steps["pickle answer"].append(t)
+            sizes["answer_bytes"].append(len(answer_blob))
+            # A real hop to a spawned worker and back: the arguments go, the answer returns.
+            t, _ = timed(lambda: hop.submit(_round_trip, args, answer_blob).result(), rounds=rounds)
+            steps["process round trip (args + answer)"].append(t)
+            copy = pickle.loads(answer_blob)
+            t0 = time.perf_counter()
+            stored = designs.store(session, designs.new_case(prepared.request, copy, catalog))
+            steps["database write"].append(time.perf_counter() - t0)
+            t, _ = timed(lambda: json.dumps(DesignResponse.model_validate(stored).model_dump(mode="json")),
+                         rounds=rounds)
+            steps["validate + encode response"].append(t)
+    return {"steps": steps, "sizes": sizes}
+
+
+def _round_trip(args, answer_blob: bytes):
+    """Run in the hop's worker: receives the job's arguments, returns the answer (pickled back)."""
+    del args
+    return pickle.loads(answer_blob)
+
+
+# -- report ----------------------------------------------------------------------------------------
+def report(local: dict, shares: dict, remote: list[float] | None, parts: dict | None) -> None:
+    times, feasible = local["times"], local["feasible"]
+    print("\n1. In process: the route's job (jobs.* via designs.job_for, checks included), one core")
+    line("all", times)
+    line("feasible", [t for t, f in zip(times, feasible) if f])
+    line("infeasible", [t for t, f in zip(times, feasible) if not f])
+
+    rows = shares["rows"]
+    print("\n2. Design checks against the sizing alone, per feasible request")
+    if rows:
+        for name in ("sizing", "checks", "engine_out", "sensitivities"):
+            label = {"sizing": "size_catapult", "checks": "jobs.design_checks (every answer)",
+                     "engine_out": "  engine_out (full)", "sensitivities": "  sensitivities (full)"}[name]
+            line(label, [r[name] for r in rows if r[name] == r[name]])
+        per_request = [r["checks"] / r["sizing"] for r in rows]
+        total = sum(r["checks"] for r in rows) / sum(r["sizing"] for r in rows)
+        full = [(r["engine_out"] + r["sensitivities"]) / r["sizing"] for r in rows
+                if r["engine_out"] == r["engine_out"] and r["sensitivities"] == r["sensitivities"]]
+        print(f"  checks / sizing: median {statistics.median(per_request):6.1%}   of the totals {total:6.1%}   "
+              f"worst {max(per_request):6.1%}   target ≤ {CHECKS_SHARE_TARGET:.0%}  "
+              f"{'MET' if statistics.median(per_request) <= CHECKS_SHARE_TARGET else 'NOT MET'}")
+        if full:
+            print(f"  (engine-out + sensitivities in full, on first read: median "
+                  f"{statistics.median(full):6.1%} of the sizing)")
+
+    if remote is None:
+        return
+    print("\n3. Over HTTP: python -m app, 1 solver worker, SQLite, loopback, one client")
+    line("POST /api/v1/designs", remote)
+    line("  feasible", [t for t, f in zip(remote, feasible) if f])
+    line("  infeasible", [t for t, f in zip(remote, feasible) if not f])
+    ratio = statistics.median(remote) / statistics.median(times)
+    per_request = statistics.median([h / t for h, t in zip(remote, times)])
+    print(f"  HTTP p50 / in-process p50 = {ratio:.2f}×   (median per-request ratio {per_request:.2f}×, "
+          f"+{1e3 * (statistics.median(remote) - statistics.median(times)):.1f} ms)   target ≤ {HTTP_RATIO_TARGET}×  "
+          f"{'MET' if ratio <= HTTP_RATIO_TARGET else 'NOT MET'}")
+
+    if parts is None:
+        return
+    print("\n4. Where the HTTP extra goes (median per request; the service's own functions, a database like the "
+          "server's)")
+    extra = statistics.median([h - t for h, t in zip(remote, times)])
+    accounted = 0.0
+    for name, samples in parts["steps"].items():
+        value = statistics.median(samples)
+        if name not in ("pickle job arguments", "pickle answer"):   # the round trip includes both
+            accounted += value
+        print(f"  {name:<40} {ms(value)}")
+    sizes = parts["sizes"]
+    print(f"  {'(job arguments pickled)':<40} {statistics.median(sizes['arguments_bytes']) / 1024:8.1f} kB   "
+          f"(answer {statistics.median(sizes['answer_bytes']) / 1024:.1f} kB)")
+    print(f"  {'HTTP − in-process (median)':<40} {ms(extra)}")
+    print(f"  {'rest: HTTP, event loop, threads':<40} {ms(extra - accounted)}")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--requests", type=int, default=200, help=f"requests per side (at most {MAX_REQUESTS})")
-    parser.add_argument("--concurrency", type=int, default=4, help="concurrent HTTP clients")
-    parser.add_argument("--workers", type=int, default=2, help="solver processes of the server")
+    parser.add_argument("--rounds", type=int, default=3, help="timings per request (median kept)")
+    parser.add_argument("--requests", type=int, default=request_family.FAMILY_SIZE,
+                        help="requests of the family used (default all)")
+    parser.add_argument("--no-http", action="store_true", help="in-process figures only")
     args = parser.parse_args()
-    requests = max(1, min(args.requests, MAX_REQUESTS))
-    concurrency = max(1, min(args.concurrency, 64))
-
-    print(f"design: the paper's rail with sandow-18 (OpenAPI example); {requests} requests each side; "
-          f"{os.cpu_count()} CPUs (server, workers and clients share them)")
-    local = in_process(requests)
-    remote = over_http(requests, concurrency, args.workers)
-    print(f"latency overhead   HTTP p50 / in-process p50 = {remote['p50_ms'] / local['p50_ms']:.2f}×  "
-          f"(+{remote['p50_ms'] - local['p50_ms']:.1f} ms)")
-    print(f"throughput         HTTP / ({args.workers} × in-process) = "
-          f"{remote['throughput_per_s'] / (args.workers * local['throughput_per_s']):.2f}")
+    rounds = max(1, min(args.rounds, 20))
+    bodies = request_family.family()[:max(1, args.requests)]
+    load = os.getloadavg()
+    print(f"family: {len(bodies)} requests over six synthetic user cords (bench/request_family.py); "
+          f"{rounds} timings each; {os.cpu_count()} CPUs; load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
+    prepared = prepared_family(bodies, request_family.catalog_with())
+    local = in_process(prepared, rounds)
+    shares = checks_share(prepared, rounds)
+    remote = parts = None
+    if not args.no_http:
+        remote = over_http(bodies, rounds)
+        parts = breakdown(bodies, local["answers"], rounds)
+    report(local, shares, remote, parts)
 
 
 if __name__ == "__main__":
