@@ -10,7 +10,11 @@ the cord listings, while it awaits approval. Every answer says which
 
 from __future__ import annotations
 
+import json
 import logging
+import threading
+from collections import OrderedDict
+from dataclasses import dataclass
 from typing import Any
 
 from catalog.loader import Catalog, DuplicateCordError, cord_spec_from_api_dict, load_catalog
@@ -51,6 +55,49 @@ def _origin(row: UserCord, actor: str, pending: bool) -> str | None:
     return PENDING_ORIGIN if pending else None
 
 
+#: Merged catalogues kept (one per base catalogue and set of visible stored entries).
+MERGED_CACHE_SIZE = 32
+
+
+class _MergedCatalogs:
+    """The base catalogue plus stored cords, built once per version of what is stored and reused.
+
+    Validating a stored entry and building its curves costs about 3 ms a cord, on every request that
+    reads the catalogue. The key is the stored entries themselves (id, origin and the JSON entry):
+    a cord test that rewrites an entry, an approval or a deletion changes it, so a stale catalogue is
+    never served, and every server sharing a database sees the same. Callers get a copy (cheap: the
+    cords are immutable), so none can change another's.
+    """
+
+    def __init__(self, size: int):
+        self.size = size
+        self._built: OrderedDict[tuple, Catalog] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def get(self, base: Catalog, stored: list[tuple[UserCord, str]]) -> Catalog:
+        key = (id(base), tuple((row.id, origin, json.dumps(row.spec, sort_keys=True)) for row, origin in stored))
+        with self._lock:
+            hit = self._built.get(key)
+            if hit is not None and hit.base is base:
+                self._built.move_to_end(key)
+                return hit.catalog.copy()
+        merged = _merge(base, stored)
+        with self._lock:
+            self._built[key] = _Built(base, merged)
+            while len(self._built) > self.size:
+                self._built.popitem(last=False)
+        return merged.copy()
+
+
+@dataclass(frozen=True)
+class _Built:
+    base: Catalog        # held so that the id in the key cannot be reused by another base while cached
+    catalog: Catalog
+
+
+_merged = _MergedCatalogs(MERGED_CACHE_SIZE)
+
+
 def _merge(base: Catalog, stored: list[tuple[UserCord, str]]) -> Catalog:
     """The base catalogue plus the stored cords. A stored cord whose id the base has taken since (a new built-in
     or user-file entry), or that today's rules refuse, is left out with a warning rather than failing requests."""
@@ -74,7 +121,7 @@ def catalog_for(session: Session, base: Catalog, *, pending: bool = False) -> Ca
     an admin's listing) the cords awaiting approval. Searches never take ``pending``."""
     actor = current_actor()
     visible = [(row, origin) for row in _stored_rows(session) for origin in [_origin(row, actor, pending)] if origin]
-    return _merge(base, visible)
+    return _merged.get(base, visible)
 
 
 def provenance(catalog: Catalog, cord_id: str) -> str:
