@@ -9,17 +9,17 @@ this one run, so the ratios compare like with like on the same load.
 1. In process, one call at a time in this process (one BLAS/OpenMP thread):
    the very job the designs route runs in its worker (``designs.job_for`` of
    the prepared request, so the design checks are included), p50/p99 over
-   all requests and for the feasible and infeasible ones apart. Each request
-   is timed ``--rounds`` times and its median is kept.
+   all requests and for the feasible and infeasible ones apart.
 2. The design checks alone (``jobs.design_checks``: what every answer gets;
-   then the engine-out check and the sensitivities on their own) against the
+   then the engine-out check and the sensitivities in full) against the
    sizing alone (``size_catapult``), per feasible request: the median share
    and the share of the totals. Target: checks ≤ 20 % of the sizing.
 3. Over HTTP: the real server (``python -m app``, one solver worker, a
    temporary SQLite database, loopback), the six cords POSTed first, one
-   client posting the family in turn (``--rounds`` times). p50/p99 and the
-   ratio to in-process p50 (and the median of the per-request ratios).
-   Target: HTTP p50 ≤ 1.3 × in-process p50.
+   client posting the family. Each request is timed in process and over HTTP
+   in turn, ``--rounds`` times (the median kept), so that both sides meet the
+   same load: p50/p99 and the ratio to in-process p50 (and the median of the
+   per-request ratios). Target: HTTP p50 ≤ 1.3 × in-process p50.
 4. Where the HTTP extra goes: each step the route takes around the job, timed
    here with the service's own functions on a database like the server's —
    JSON parse + request validation, the catalogue as the caller sees it
@@ -48,7 +48,7 @@ import sys  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
 from concurrent.futures import ProcessPoolExecutor  # noqa: E402
-from contextlib import contextmanager  # noqa: E402
+from contextlib import ExitStack, contextmanager  # noqa: E402
 from multiprocessing import get_context  # noqa: E402
 from pathlib import Path  # noqa: E402
 
@@ -104,19 +104,19 @@ def prepared_family(bodies: list[dict], catalog) -> list:
 
 
 # -- 1 and 2: in process -------------------------------------------------------------------------
-def in_process(prepared: list, rounds: int) -> dict:
-    """The route's job per request (median of ``rounds``), and whether it found a design."""
-    for item in prepared[:WARM_REQUESTS]:           # builds the NLPs and the checks' functions
+def warm(prepared: list) -> None:
+    """Build the NLPs and the checks' functions in this process."""
+    for item in prepared[:WARM_REQUESTS]:
         job, args = designs.job_for(item)
         job(*args)
-    times, feasible, answers = [], [], []
-    for item in prepared:
-        job, args = designs.job_for(item)
-        seconds, answer = timed(job, *args, rounds=rounds)
-        times.append(seconds)
-        feasible.append(answer["outcome"].get("design") is not None)
-        answers.append(answer)
-    return {"times": times, "feasible": feasible, "answers": answers}
+
+
+def local_job(item) -> tuple[float, dict]:
+    """(wall time [s], answer) of the route's job for one prepared request, in this process."""
+    job, args = designs.job_for(item)
+    t0 = time.perf_counter()
+    answer = job(*args)
+    return time.perf_counter() - t0, answer
 
 
 def checks_share(prepared: list, rounds: int) -> dict:
@@ -190,23 +190,34 @@ def server(folder: Path, workers: int = 1):
                 process.kill()
 
 
-def over_http(bodies: list[dict], rounds: int) -> list[float]:
-    """Per request, the median over ``rounds`` of POST /api/v1/designs [s] (one client, one worker)."""
-    with tempfile.TemporaryDirectory(prefix="catapult-bench-") as folder, server(Path(folder)) as base_url, \
-            httpx.Client(base_url=base_url, timeout=120) as http:
-        for cord in request_family.family_cords():
-            response = http.post("/api/v1/cords", json=cord)
-            assert response.status_code == 201, response.text
-        for body in bodies[:WARM_REQUESTS]:
-            http.post("/api/v1/designs", json=body).raise_for_status()
-        samples = [[] for _ in bodies]
-        for _ in range(rounds):
-            for i, body in enumerate(bodies):
-                t0 = time.perf_counter()
-                response = http.post("/api/v1/designs", json=body)
-                samples[i].append(time.perf_counter() - t0)
+def side_by_side(bodies: list[dict], prepared: list, rounds: int, http: bool) -> dict:
+    """Per request, the median over ``rounds`` of the route's job in process and (``http``) of POST
+    /api/v1/designs (one client, one worker), taken in turn so that both sides meet the same load [s]."""
+    local = [[] for _ in bodies]
+    remote = [[] for _ in bodies]
+    answers: list = [None] * len(bodies)
+    with tempfile.TemporaryDirectory(prefix="catapult-bench-") as folder, ExitStack() as stack:
+        client = None
+        if http:
+            base_url = stack.enter_context(server(Path(folder)))
+            client = stack.enter_context(httpx.Client(base_url=base_url, timeout=120))
+            for cord in request_family.family_cords():
+                response = client.post("/api/v1/cords", json=cord)
                 assert response.status_code == 201, response.text
-        return [statistics.median(s) for s in samples]
+            for body in bodies[:WARM_REQUESTS]:
+                client.post("/api/v1/designs", json=body).raise_for_status()
+        for _ in range(rounds):
+            for i, (body, item) in enumerate(zip(bodies, prepared)):
+                seconds, answers[i] = local_job(item)
+                local[i].append(seconds)
+                if client is not None:
+                    t0 = time.perf_counter()
+                    response = client.post("/api/v1/designs", json=body)
+                    remote[i].append(time.perf_counter() - t0)
+                    assert response.status_code == 201, response.text
+    return {"times": [statistics.median(s) for s in local],
+            "remote": [statistics.median(s) for s in remote] if http else None,
+            "feasible": [a["outcome"].get("design") is not None for a in answers], "answers": answers}
 
 
 # -- 4: where the HTTP extra goes ------------------------------------------------------------------
@@ -347,11 +358,11 @@ def main() -> None:
     print(f"family: {len(bodies)} requests over six synthetic user cords (bench/request_family.py); "
           f"{rounds} timings each; {os.cpu_count()} CPUs; load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
     prepared = prepared_family(bodies, request_family.catalog_with())
-    local = in_process(prepared, rounds)
+    warm(prepared)
     shares = checks_share(prepared, rounds)
-    remote = parts = None
+    local = side_by_side(bodies, prepared, rounds, http=not args.no_http)
+    remote, parts = local["remote"], None
     if not args.no_http:
-        remote = over_http(bodies, rounds)
         parts = breakdown(bodies, local["answers"], rounds)
     report(local, shares, remote, parts)
 
