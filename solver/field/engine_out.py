@@ -5,16 +5,31 @@ energy alone. This check re-simulates the design at its own roller setting
 with ``Thrust()`` (zero), compares the exit speed with the stall speed and
 the required speed, and gives the gentlest roller setting that would still
 reach the required speed without thrust (where one exists).
+
+That setting is started from the sizing's own rail-end Newton iteration
+(:meth:`solver.sizing.nlp.SizingNLP.rail_end`, here in ``(t_F, d)`` with the
+cords fixed): on the NLP's grid it gives the setting where the engine-out
+launch reaches the required speed, and the exit speed's slope there. Newton
+steps on the simulator's fine grid from that estimate
+(:func:`solver.field.setting_chart.least_setting`) then settle it in about
+two simulations, inside the bracket that keeps it exact.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from solver.domain import LaunchError, Thrust
+import numpy as np
+
+from solver.domain import Launch, LaunchError, Thrust
 from solver.field.design import FieldDesign
 from solver.field.setting_chart import RollerSetting, roller_setting
+from solver.forces import pack_parameters
 from solver.simulate import LaunchResult, simulate
+
+#: Newton steps of the setting estimate on the NLP's grid, and its tolerance on travel and speed (relative).
+ESTIMATE_NEWTON_STEPS = 12
+ESTIMATE_RTOL = 1e-10
 
 
 @dataclass(frozen=True)
@@ -48,6 +63,8 @@ class EngineOutCheck:
         The gentlest roller setting reaching the required speed with zero thrust, or why none does.
     performance : LaunchResult or None
         The engine-out launch.
+    nominal_performance : LaunchResult or None
+        The launch with the design's thrust (the sensitivities differentiate it).
     """
 
     uav_mass_kg: float
@@ -65,9 +82,11 @@ class EngineOutCheck:
     message: str
     setting_for_required_speed: RollerSetting
     performance: LaunchResult | None = None
+    nominal_performance: LaunchResult | None = None
 
     def to_dict(self) -> dict:
-        out = {k: v for k, v in self.__dict__.items() if k not in ("performance", "setting_for_required_speed")}
+        out = {k: v for k, v in self.__dict__.items()
+               if k not in ("performance", "nominal_performance", "setting_for_required_speed")}
         out["setting_for_required_speed"] = self.setting_for_required_speed.to_dict()
         return out
 
@@ -94,18 +113,23 @@ def engine_out(design: FieldDesign, uav_mass_kg: float | None = None,
     stall, required = design.stall_speed_at(m), design.required_speed_m_s(m)
     d = design.roller_displacement_m
     try:
-        nominal = simulate(design.launch(m, t), compare_without_cord_mass=False).exit_speed_m_s
+        nominal_result = simulate(design.launch(m, t), compare_without_cord_mass=False)
+        nominal = nominal_result.exit_speed_m_s
     except LaunchError:
-        nominal = None
+        nominal_result = nominal = None
     error = None
     result = None
+    launch = design.launch(m, t, thrust=Thrust())
     try:
-        result = simulate(design.launch(m, t, thrust=Thrust()), compare_without_cord_mass=False)
+        result = simulate(launch, compare_without_cord_mass=False)
         speed = result.exit_speed_m_s
+        known: LaunchResult | LaunchError = result
     except LaunchError as err:
-        error, speed = err.reason, 0.0
+        error, speed, known = err.reason, 0.0, err
     below_stall, below_required = speed < stall, speed < required
-    setting = roller_setting(design, m, t, thrust=Thrust())
+    guess = None if result is None else setting_estimate(launch, result.launch_time_s, required,
+                                                         design.roller_range().data_ceiling_m)
+    setting = roller_setting(design, m, t, thrust=Thrust(), guess=guess, known={d: known})
     if design.vehicle.thrust.static_n == 0:
         message = "the design has no thrust: the engine-out launch is the nominal one"
     elif error is not None:
@@ -127,4 +151,41 @@ def engine_out(design: FieldDesign, uav_mass_kg: float | None = None,
         nominal_exit_speed_m_s=nominal, speed_loss_m_s=None if nominal is None else nominal - speed,
         stall_speed_m_s=stall, required_speed_m_s=required, below_stall=below_stall, below_required=below_required,
         peak_acceleration_g=None if result is None else result.peak_acceleration_g, launch_error=error,
-        message=message, setting_for_required_speed=setting, performance=result)
+        message=message, setting_for_required_speed=setting, performance=result,
+        nominal_performance=nominal_result)
+
+
+def setting_estimate(launch: Launch, launch_time_s: float, required_speed_m_s: float,
+                     top_m: float) -> tuple[float, float] | None:
+    """The roller setting at which ``launch`` reaches ``required_speed_m_s`` on the sizing NLP's grid, and
+    the exit speed's slope there [m, m/s per m]; None where the iteration does not settle.
+
+    The sizing's rail-end conditions ``s(t_F) = L`` and ``v(t_F) = required``
+    (:meth:`~solver.sizing.nlp.SizingNLP.rail_end`) are solved by Newton in
+    ``(t_F, d)`` from the launch's own setting and time, with ``d`` kept in
+    ``[0, top_m]``. The slope is ``dv/dd`` along ``s(t_F) = L`` (implicit function).
+    """
+    from solver.sizing.nlp import EXTRA, EXTRA_PARAMETERS, segment_slots_for, sizing_nlp
+
+    slots = segment_slots_for(launch.cords.curve.segment_count)
+    nlp = sizing_nlp(slots)
+    p_launch = pack_parameters(launch, slots)
+    extra = np.zeros(len(EXTRA_PARAMETERS))
+    extra[EXTRA["required_speed_m_s"]] = required_speed_m_s
+    x = np.array([launch.cords.length_m, launch.roller_displacement_m, launch_time_s, 0.0])
+    for _ in range(ESTIMATE_NEWTON_STEPS):
+        ends, jac, _ = nlp.rail_end(x, p_launch, extra, free="roller_displacement_m")
+        if not np.all(np.isfinite(jac)) or jac[0, 0] == 0:
+            return None
+        slope = float(jac[1, 1] - jac[1, 0] * jac[0, 1] / jac[0, 0])
+        if abs(ends[0]) <= ESTIMATE_RTOL and abs(ends[1]) <= ESTIMATE_RTOL * required_speed_m_s:
+            return (float(x[1]), slope) if slope > 0 else None
+        try:
+            step = np.linalg.solve(jac, -ends)
+        except np.linalg.LinAlgError:
+            return None
+        x[2] += step[0]
+        x[1] = min(max(x[1] + step[1], 0.0), top_m)
+        if not x[2] > 0:
+            return None
+    return None

@@ -44,6 +44,8 @@ from solver.simulate import LaunchResult, simulate
 ROLLER_XTOL_M = 1e-7
 #: The root-find stops once the exit speed exceeds the required speed by less than this (relative) [-].
 SPEED_RTOL = 1e-10
+#: Newton steps from a guess before the bracketed search takes over.
+NEWTON_TRIALS = 4
 #: Relative slack on the acceleration and rated-load limits when a setting is checked [-].
 LIMIT_RTOL = 1e-9
 #: Most cells one chart may have.
@@ -197,34 +199,56 @@ class _Evaluator:
 
 
 def least_setting(speed, lo: float, hi: float, speed_lo: float, speed_hi: float, required: float,
-                  xtol: float = ROLLER_XTOL_M, rtol: float = SPEED_RTOL) -> float:
+                  xtol: float = ROLLER_XTOL_M, rtol: float = SPEED_RTOL,
+                  guess: tuple[float, float] | None = None) -> float:
     """Smallest ``d`` in ``(lo, hi]`` with ``speed(d) ≥ required``, for a non-decreasing ``speed``.
 
     Illinois regula falsi on a bracket with ``speed_lo < required ≤ speed_hi``;
     returns the bracket's upper end, so the answer always meets the speed.
+    ``guess``: ``(d, slope)``, a setting near the root and the speed's slope
+    there [m, m/s per m] (a Newton iteration on a coarser grid gives both):
+    Newton steps from it (then secant steps through the last two trials), aimed
+    just above the required speed, come first and usually end the search in
+    three evaluations; each only narrows the bracket.
     """
     f_lo, f_hi = speed_lo - required, speed_hi - required
     if not (f_lo < 0 <= f_hi):
         raise ValueError("least_setting needs speed(lo) < required <= speed(hi)")
     g_lo, g_hi = f_lo, f_hi     # Illinois-weighted copies
     side = 0
-    for _ in range(200):
+    newton = guess if guess is not None and guess[1] > 0 and math.isfinite(guess[0]) else None
+    previous: tuple[float, float] | None = None
+    for step in range(200):
         if hi - lo <= xtol or f_hi <= rtol * required:
             break
-        c = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
-        if not lo < c < hi or not math.isfinite(c):
-            c = 0.5 * (lo + hi)
+        if newton is not None and lo < newton[0] < hi and step < NEWTON_TRIALS:
+            c = newton[0]
+        else:
+            newton = None
+            c = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
+            if not lo < c < hi or not math.isfinite(c):
+                c = 0.5 * (lo + hi)
         f_c = speed(c) - required
+        if newton is not None:
+            # The secant of the last two trials once there are two (exact values, not the guess's slope);
+            # aim at half the tolerance above the required speed: the step then lands inside it.
+            slope = newton[1]
+            if previous is not None and c != previous[0]:
+                secant = (f_c - previous[1]) / (c - previous[0])
+                slope = secant if secant > 0 and math.isfinite(secant) else slope
+            previous = (c, f_c)
+            newton = (c - (f_c - 0.5 * rtol * required) / slope, slope)
+            side = 0
         if f_c >= 0:
             hi, f_hi, g_hi = c, f_c, f_c
             if side == 1:
                 g_lo *= 0.5
-            side = 1
+            side = 1 if newton is None else 0
         else:
             lo, f_lo, g_lo = c, f_c, f_c
             if side == -1:
                 g_hi *= 0.5
-            side = -1
+            side = -1 if newton is None else 0
     return hi
 
 
@@ -250,7 +274,8 @@ def _geometry_violation(design: FieldDesign, rng: RollerRange) -> LimitViolation
 
 
 def roller_setting(design: FieldDesign, uav_mass_kg: float | None = None, temperature_c: float | None = None,
-                   *, thrust: Thrust | None = None) -> RollerSetting:
+                   *, thrust: Thrust | None = None, guess: tuple[float, float] | None = None,
+                   known: dict[float, LaunchResult | LaunchError] | None = None) -> RollerSetting:
     """The gentlest rear-roller setting for one UAV mass and temperature, or why there is none.
 
     Parameters
@@ -263,6 +288,11 @@ def roller_setting(design: FieldDesign, uav_mass_kg: float | None = None, temper
         Cord temperature [°C]; default the design's.
     thrust : Thrust, optional
         Thrust to launch with; default the design's (``Thrust()`` for engine out).
+    guess : (float, float), optional
+        A setting near the one reaching the required speed and the exit speed's slope there
+        [m, m/s per m] (see :func:`least_setting`); it saves simulations, never changes the answer.
+    known : dict, optional
+        Simulations of this very case already made, by setting [m] (results or LaunchErrors).
 
     Returns
     -------
@@ -284,17 +314,21 @@ def roller_setting(design: FieldDesign, uav_mass_kg: float | None = None, temper
         return _cell(base, False, None, None, None, None, None, (_geometry_violation(design, rng),))
 
     ev = _Evaluator(design, m, t, thrust)
+    ev.results.update(known or {})
     floor, ceiling = rng.floor_m, rng.ceiling_m
-    v_floor = ev.speed(floor)
-    if v_floor >= v_req:
+    # A known setting in the range that falls short says the floor does too (the speed rises with d).
+    short = [k for k in ev.results if floor <= k <= ceiling and ev.speed(k) < v_req]
+    lo = max(short, default=floor)
+    v_lo = ev.speed(lo)
+    if v_lo >= v_req:
         d, set_by = floor, ("end_elongation" if floor > 0 else "roller_home")
     else:
-        v_ceiling = ev.speed(ceiling) if ceiling > floor else v_floor
+        v_ceiling = ev.speed(ceiling) if ceiling > lo else v_lo
         if v_ceiling >= v_req:
-            d = least_setting(ev.speed, floor, ceiling, v_floor, v_ceiling, v_req)
+            d = least_setting(ev.speed, lo, ceiling, v_lo, v_ceiling, v_req, guess=guess)
             set_by = "exit_speed"
         else:
-            return _short_of_speed(design, ev, base, rng, v_ceiling, v_req)
+            return _short_of_speed(design, ev, base, rng, v_ceiling, v_req, guess)
 
     result = ev(d)
     violations = []
@@ -319,7 +353,7 @@ def roller_setting(design: FieldDesign, uav_mass_kg: float | None = None, temper
 
 
 def _short_of_speed(design: FieldDesign, ev: _Evaluator, base: dict, rng: RollerRange,
-                    v_ceiling: float, v_req: float) -> RollerSetting:
+                    v_ceiling: float, v_req: float, guess: tuple[float, float] | None = None) -> RollerSetting:
     """The speed needs more preload than the window and travel allow: say which limit, and by how much."""
     lo, hi = rng.window
     ceiling, dmax = rng.ceiling_m, design.rail.roller_travel_m
@@ -329,7 +363,7 @@ def _short_of_speed(design: FieldDesign, ev: _Evaluator, base: dict, rng: Roller
     if top > ceiling + ROLLER_XTOL_M:
         v_top = ev.speed(top)
         if v_top >= v_req:
-            needed = least_setting(ev.speed, ceiling, top, v_ceiling, v_top, v_req)
+            needed = least_setting(ev.speed, ceiling, top, v_ceiling, v_top, v_req, guess=guess)
     violations = []
     if needed is not None:
         if needed > dmax:

@@ -271,10 +271,10 @@ class SizingNLP:
         r = rows[0]
         figures = ca.vertcat(r["exit_speed_m_s"], r["stored_energy_j"], ca.mmax(r["acceleration_g"]))
         self._outputs = ca.Function("sizing_outputs", [x, p], [figures])
-        # The rail-end conditions s(t_F) = L and v(t_F) = required, and their Jacobian in (t_F, b).
+        # The rail-end conditions s(t_F) = L and v(t_F) = required, and their Jacobian in (t_F, b, d).
         ends = ca.vertcat(constraints[0], constraints[1])
-        self._ends = ca.Function("sizing_ends", [x, p],
-                                 [ends, ca.jacobian(ends, ca.vertcat(t_final[0], b)), ca.mmax(r["acceleration_g"])])
+        self._ends = ca.Function("sizing_ends", [x, p], [ends, ca.jacobian(ends, ca.vertcat(t_final[0], b, d[0])),
+                                                         ca.mmax(r["acceleration_g"])])
         # What a first-order optimality check needs (constraints, their Jacobian, the objective and its
         # gradient), and the figures of the answer it certifies.
         self._kkt_parts = ca.Function("sizing_kkt_parts", [x, p],
@@ -315,10 +315,14 @@ class SizingNLP:
             self._solvers[near_optimum] = ca.nlpsol(name, "ipopt", self._nlp, options)
         return self._solvers[near_optimum]
 
-    def rail_end(self, x, p_launch, p_extra) -> tuple[np.ndarray, np.ndarray, float]:
-        """``((s(t_F) − L)/L, v(t_F) − required)``, its Jacobian in ``(t_F, b)`` and the peak [g] at ``x``."""
+    def rail_end(self, x, p_launch, p_extra, free: str = "cord_length_m") -> tuple[np.ndarray, np.ndarray, float]:
+        """``((s(t_F) − L)/L, v(t_F) − required)``, its Jacobian in ``(t_F, free)`` and the peak [g] at ``x``.
+
+        ``free``: ``cord_length_m`` (b, the sizing's edge start) or ``roller_displacement_m`` (d, a built
+        catapult's roller setting)."""
         ends, jac, peak = self._ends(x, np.concatenate([p_launch, p_extra]))
-        return np.asarray(ends).ravel(), np.asarray(jac), float(peak)
+        column = {"cord_length_m": 1, "roller_displacement_m": 2}[free]
+        return np.asarray(ends).ravel(), np.asarray(jac)[:, [0, column]], float(peak)
 
     def certify_vertex(self, x, lbx, ubx, p_launch, p_extra, window: tuple[float, float],
                        speed_required: bool = True, rated_known: bool = True) -> NlpSolution | None:

@@ -120,3 +120,20 @@ def test_from_a_sizing_answer_and_json_ready():
     # The design meets the required speed with 250 N of thrust; 1250 J less without it.
     assert check.below_required
     json.dumps(check.to_dict(), allow_nan=False)
+
+
+def test_setting_needed_beyond_the_travel_against_independent_simulations():
+    """55 kg at the end of a 1.1 m roller travel: without thrust more preload than the rail allows is needed;
+    the setting named reaches the required speed in an independent simulation, 10 µm less does not."""
+    short_rail = dataclasses.replace(RAIL, roller_travel_m=1.1)
+    d = FieldDesign(Vehicle(55.0, 5.0, 0.1, Thrust(250.0)), short_rail, cord(), 4, 11.0, STALL_M_S, 1.1,
+                    temperature_c=20.0)
+    check = engine_out(d)
+    fix = check.setting_for_required_speed
+    assert check.below_required and not fix.feasible and fix.limit == "roller_travel"
+    needed = fix.needed_roller_displacement_m
+    assert needed > 1.1
+    speed = lambda roller: reference(Thrust(0.0), roller, uav_mass_kg=55.0).exit_speed_m_s  # noqa: E731
+    assert speed(needed) >= 1.15 * STALL_M_S * (1 - 1e-12)
+    assert speed(needed - 1e-5) < 1.15 * STALL_M_S
+    assert fix.violations[0].excess == pytest.approx(needed - 1.1, rel=1e-12)

@@ -280,3 +280,28 @@ def test_grid_is_sorted_and_deduplicated(design):
     chart = setting_chart(design, [70.0, 60.0, 60.0], [20.0])
     assert chart.uav_masses_kg == (60.0, 70.0)
     assert np.all(np.diff([c.uav_mass_kg for c in chart.rows()]) > 0)
+
+
+def test_a_guess_saves_evaluations_and_keeps_the_least_setting():
+    """speed(d) = 20 + 3·d + 0.4·d² (m/s): the root of speed = 23.5 in closed form; a guess 1e-3 m off with a
+    slope 5 % off settles it in a few evaluations, and the answer is the one without a guess (to the tolerance)."""
+    from solver.field.setting_chart import ROLLER_XTOL_M, least_setting
+
+    required = 23.5
+    root = (-3.0 + math.sqrt(9.0 + 1.6 * (required - 20.0))) / 0.8
+    calls = []
+
+    def speed(d):
+        calls.append(d)
+        return 20.0 + 3.0 * d + 0.4 * d * d
+
+    plain = least_setting(speed, 0.0, 2.0, speed(0.0), speed(2.0), required)
+    plain_calls = len(calls) - 2
+    calls.clear()
+    guessed = least_setting(speed, 0.0, 2.0, 20.0, speed(2.0), required,
+                            guess=(root + 1e-3, 1.05 * (3.0 + 0.8 * root)))
+    assert len(calls) - 1 < plain_calls
+    for d in (plain, guessed):
+        assert speed(d) >= required
+        assert d - root <= ROLLER_XTOL_M or speed(d) - required <= 1e-10 * required
+    assert guessed == pytest.approx(root, abs=1e-9)
