@@ -137,13 +137,22 @@ def run_pareto(problem, cords: Sequence[Cord] = (), hysteresis_reduced: frozense
 
 # -- field tools ---------------------------------------------------------------------------
 def design_checks(design) -> dict[str, Any]:
-    """The engine-out check and the sensitivities every solved design reports (None where one fails)."""
-    checks: dict[str, Any] = {}
-    for name, job in (("engine_out", run_engine_out), ("sensitivities", run_sensitivities)):
-        try:
-            checks[name] = job(design)
-        except LaunchError:
-            checks[name] = None
+    """The engine-out check and the sensitivities every solved design reports (None where one fails).
+
+    The sensitivities differentiate the engine-out check's nominal launch rather than simulating it again."""
+    from solver.field import engine_out, sensitivities
+
+    checks: dict[str, Any] = {"engine_out": None, "sensitivities": None}
+    nominal = None
+    try:
+        check = engine_out(design)
+        checks["engine_out"], nominal = results.block(EngineOutCheck, check), check.nominal_performance
+    except LaunchError:
+        pass
+    try:
+        checks["sensitivities"] = results.block(SensitivityReport, sensitivities(design, launch_result=nominal))
+    except LaunchError:
+        pass
     return checks
 
 

@@ -186,7 +186,7 @@ def _jacobians(n_steps: int, segment_slots: int, t_final: float, p: np.ndarray):
 
 
 def sensitivities(design: FieldDesign, uav_mass_kg: float | None = None, temperature_c: float | None = None,
-                  n_steps: int | None = None) -> SensitivityReport:
+                  n_steps: int | None = None, launch_result=None) -> SensitivityReport:
     """Derivatives of exit speed and peak acceleration with respect to each physical input.
 
     Parameters
@@ -199,6 +199,9 @@ def sensitivities(design: FieldDesign, uav_mass_kg: float | None = None, tempera
         Cord temperature [°C]; default the design's.
     n_steps : int, optional
         RK4 steps; default the simulator's (:data:`solver.simulate.DEFAULT_STEPS`).
+    launch_result : LaunchResult, optional
+        This very launch already simulated on ``n_steps`` steps (without the cord-mass comparison),
+        e.g. the engine-out check's nominal launch: saves simulating it again.
 
     Returns
     -------
@@ -208,7 +211,9 @@ def sensitivities(design: FieldDesign, uav_mass_kg: float | None = None, tempera
     """
     steps = simulate_module.DEFAULT_STEPS if n_steps is None else int(n_steps)
     launch = design.launch(uav_mass_kg, temperature_c)
-    result = simulate(launch, n_steps=steps, compare_without_cord_mass=False)
+    result = launch_result
+    if result is None or len(result.trajectory.time_s) != steps + 1:
+        result = simulate(launch, n_steps=steps, compare_without_cord_mass=False)
     slots = launch.cords.curve.segment_count
     p = pack_parameters(launch, slots)
     tf = result.launch_time_s
