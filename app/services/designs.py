@@ -107,7 +107,9 @@ def links(design_id: str, has_design: bool = True) -> dict[str, str]:
 async def create_case(session: Session, request: DesignRequest, catalog: Catalog, pool: SolverPool,
                       settings: Settings) -> dict[str, Any]:
     """Solve a design request and store the case whole: the API's POST and the browser form both do this."""
-    calibration = await run_in_threadpool(calibrations.for_request, session, request.calibration_id)
+    # Without a calibration there is nothing to read: no hop to a thread (each costs a wake-up on a busy machine).
+    calibration = None if request.calibration_id is None else await run_in_threadpool(
+        calibrations.for_request, session, request.calibration_id)
     base_derating = request.search.derating
     if calibration is not None:
         request, note = calibrations.apply_to_design(request, calibration)
