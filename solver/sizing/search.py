@@ -214,6 +214,11 @@ class SizingRun(ScenarioSearch):
         self.massless: list[str] = []   # cords left out of a lightest-set search
         #: (cord, count) -> exit speed of the strongest setting, where :meth:`gentlest_start` found it short [m/s]
         self.strongest_speed_estimates: dict[tuple[str, int], float] = {}
+        # Per-run caches of what depends only on the space (and count, objective): the edge start and the
+        # NLP ask for the same inputs, and every launch of a space carries the same scaled loading curve.
+        self._loading_curves: dict[int, object] = {}
+        self._rated_loads: dict[int, float | None] = {}
+        self._nlp_inputs: dict[tuple, tuple] = {}
 
     # -- candidates ----------------------------------------------------------
     def candidates(self, objective: Objective) -> list[Candidate]:
@@ -339,16 +344,32 @@ class SizingRun(ScenarioSearch):
         return np.array([b0, d0, t0, max(float(peak[idx]), 0.1)])
 
     def nlp_inputs(self, space: CordSpace, n: int, objective: Objective, speed_required: bool = True):
-        """(the thread's NLP for this curve, launch parameters, extra parameters) of one (cord, count)."""
+        """(the thread's NLP for this curve, launch parameters, extra parameters) of one (cord, count).
+
+        Cached for the run: callers must not modify the arrays.
+        """
+        key = (id(space), n, objective, speed_required)
+        cached = self._nlp_inputs.get(key)
+        if cached is not None:
+            return cached
         slots = segment_slots_for(space.curve.segment_count)
         b_lo = space.length_range_m[0]
         # The NLP's own decision replaces this launch's length and roller setting.
         launch = self._launch(space, n, space.strongest_length_m, space.strongest_roller_m)
-        weights = objective_weights(objective, rated_load_on_launch_branch(space), max(self.demand.estimate_j, 1.0),
+        weights = objective_weights(objective, self.rated_load(space), max(self.demand.estimate_j, 1.0),
                                     max(n * b_lo * space.mass_kg_per_m, 1e-3), max(self.required_speed, 1.0),
                                     maximise_speed=not speed_required)
         extra = np.concatenate([[self.required_speed * (1 + BACKOFF)], weights])
-        return sizing_nlp(slots, maximise_speed=not speed_required), pack_parameters(launch, slots), extra
+        inputs = sizing_nlp(slots, maximise_speed=not speed_required), pack_parameters(launch, slots), extra
+        self._nlp_inputs[key] = inputs
+        return inputs
+
+    def rated_load(self, space: CordSpace) -> float | None:
+        """:func:`rated_load_on_launch_branch` of one space, computed once per run."""
+        key = id(space)
+        if key not in self._rated_loads:
+            self._rated_loads[key] = rated_load_on_launch_branch(space)
+        return self._rated_loads[key]
 
     def gentlest_start(self, space: CordSpace, n: int, objective: Objective) -> np.ndarray | None:
         """A start on the edge where the gentlest launch usually lies, or None when there is none.
@@ -521,7 +542,11 @@ class SizingRun(ScenarioSearch):
 
     def _launch(self, space: CordSpace, n: int, b: float, d: float) -> Launch:
         p = self.problem
-        loading = None if space.cord.unloading is None else space.cord.loading.scaled(space.force_scale)
+        key = id(space)
+        if key not in self._loading_curves:
+            self._loading_curves[key] = (None if space.cord.unloading is None
+                                         else space.cord.loading.scaled(space.force_scale))
+        loading = self._loading_curves[key]
         cords = CordSet(space.curve, n, b, mass_kg_per_m=space.mass_kg_per_m, strain_limit=space.cord.strain_limit,
                         loading_curve=loading)
         return Launch(p.vehicle, p.rail, cords, d, include_cord_mass=p.include_cord_mass)
