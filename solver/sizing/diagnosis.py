@@ -20,6 +20,9 @@ from solver.sizing.space import start_acceleration_lower_bound_g
 
 #: Acceleration limit used when asking "how gentle could it be?" [g].
 UNLIMITED_ACCELERATION_G = 100.0
+#: A set whose least release acceleration exceeds the limit by this much (relative) is skipped without an
+#: NLP: ten times the re-simulation's tolerance, so no design IPOPT could return would pass verification.
+RELEASE_BOUND_RTOL = 1e-3
 #: The exit-speed bound's integration error is below this (relative): a cord is passed over only when its
 #: bound falls this much short of the fastest launch found.
 SPEED_BOUND_RTOL = 1e-5
@@ -85,6 +88,12 @@ def diagnose(run) -> Diagnosis:
             break
         if run.out_of_time():
             break
+        if start_acceleration_lower_bound_g(space, n_top, p.vehicle, p.rail, run.demand, p.include_cord_mass,
+                                            energy_needed_j=0.0, over_rest_mass=True) > (
+                req.max_acceleration_g * (1 + RELEASE_BOUND_RTOL)):
+            # Every setting of this set jerks the UAV and cradle over the limit the instant the lock opens:
+            # no design to find, and IPOPT's proof of that is its slowest answer.
+            continue
         design, _ = run.solve(space, n_top, Objective.MIN_PEAK_ACCELERATION, speed_required=False)
         if design is not None and (best_speed is None or
                                    design.performance.exit_speed_m_s > best_speed.performance.exit_speed_m_s):

@@ -226,19 +226,22 @@ def launch_demand(vehicle: Vehicle, rail: Rail, required_speed_m_s: float, max_s
 
 def start_acceleration_lower_bound_g(space: CordSpace, count, vehicle: Vehicle, rail: Rail,
                                      demand: LaunchDemand, include_cord_mass: bool,
-                                     energy_needed_j: float | None = None):
+                                     energy_needed_j: float | None = None, over_rest_mass: bool = False):
     """No design with this cord and count releases the cradle more gently [g].
 
     At release the set pulls at least ``n·F(lowest start strain)``, and at
     least the cord work divided by the stroke (the force only falls along
     it), which is at least ``energy_needed_j`` (default: the launch's lower
     bound; pass 0 for the cords' own force alone). ``count`` may be an array.
+    The pull acts on the largest moving mass (the cords' share included), or,
+    with ``over_rest_mass``, on the UAV and cradle alone: the instant the lock
+    opens, as the NLP and the simulator take the release acceleration.
     """
     if energy_needed_j is None:
         energy_needed_j = demand.lower_bound_j
     n = np.asarray(count, dtype=float)
     b_max = space.length_range_m[1]
-    cords_mass = n * b_max * space.mass_kg_per_m if include_cord_mass else 0.0 * n
+    cords_mass = n * b_max * space.mass_kg_per_m if include_cord_mass and not over_rest_mass else 0.0 * n
     m_eff_max = vehicle.mass_kg + CORD_MASS_FRACTION * cords_mass
     eps = min(max(space.lowest_start_strain, space.curve.strain_min), space.curve.strain_max)
     pull = np.maximum(n * float(space.curve.force_n(eps)), energy_needed_j / rail.stroke_m)
