@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed-stamp
 HOST   ?= 127.0.0.1
 PORT   ?= 8000
 
-.PHONY: install run test test-full test-postgres bench load clean
+.PHONY: install run test test-full test-postgres bench bench-memory load clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -33,12 +33,21 @@ test-postgres: install
 	@test -n "$$CATAPULT_TEST_POSTGRES_URL" || { echo "CATAPULT_TEST_POSTGRES_URL is not set (scripts/ci/start-postgres.sh)"; exit 1; }
 	CATAPULT_TEST_DATABASE_URL="$${CATAPULT_TEST_POSTGRES_URL%/*}/catapult_api" $(BIN)/python -m pytest -q tests/app/api
 
+# Speed, side by side in one run, each figure with its target beside it: the paper's figures and the simulator's
+# cost, in-process sizing over the seeded request family (feasible and infeasible apart, with the brute-force
+# ratio), the same family through HTTP with the checks' share and where the HTTP extra goes, a whole-catalogue
+# sweep through the batch API, and a fifth client's small design while four others attack the service.
 bench: install
 	$(BIN)/python bench/launch_eval.py
-	$(BIN)/python bench/design_latency.py
+	$(BIN)/python bench/design_family.py --passes 3
 	$(BIN)/python bench/http_latency.py
 	$(BIN)/python bench/sweep_throughput.py
+	$(BIN)/python bench/load.py --starvation --samples 30
 	$(BIN)/python bench/load.py
+
+# A worker's memory over 1 000 designs and 100 user cords of up to 1 000 points (several minutes).
+bench-memory: install
+	$(BIN)/python bench/memory.py
 
 # Loopback load only: 8 clients × 250 requests against its own server (2 solver processes, SQLite).
 load: install
