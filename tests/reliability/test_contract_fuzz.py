@@ -18,7 +18,10 @@ real one (made on start), so the 200 responses of the read operations are
 checked too, not only their 404s. The sizing time limit is cut to 3 s so a
 generated request for the whole catalogue cannot hold the run.
 
-CI: ``EXAMPLES`` per operation. ``make test-full`` (``--run-slow``) runs ``test_contract_deep``.
+CI: ``EXAMPLES`` per operation. ``make test-full`` (``--run-slow``) runs ``test_contract_deep`` and
+``test_contract_stateful``: schemathesis' stateful phase, which chains calls through the links it infers from
+the schema (a POST's ``id`` into the ``{..._id}`` of the reads, cancels and deletes that follow), with the same
+checks on every response of every sequence. No check is excluded.
 """
 
 from __future__ import annotations
@@ -107,3 +110,27 @@ def test_contract(case, fuzz_server):
 @settings(max_examples=DEEP_EXAMPLES, deadline=None, suppress_health_check=list(HealthCheck))
 def test_contract_deep(case, fuzz_server):
     _fuzz(case, fuzz_server)
+
+
+#: Sequences the stateful run tries, and the most calls in one.
+STATEFUL_SEQUENCES = 150
+STATEFUL_STEPS = 8
+
+
+@pytest.mark.slow
+def test_contract_stateful(fuzz_server):
+    base, _ = fuzz_server
+    steps = itertools.count()
+
+    class ServiceStateMachine(schema.as_state_machine()):
+        def get_call_kwargs(self, case):
+            return {"base_url": base, "timeout": 60}
+
+        def validate_response(self, response, case, additional_checks=None, **kwargs):
+            next(steps)
+            case.validate_response(response, checks=CHECKS, transport_kwargs=kwargs)
+
+    assert ServiceStateMachine.bundles, "schemathesis found no links between the operations: nothing to chain"
+    ServiceStateMachine.run(settings=settings(max_examples=STATEFUL_SEQUENCES, stateful_step_count=STATEFUL_STEPS,
+                                              deadline=None, suppress_health_check=list(HealthCheck)))
+    record("contract fuzzing: stateful calls", next(steps))
