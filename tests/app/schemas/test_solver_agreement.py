@@ -6,7 +6,8 @@ solver but not to the schema would be dropped silently, and a schema field
 the solver does not have would fail at run time: this test names either.
 Fields that are deliberately not answered (the trajectory goes to its own
 endpoint; the engine-out check's full re-simulation is summarised by its
-scalars) are listed here, with why.
+scalars, and its nominal launch is the design's own performance, kept for the
+sensitivities to differentiate) are listed here, with why.
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ PAIRS = [
     (problem.ConstraintMargin, design_schemas.ConstraintMargin, set(), set()),
     (problem.Diagnosis, design_schemas.Diagnosis, set(), set()),
     (problem.SolverStats, design_schemas.SolverStats, set(), set()),
-    (SolverEngineOutCheck, field_schemas.EngineOutCheck, {"performance"}, set()),
+    (SolverEngineOutCheck, field_schemas.EngineOutCheck, {"performance", "nominal_performance"}, set()),
     (SolverSensitivity, field_schemas.Sensitivity, set(), set()),
     (SolverSensitivityReport, field_schemas.SensitivityReport, set(), {"gravity_m_s2"}),
     (SettingChart, field_schemas.ChartFigures, {"design", "roller_range"},
