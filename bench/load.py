@@ -288,15 +288,36 @@ class Attacker(threading.Thread):
                 self.stop.wait(5.0)                # a new big batch every few seconds keeps the queue deep
 
 
-def small_designs(base: str, count: int, address: str) -> tuple[list[float], Counter]:
-    latencies, statuses = [], Counter()
+def server_timing(header: str) -> dict[str, float]:
+    """``Server-Timing: queue;dur=1.2, solve;dur=30.0, …`` as {phase: milliseconds}."""
+    phases = {}
+    for part in header.split(","):
+        name, _, duration = part.strip().partition(";dur=")
+        if name:
+            phases[name] = float(duration or 0.0)
+    return phases
+
+
+def small_designs(base: str, count: int, address: str) -> tuple[list[float], Counter, list[dict[str, float]]]:
+    latencies, statuses, timings = [], Counter(), []
     with attacker_client(address, base) as http:
         for _ in range(count):
             started = time.perf_counter()
             response = http.post("/api/v1/designs", json=small_design())
             latencies.append(time.perf_counter() - started)
             statuses[response.status_code] += 1
-    return latencies, statuses
+            timings.append({**server_timing(response.headers.get("server-timing", "")),
+                            "client": 1e3 * latencies[-1]})
+    return latencies, statuses, timings
+
+
+def breakdown(timings: list[dict[str, float]]) -> dict[str, dict[str, float]]:
+    """p50 and p99 of each Server-Timing phase over the samples [ms]; ``reserve``: how many ran on the reserve."""
+    phases = sorted({name for t in timings for name in t if name not in ("reserve", "general")})
+    out = {name: {"p50_ms": round(percentile([t.get(name, 0.0) for t in timings], 50), 1),
+                  "p99_ms": round(percentile([t.get(name, 0.0) for t in timings], 99), 1)} for name in phases}
+    out["on_reserve"] = {"count": sum("reserve" in t for t in timings), "of": len(timings)}
+    return out
 
 
 def starvation(base: str, samples: int, warm_up_s: float, max_cases: int = 200) -> dict:
@@ -309,14 +330,14 @@ def starvation(base: str, samples: int, warm_up_s: float, max_cases: int = 200) 
                 raise SystemExit("the solver workers did not warm up within 600 s")
             time.sleep(1.0)
     small_designs(base, 3, victim)                                  # warm: the first designs build functions
-    idle, idle_statuses = small_designs(base, samples, victim)
+    idle, idle_statuses, idle_timings = small_designs(base, samples, victim)
     stop = threading.Event()
     attackers = [Attacker(i, kind, base, stop, max_cases) for i, kind in enumerate(("design", "design", "batch",
                                                                                       "batch"))]
     for attacker in attackers:
         attacker.start()
     time.sleep(warm_up_s)                                           # let the attack fill the workers and queues
-    loaded, loaded_statuses = small_designs(base, samples, victim)
+    loaded, loaded_statuses, loaded_timings = small_designs(base, samples, victim)
     with httpx.Client(base_url=base, timeout=10) as http:
         health = http.get("/health").json()
     stop.set()
@@ -328,6 +349,7 @@ def starvation(base: str, samples: int, warm_up_s: float, max_cases: int = 200) 
             "loaded_p99_ms": round(1e3 * loaded_p99, 1), "p99_ratio": round(loaded_p99 / idle_p99, 2),
             "target_ratio": STARVATION_TARGET_RATIO, "idle_statuses": dict(idle_statuses),
             "loaded_statuses": dict(loaded_statuses), "solver": health.get("solver"),
+            "idle_breakdown": breakdown(idle_timings), "loaded_breakdown": breakdown(loaded_timings),
             "attackers": {a.name: dict(a.statuses) for a in attackers}}
 
 
@@ -346,6 +368,11 @@ def main_starvation(args) -> int:
           f"{summary['loaded_statuses']}")
     print(f"  p99 attacked / idle = {summary['p99_ratio']}  (target <= {STARVATION_TARGET_RATIO:g}: "
           f"{'met' if ok else 'NOT met'})")
+    for phase in ("idle", "loaded"):
+        parts = summary[f"{phase}_breakdown"]
+        print(f"  {phase:<8} Server-Timing p50/p99 ms: " + ", ".join(
+            f"{name} {v['p50_ms']}/{v['p99_ms']}" for name, v in parts.items() if name != "on_reserve")
+            + f"; on the reserve {parts['on_reserve']['count']}/{parts['on_reserve']['of']}")
     for name, statuses in summary["attackers"].items():
         print(f"  {name}: {statuses}")
     solver = summary["solver"] or {}

@@ -16,6 +16,8 @@ from starlette.types import ASGIApp, Receive, Scope, Send
 
 _arrived_s: ContextVar[float | None] = ContextVar("catapult_arrived_monotonic_s", default=None)
 _client: ContextVar[str | None] = ContextVar("catapult_client_address", default=None)
+#: Where the request's time went, phase by phase [s]; sent back in a ``Server-Timing`` header.
+_timings: ContextVar[dict[str, float] | None] = ContextVar("catapult_timings", default=None)
 
 
 def arrived_monotonic_s() -> float | None:
@@ -32,6 +34,20 @@ def stamp(arrived_s: float | None, client: str | None) -> None:
     """Set the arrival and the client of the work in this context (the middleware; tests)."""
     _arrived_s.set(arrived_s)
     _client.set(client)
+    _timings.set({} if arrived_s is not None else None)
+
+
+def note(phase: str, seconds: float) -> None:
+    """Record how long a phase of the request in hand took [s] (no-op outside a request)."""
+    timings = _timings.get()
+    if timings is not None:
+        timings[phase] = timings.get(phase, 0.0) + seconds
+
+
+def server_timing(timings: dict[str, float], total_s: float) -> bytes:
+    """The ``Server-Timing`` header value: each phase and the total, in milliseconds."""
+    parts = [f"{phase};dur={1e3 * seconds:.1f}" for phase, seconds in timings.items()]
+    return ", ".join([*parts, f"total;dur={1e3 * total_s:.1f}"]).encode("latin-1")
 
 
 class StampArrival:
@@ -41,7 +57,18 @@ class StampArrival:
         self.app = app
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
-        if scope["type"] == "http":
-            client = scope.get("client")
-            stamp(time.monotonic(), client[0] if client else None)
-        await self.app(scope, receive, send)
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        client = scope.get("client")
+        arrived_s = time.monotonic()
+        stamp(arrived_s, client[0] if client else None)
+        timings = _timings.get()
+
+        async def send_timed(message) -> None:
+            if message["type"] == "http.response.start":
+                header = server_timing(timings, time.monotonic() - arrived_s)
+                message = {**message, "headers": [*message.get("headers", []), (b"server-timing", header)]}
+            await send(message)
+
+        await self.app(scope, receive, send_timed)

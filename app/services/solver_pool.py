@@ -67,6 +67,10 @@ SHUTDOWN_WAIT_S = 15.0
 JOB_TIME_WEIGHT = 0.5
 #: Longest Retry-After a full queue suggests [s].
 RETRY_AFTER_MAX_S = 60
+#: A caller with more interactive jobs than this waiting does not use the reserve.
+RESERVE_MAX_WAITING = 1
+#: A caller whose recent requests found another of its own in the pool more often than this does not use it.
+RESERVE_MAX_OVERLAP = 0.5
 INTERACTIVE, BATCH = "interactive", "batch"
 KINDS = (INTERACTIVE, BATCH)
 
@@ -136,14 +140,16 @@ def _worker_main(conn, warm: bool, nice: int, server_pid: int) -> None:
         if message[0] != "run":
             return
         _, fn, args = message
+        started_s = time.process_time()       # CPU time: what the job costs, however busy the host
         try:
-            reply = ("done", True, fn(*args), resident_bytes())
+            reply = ("done", True, fn(*args), resident_bytes(), time.process_time() - started_s)
         except BaseException as exc:          # noqa: BLE001 - every failure goes back to the caller
-            reply = ("done", False, exc, resident_bytes())
+            reply = ("done", False, exc, resident_bytes(), time.process_time() - started_s)
         try:
             conn.send(reply)
         except Exception as exc:              # noqa: BLE001 - an answer that does not pickle
-            conn.send(("done", False, RuntimeError(f"the job's answer could not be sent: {exc}"), resident_bytes()))
+            conn.send(("done", False, RuntimeError(f"the job's answer could not be sent: {exc}"), resident_bytes(),
+                       reply[4]))
 
 
 # -- in the server ----------------------------------------------------------------------------------------------
@@ -171,7 +177,10 @@ class _Job:
     deadline_s: float | None
     future: asyncio.Future
     sequence: int
+    queued_s: float = field(default_factory=time.monotonic)
     started_s: float | None = None
+    #: Filled in when it ends: the CPU time the function took in the worker [s].
+    solve_s: float | None = None
     worker: "_Worker | None" = None
     abandoned: bool = False
     timers: list[asyncio.TimerHandle] = field(default_factory=list)
@@ -227,11 +236,11 @@ class _Worker:
                 pool._call_soon(pool._worker_died, self)
                 return
             except Exception as exc:         # noqa: BLE001 - an answer that does not unpickle here
-                message = ("done", False, RuntimeError(f"the job's answer could not be read: {exc}"), None)
+                message = ("done", False, RuntimeError(f"the job's answer could not be read: {exc}"), None, None)
             if message[0] == "ready":
                 pool._call_soon(pool._checked_in, self, message[1], message[2])
             else:
-                pool._call_soon(pool._job_done, self, message[1], message[2], message[3])
+                pool._call_soon(pool._job_done, self, message[1], message[2], message[3], message[4])
 
     def kill(self) -> None:
         """Stop at once (a job past its deadline): SIGKILL the process; in thread mode, abandon the thread."""
@@ -264,15 +273,18 @@ class _Worker:
         self.job, self.state = job, "busy"
         pool = self.pool
         if self._executor is not None:
-            def run() -> tuple[bool, Any]:
+            def run() -> tuple[bool, Any, float]:
+                started_s = time.thread_time()    # this thread's CPU time (the process's counts the server too)
                 try:
-                    return True, job.fn(*args)
+                    return True, job.fn(*args), time.thread_time() - started_s
                 except BaseException as exc:      # noqa: BLE001 - back to the caller
-                    return False, exc
+                    return False, exc, time.thread_time() - started_s
 
-            future = self._executor.submit(run)
-            future.add_done_callback(lambda done: pool._call_soon(
-                pool._job_done, self, *(done.result() if not done.cancelled() else (False, None)), resident_bytes()))
+            def done(future) -> None:
+                ok, payload, solve_s = future.result() if not future.cancelled() else (False, None, None)
+                pool._call_soon(pool._job_done, self, ok, payload, resident_bytes(), solve_s)
+
+            self._executor.submit(run).add_done_callback(done)
             return
 
         def send() -> None:
@@ -281,7 +293,7 @@ class _Worker:
             except (OSError, ValueError):
                 pass                                   # the reader thread reports the dead worker
             except Exception as exc:                   # noqa: BLE001 - arguments that do not pickle
-                pool._call_soon(pool._job_done, self, False, exc, None)
+                pool._call_soon(pool._job_done, self, False, exc, None, None)
 
         threading.Thread(target=send, name=f"solver-{self.number}-send", daemon=True).start()
 
@@ -320,6 +332,8 @@ class SolverPool:
         self._last_served: dict[str, int] = {}
         self._turns = itertools.count()
         self._mean_job_s: dict[str, float] = {}
+        #: Per caller, running mean of "another job of its was here when one came" (0 or 1).
+        self._mean_overlap: dict[str, float] = {}
         self._overall_job_s = 1.0
         self._loop: asyncio.AbstractEventLoop | None = None
         self._all_in: asyncio.Event | None = None
@@ -455,17 +469,44 @@ class SolverPool:
         if arrived_s is None and kind == INTERACTIVE:
             arrived_s = arrival.arrived_monotonic_s()
         self._admit(kind, caller)
+        if kind == INTERACTIVE:
+            self._note_overlap(caller)
         deadline_s = arrived_s + timeout_s if arrived_s is not None and timeout_s is not None else None
         job = _Job(fn, args, kind, caller, timeout_s, deadline_s, self._loop.create_future(), next(self._sequence))
         self._queues[kind].setdefault(caller, deque()).append(job)
         if deadline_s is not None:
             job.timers.append(self._loop.call_at(self._loop_time(deadline_s), self._expire, job))
         self._schedule()
+        if arrived_s is not None:
+            arrival.note("before-queue", job.queued_s - arrived_s)
+            arrival.note("caller-mean-job", self._mean_job_s.get(caller, 0.0))   # what the reserve looks at
         try:
             return await asyncio.shield(job.future)
         except asyncio.CancelledError:
             self._abandon(job)                 # the caller went away: a queued job never runs
             raise
+        finally:
+            self._note_times(job)
+
+    def _note_overlap(self, caller: str) -> None:
+        """Whether the caller already had a job here (waiting or running) when this one came, in its running
+        mean: a caller keeping several requests in flight is not a small one, however short each request is."""
+        busy = bool(self._queues[INTERACTIVE].get(caller)) or any(
+            w.job is not None and w.job.caller == caller for w in self._workers)
+        mean = self._mean_overlap.get(caller, 0.0)
+        self._mean_overlap[caller] = mean + JOB_TIME_WEIGHT * (float(busy) - mean)
+
+    @staticmethod
+    def _note_times(job: _Job) -> None:
+        """The job's queue wait, hand-over (pickling, pipes, the loop's delay) and solve in Server-Timing."""
+        if job.started_s is None:
+            arrival.note("queue", time.monotonic() - job.queued_s)
+            return
+        arrival.note("queue", job.started_s - job.queued_s)
+        arrival.note("worker", time.monotonic() - job.started_s)     # hand-over to the worker and back included
+        if job.solve_s is not None:
+            arrival.note("solve-cpu", job.solve_s)
+        arrival.note("reserve" if job.worker is not None and job.worker.reserve else "general", 0.0)
 
     def _loop_time(self, monotonic_s: float) -> float:
         return self._loop.time() + (monotonic_s - time.monotonic())
@@ -534,10 +575,12 @@ class SolverPool:
                                     slug="solver-crashed", headers={"Retry-After": "1"}))
         self._schedule()
 
-    def _job_done(self, worker: _Worker, ok: bool, payload: Any, rss_bytes: int | None) -> None:
+    def _job_done(self, worker: _Worker, ok: bool, payload: Any, rss_bytes: int | None,
+                  solve_s: float | None = None) -> None:
         job = worker.job
         if job is None or worker.state != "busy":
             return
+        job.solve_s = solve_s
         for timer in job.timers:
             timer.cancel()
         worker.job, worker.state = None, "idle"
@@ -547,8 +590,12 @@ class SolverPool:
         ran_s = time.monotonic() - (job.started_s or time.monotonic())
         self._overall_job_s += JOB_TIME_WEIGHT * (ran_s - self._overall_job_s)
         if job.kind == INTERACTIVE:
-            mean = self._mean_job_s.get(job.caller, ran_s)
-            self._mean_job_s[job.caller] = mean + JOB_TIME_WEIGHT * (ran_s - mean)
+            # The job's CPU time in the worker, not its time here: under load the hand-over (pickling, pipes, a
+            # busy event loop) and a busy CPU slow a small job too, and counting that would push a light caller
+            # off the reserve just when it needs it.
+            cost_s = ran_s if solve_s is None else solve_s
+            mean = self._mean_job_s.get(job.caller, cost_s)
+            self._mean_job_s[job.caller] = mean + JOB_TIME_WEIGHT * (cost_s - mean)
         if not job.future.done():
             if ok:
                 job.future.set_result(payload)
@@ -565,10 +612,18 @@ class SolverPool:
 
     # -- scheduling -------------------------------------------------------------------------------------------
     def _light(self, caller: str) -> bool:
-        """May use the reserve: nothing of the caller's is running, and its recent jobs were short."""
+        """May use the reserve: nothing of the caller's is running, no more than one job of its waits, its recent
+        jobs did not overlap one another (a caller keeping several requests in flight is not a small one, however
+        short each), and they took little CPU time (a caller with none finished yet: not light)."""
         if any(w.job is not None and w.job.caller == caller for w in self._workers):
             return False
-        return self._mean_job_s.get(caller, 0.0) <= self.reserve_max_job_s
+        if len(self._queues[INTERACTIVE].get(caller, ())) > RESERVE_MAX_WAITING:
+            return False
+        if self._mean_overlap.get(caller, 0.0) > RESERVE_MAX_OVERLAP:
+            return False
+        # A caller with no finished job yet is not light: its first job may be a long one (a first-of-its-kind build
+        # takes a second of CPU), and a reserve held by it is no reserve.
+        return self._mean_job_s.get(caller, math.inf) <= self.reserve_max_job_s
 
     def _next_for(self, worker: _Worker) -> _Job | None:
         """The job a free worker takes: interactive before batch; the caller served longest ago first (the reserve:

@@ -273,3 +273,59 @@ def test_the_reserve_takes_only_light_callers_interactive_work():
         assert [pool._next_for(general).caller for _ in range(3)] == ["busy-caller", "slow-caller", "sweeper"]
     finally:
         loop.close()
+
+
+def test_a_caller_with_several_requests_in_flight_is_not_light_however_short_each():
+    """Short requests kept several at a time in flight (a flood of cheap designs) do not take the reserve from a
+    caller who sends one at a time: the reserve looks at whether a caller's requests overlap, and how many wait."""
+    from collections import deque
+
+    from app.services.solver_pool import INTERACTIVE, _Job, _Worker
+
+    loop = asyncio.new_event_loop()
+    try:
+        pool = SolverPool(1, warm_up=False, reserve_workers=1, reserve_max_job_s=1.0)   # not started: no processes
+        general, reserve = _Worker(pool, 0, reserve=False), _Worker(pool, 1, reserve=True)
+        pool._workers = [general, reserve]
+        sequence = iter(range(100))
+
+        def enqueue(caller: str) -> None:          # what run() does on a job's arrival
+            pool._note_overlap(caller)
+            job = _Job(len, ((),), INTERACTIVE, caller, None, None, loop.create_future(), next(sequence))
+            pool._queues[INTERACTIVE].setdefault(caller, deque()).append(job)
+
+        pool._mean_job_s.update({"flooder": 0.01, "one-at-a-time": 0.05})   # the flooder's requests are shorter
+        for _ in range(3):
+            enqueue("flooder")                     # three in flight at once
+        assert not pool._light("flooder")          # three waiting
+        pool._queues[INTERACTIVE].clear()
+        for _ in range(4):                         # then two in flight: each comes while the one before runs
+            enqueue("flooder")
+            general.job = pool._next_for(general)
+        enqueue("flooder")
+        general.job = None                         # the one before has just finished: nothing of it runs
+        assert len(pool._queues[INTERACTIVE]["flooder"]) == 1 and pool._mean_overlap["flooder"] > 0.5
+        assert not pool._light("flooder")          # one waiting, nothing running, short: still not light
+        enqueue("stranger")
+        assert not pool._light("stranger")         # nothing finished yet: its first job may be a long one
+        enqueue("one-at-a-time")
+        assert pool._light("one-at-a-time")
+        assert pool._next_for(reserve).caller == "one-at-a-time"
+        assert pool._next_for(reserve) is None
+    finally:
+        loop.close()
+
+
+def test_a_light_caller_is_judged_by_its_jobs_cpu_time_not_by_its_wait():
+    """A job's cost, for the reserve, is the CPU time it took in the worker: time spent waiting for a busy host
+    (the hand-over, a loaded CPU) must not push a small caller off the reserve."""
+    async def scenario():
+        pool = await thread_pool(reserve_max_job_s=0.05)
+        try:
+            await pool.run(time.sleep, 0.3, timeout_s=None, caller="sleeper")    # 0.3 s of wall time, no CPU
+            assert pool._mean_job_s["sleeper"] < 0.05
+            assert pool._light("sleeper")
+        finally:
+            await pool.close()
+
+    run(scenario())
