@@ -60,11 +60,13 @@ class Settings(BaseSettings):
                                     "recent requests were short, so a small design starts at once under load")
     solver_reserve_max_job_s: float = Field(
         0.5, gt=0, le=3600,
-        description="A caller whose mean recent request took longer than this does not use the reserve [s]")
+        description="A caller whose recent requests took on average more CPU time than this in the solver does not "
+                    "use the reserve [s]")
     worker_nice: int = Field(
-        0, ge=0, le=19, description="Nice value of the general solver processes (the reserve runs at 0): above 0, "
-                                    "the reserve's small requests win the CPU from long ones, and the general "
-                                    "workers lose it to everything else on the host")
+        10, ge=0, le=19, description="Nice value of the general solver processes (the reserve and the server run at "
+                                     "0): the reserve's small requests and the server win the CPU from the heavy "
+                                     "callers' work, which also yields to everything else on the host (0: an even "
+                                     "share)")
     worker_max_rss_mb: float = Field(
         600.0, gt=0, description="A solver process holding more resident memory than this after a job is "
                                  "replaced by a fresh one [MB]")
