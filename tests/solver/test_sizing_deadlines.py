@@ -151,9 +151,10 @@ def test_the_same_case_gives_the_same_status_under_a_cpu_hog():
     started = time.thread_time()
     alone = size_catapult(problem)
     cpu_s = time.thread_time() - started
-    # A limit three times the CPU time the case needs: the case fits. Three threads competing for the
-    # interpreter more than triple its wall time, so a wall-clock limit would not hold it.
-    limited = slow_infeasible_problem(time_limit_s=3 * cpu_s)
+    # A limit a few times the CPU time the case needs: the case fits. Three threads competing for the
+    # interpreter stretch its wall time several-fold, so a wall-clock limit would not hold it; the margin
+    # covers the CPU time the contention itself adds (thread switches, cold caches), measured up to 3x on CI.
+    limited = slow_infeasible_problem(time_limit_s=6 * cpu_s)
     quiet = _status(limited)
     stop = threading.Event()
     hogs = [threading.Thread(target=_hog, args=(stop,), daemon=True) for _ in range(3)]
