@@ -5,7 +5,9 @@ check, and ``FOR UPDATE SKIP LOCKED`` where the database has it), so several
 servers can share one database. A claimed item carries a lease that its
 server renews while it runs; an item whose lease ran out, or whose server
 process on this host is gone, is re-queued (up to ``batch_max_attempts``
-runs, then failed with a problem saying so). Nothing acknowledged is lost:
+runs, then failed with a problem saying so); an item that has run before is
+claimed alone, so a crash is charged to the item that was running and not
+to its whole group. Nothing acknowledged is lost:
 on shutdown the items in flight go back to the queue. A solved item and its
 design case are written in one transaction.
 """
@@ -87,6 +89,18 @@ def _process_gone(claimed_by: str | None) -> bool:
     except (ValueError, PermissionError, OSError):
         return False
     return False
+
+
+def alone_if_run_before(rows: list) -> list:
+    """The rows a group claims, oldest first: an item that has run before (its run died: server, worker or lease)
+    runs alone, so a later failure is charged to it and not to a whole group; fresh items run together.
+
+    Without this, one kill charges an attempt to every item of every group in flight, and the same groups,
+    oldest first, are in flight again at the next kill.
+    """
+    if rows[0].attempts > 0:
+        return rows[:1]
+    return [row for row in rows if row.attempts == 0]
 
 
 class BatchDispatcher:
@@ -235,6 +249,7 @@ class BatchDispatcher:
                         .with_for_update(skip_locked=True, of=BatchItem)).all()
                     if not rows:
                         continue
+                    rows = alone_if_run_before(rows)
                     now = utc_now()
                     ids = [row.id for row in rows]
                     session.execute(

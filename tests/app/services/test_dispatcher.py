@@ -116,3 +116,17 @@ def test_groups_are_claimed_whole_and_owners_take_turns(sessions):
 def test_a_group_is_a_few_rounds_per_worker_at_most_the_setting(sessions):
     own = dispatcher(sessions, batch_group_size=16)            # one worker (thread mode)
     assert [own.group_size(n) for n in (1, 8, 9, 40, 200)] == [1, 1, 2, 5, 16]
+
+
+def test_an_item_that_ran_before_is_claimed_alone(sessions):
+    """A kill re-queues whole groups; their items then run one by one, so the next kill charges few of them."""
+    with sessions() as session, write_transaction(session):
+        batch = Batch(total=6)
+        batch.items = [BatchItem(position=i, request={}, status="queued", attempts=attempts)
+                       for i, attempts in enumerate([1, 1, 0, 0, 2, 0])]
+        session.add(batch)
+    ids = [item.id for item in batch.items]
+    own = dispatcher(sessions)
+    claims = [[c.id for c in own.claim_group(4)] for _ in range(4)]
+    assert claims == [ids[:1], ids[1:2], [ids[2], ids[3], ids[5]], ids[4:5]]
+    assert [items(sessions)[i].attempts for i in ids] == [2, 2, 1, 1, 3, 1]
