@@ -20,8 +20,6 @@ from __future__ import annotations
 import argparse
 import copy
 import os
-import signal
-import subprocess
 import sys
 import tempfile
 import time
@@ -34,7 +32,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
 from app.schemas.examples import DESIGN_EXAMPLE  # noqa: E402
-from http_latency import start_server  # noqa: E402
+from http_latency import server  # noqa: E402
 
 AXES = [{"path": "uav.mass_kg", "start": 40, "stop": 94, "step": 6},
         {"path": "uav.stall_speed_m_s", "start": 15, "stop": 24.5, "step": 0.5}]
@@ -94,19 +92,9 @@ def main() -> None:
     parser.add_argument("--save-docs", action="store_true", help="write the map and the CSV to docs/img/")
     args = parser.parse_args()
     print(f"{os.cpu_count()} CPUs (server, {args.workers} workers and the client share them)")
-    with tempfile.TemporaryDirectory(prefix="catapult-sweep-bench-") as folder:
-        log_path = Path(folder) / "server.log"
-        with log_path.open("w") as log:
-            process, base_url = start_server(args.workers, Path(folder) / "bench.sqlite3", log)
-            try:
-                run_sweep(base_url, args.save_docs)        # the server answers /health once its workers are warm
-            finally:
-                process.send_signal(signal.SIGINT)
-                try:
-                    process.wait(timeout=30)
-                except subprocess.TimeoutExpired:
-                    process.kill()
-
+    with tempfile.TemporaryDirectory(prefix="catapult-sweep-bench-") as folder, \
+            server(Path(folder), args.workers) as base_url:
+        run_sweep(base_url, args.save_docs)                # the server answers /health once its workers are warm
 
 if __name__ == "__main__":
     main()

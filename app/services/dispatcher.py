@@ -5,9 +5,10 @@ check, and ``FOR UPDATE SKIP LOCKED`` where the database has it), so several
 servers can share one database. A claimed item carries a lease that its
 server renews while it runs; an item whose lease ran out, or whose server
 process on this host is gone, is re-queued (up to ``batch_max_attempts``
-runs, then failed with a problem saying so); an item that has run before is
-claimed alone, so a crash is charged to the item that was running and not
-to its whole group. Nothing acknowledged is lost:
+runs, then failed with a problem saying so). A run counts from the moment a
+worker takes the item, not from its claim, and an item that has run before
+is claimed alone: a crash is charged to the items that were being solved,
+not to those waiting behind them or to a whole group. Nothing acknowledged is lost:
 on shutdown the items in flight go back to the queue. A solved item and its
 design case are written in one transaction.
 """
@@ -119,6 +120,9 @@ class BatchDispatcher:
         self._loop: asyncio.AbstractEventLoop | None = None
         self._owner_turns: dict[str, int] = {}
         self._turns = itertools.count()
+        #: Items whose run this server has charged (a worker took them): what a shutdown refunds.
+        self._charged: set[str] = set()
+        self._charges: set[asyncio.Future] = set()
 
     # -- life cycle -----------------------------------------------------------
     async def start(self) -> None:
@@ -136,6 +140,7 @@ class BatchDispatcher:
         for task in [*self._loops, *self._tasks]:
             task.cancel()
         await asyncio.gather(*self._loops, *self._tasks, return_exceptions=True)
+        await asyncio.gather(*self._charges, return_exceptions=True)
         await run_in_threadpool(self.release_own)
 
     # -- the loops ---------------------------------------------------------------
@@ -159,6 +164,13 @@ class BatchDispatcher:
                 await asyncio.wait_for(self._wake.wait(), self.settings.batch_poll_interval_s)
             except TimeoutError:
                 pass
+
+    def _charge_run(self, ids: list[str]) -> asyncio.Future:
+        """A worker took these items: count the run on each of them, in a thread (awaited before the outcome)."""
+        charge = asyncio.ensure_future(run_in_threadpool(self.mark_started, ids))
+        self._charges.add(charge)
+        charge.add_done_callback(self._charges.discard)
+        return charge
 
     def _finished(self, task: asyncio.Task) -> None:
         self._tasks.discard(task)
@@ -187,13 +199,15 @@ class BatchDispatcher:
             done.extend(refused)
             if ready:
                 entries = [designs.job_for(prepared) for _, prepared in ready]
+                ids, started = [item.id for item, _ in ready], []
                 try:
                     answers = await self.pool.run(
                         batch_jobs.run_group, entries, settings.solver_time_limit_s,
                         timeout_s=len(entries) * settings.solver_deadline_s, kind=BATCH,
-                        caller=f"batch:{owner}")
+                        caller=f"batch:{owner}", on_start=lambda: started.append(self._charge_run(ids)))
                 except Problem as problem:
                     answers = [(False, problem)] * len(ready)
+                await asyncio.gather(*started)          # the run's charge is written before its outcome
                 for (item, prepared), (ok, answer) in zip(ready, answers):
                     if ok:
                         done.append((item, designs.new_case(prepared.request, answer, catalog)))
@@ -254,7 +268,7 @@ class BatchDispatcher:
                     ids = [row.id for row in rows]
                     session.execute(
                         update(BatchItem).where(BatchItem.id.in_(ids), BatchItem.status == "queued")
-                        .values(status="running", claimed_by=self.server_id, attempts=BatchItem.attempts + 1,
+                        .values(status="running", claimed_by=self.server_id,
                                 started_at=now, lease_expires_at=now + self.lease)
                         .execution_options(synchronize_session=False))
                     ours = set(session.scalars(select(BatchItem.id).where(
@@ -300,6 +314,17 @@ class BatchDispatcher:
                 session.flush()                   # the design row before the item that refers to it
                 item.status, item.design_id, item.error = "succeeded", outcome.id, None
                 item.finished_at = utc_now()
+        self._charged.difference_update(claimed.id for claimed, _ in outcomes)
+
+    def mark_started(self, ids: list[str]) -> None:
+        """Count a run on each item (still ours and running): a run counts when a worker takes it, so an item that
+        waited in the pool's queue when its server died is not charged for it."""
+        with self.sessions() as session, write_transaction(session):
+            session.execute(
+                update(BatchItem).where(BatchItem.id.in_(ids), BatchItem.status == "running",
+                                        BatchItem.claimed_by == self.server_id)
+                .values(attempts=BatchItem.attempts + 1).execution_options(synchronize_session=False))
+        self._charged.update(ids)
 
     def renew_leases(self) -> None:
         with self.sessions() as session, write_transaction(session):
@@ -310,10 +335,12 @@ class BatchDispatcher:
     def release_own(self) -> None:
         """On shutdown: put the items this server was running back in the queue (their run did not count)."""
         with self.sessions() as session, write_transaction(session):
+            mine = (BatchItem.status == "running", BatchItem.claimed_by == self.server_id)
+            session.execute(update(BatchItem).where(*mine, BatchItem.id.in_(self._charged))
+                            .values(attempts=BatchItem.attempts - 1).execution_options(synchronize_session=False))
             released = session.execute(
-                update(BatchItem).where(BatchItem.status == "running", BatchItem.claimed_by == self.server_id)
-                .values(status="queued", claimed_by=None, lease_expires_at=None,
-                        attempts=BatchItem.attempts - 1)).rowcount
+                update(BatchItem).where(*mine).values(status="queued", claimed_by=None, lease_expires_at=None)
+                .execution_options(synchronize_session=False)).rowcount
         if released:
             log.info("batch dispatcher: %d running item(s) returned to the queue", released)
 

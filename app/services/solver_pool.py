@@ -184,6 +184,8 @@ class _Job:
     worker: "_Worker | None" = None
     abandoned: bool = False
     timers: list[asyncio.TimerHandle] = field(default_factory=list)
+    #: Called on the event loop when a worker takes the job (a batch item's run starts there, not when queued).
+    on_start: Callable[[], None] | None = None
 
 
 class _Worker:
@@ -456,12 +458,14 @@ class SolverPool:
         return f"address:{address}" if address else auth.ANONYMOUS
 
     async def run(self, fn: Callable[..., Any], *args: Any, timeout_s: float | None, kind: str = INTERACTIVE,
-                  caller: str | None = None, arrived_s: float | None = None) -> Any:
+                  caller: str | None = None, arrived_s: float | None = None,
+                  on_start: Callable[[], None] | None = None) -> Any:
         """``fn(*args)`` in a worker. Raises 503 (queue full, worker died, stopping) / 504 (deadline) problems.
 
         ``timeout_s`` counts from ``arrived_s``, by default the arrival of the request in hand
         (:mod:`app.core.arrival`); without one (batch items), from the moment a worker takes the job.
         ``caller``: whose fair share the job takes (default: the request's key or address).
+        ``on_start``: called (on the event loop) when a worker takes the job.
         """
         if self._loop is None or self._closing:
             raise self._unavailable()
@@ -472,7 +476,8 @@ class SolverPool:
         if kind == INTERACTIVE:
             self._note_overlap(caller)
         deadline_s = arrived_s + timeout_s if arrived_s is not None and timeout_s is not None else None
-        job = _Job(fn, args, kind, caller, timeout_s, deadline_s, self._loop.create_future(), next(self._sequence))
+        job = _Job(fn, args, kind, caller, timeout_s, deadline_s, self._loop.create_future(), next(self._sequence),
+                   on_start=on_start)
         self._queues[kind].setdefault(caller, deque()).append(job)
         if deadline_s is not None:
             job.timers.append(self._loop.call_at(self._loop_time(deadline_s), self._expire, job))
@@ -664,6 +669,11 @@ class SolverPool:
             if job.deadline_s is not None:
                 args = with_deadline(args, job.deadline_s - self.solver_grace_s)
             worker.submit(job, args)
+            if job.on_start is not None:
+                try:
+                    job.on_start()
+                except Exception:                 # the caller's bookkeeping must not stop the scheduling
+                    log.exception("a job's start callback failed")
 
     def describe(self) -> dict[str, Any]:
         """The pool for /health: mode, workers (with their resident memory, no process ids), queue and counters."""

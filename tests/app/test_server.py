@@ -95,12 +95,13 @@ def test_batch_of_a_killed_server_is_finished_by_the_next(tmp_path):
     assert 0 < state["done"] < state["total"]
     assert wait_gone(workers), "the killed server's solver workers must exit, not linger as orphans"
     # What the kill interrupted, read from the database itself: an item the last poll listed as
-    # running may have finished before the kill landed.
+    # running may have finished before the kill landed. A claimed item counts a run once a worker took it.
     with sqlite3.connect(tmp_path / "killed.sqlite3") as db:
-        interrupted = [row[0] for row in db.execute("SELECT position FROM batch_items WHERE status = 'running'")]
+        interrupted = dict(db.execute("SELECT position, attempts FROM batch_items WHERE status = 'running'"))
     with live_server(url, log, workers=1) as (base, _):
         with httpx.Client(base_url=base, timeout=60) as http:
             finished = wait_done(http, location)
     assert finished["status"] == "succeeded" and finished["succeeded"] == 60
-    for position in interrupted:                        # re-queued on start (its server's process is gone), run again
-        assert finished["items"][position]["attempts"] == 2
+    assert interrupted, "nothing was in flight at the kill"
+    for position, runs in interrupted.items():          # re-queued on start (its server's process is gone), run again
+        assert finished["items"][position]["attempts"] == runs + 1

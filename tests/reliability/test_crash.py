@@ -32,10 +32,10 @@ def integrity(path: Path) -> str:
 
 
 def left_running(path: Path, location: str) -> set[int]:
-    """Positions the killed server left running, read from the file itself (no server is up)."""
+    """Positions the killed server left running in a worker (a run counted), read from the file itself."""
     with sqlite3.connect(path) as connection:
-        rows = connection.execute("SELECT position FROM batch_items WHERE batch_id = ? AND status = 'running'",
-                                  (location.rsplit("/", 1)[-1],)).fetchall()
+        rows = connection.execute("SELECT position FROM batch_items WHERE batch_id = ? AND status = 'running' "
+                                  "AND attempts > 0", (location.rsplit("/", 1)[-1],)).fetchall()
     return {position for (position,) in rows}
 
 

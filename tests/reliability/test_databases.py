@@ -183,7 +183,7 @@ def test_concurrent_claims_take_each_item_exactly_once(backend, database_url):
         assert len(claimed) == 60 and len(set(claimed)) == 60, Counter(claimed).most_common(3)
         with sessions() as session, read_transaction(session):
             rows = session.scalars(select(BatchItem)).all()
-        assert {row.status for row in rows} == {"running"} and {row.attempts for row in rows} == {1}
+        assert {row.status for row in rows} == {"running"} and {row.attempts for row in rows} == {0}
         owner = {item: server for server, items in claims.items() for item in items}
         assert all(row.claimed_by == owner[row.id] for row in rows)
     finally:

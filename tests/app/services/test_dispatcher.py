@@ -53,7 +53,8 @@ def test_each_item_is_claimed_once(sessions):
     assert sorted(claimed) == sorted(ids) and claims[-1] is None
     state = items(sessions)
     assert {state[i].status for i in ids} == {"running"}
-    assert all(state[i].attempts == 1 and state[i].lease_expires_at > utc_now() for i in ids)
+    assert all(state[i].lease_expires_at > utc_now() for i in ids)
+    assert [state[i].attempts for i in ids] == [0, 0, 0], "a claim is not a run: a run counts when a worker takes it"
 
 
 def test_items_of_a_dead_server_are_requeued_or_failed(sessions):
@@ -129,4 +130,18 @@ def test_an_item_that_ran_before_is_claimed_alone(sessions):
     own = dispatcher(sessions)
     claims = [[c.id for c in own.claim_group(4)] for _ in range(4)]
     assert claims == [ids[:1], ids[1:2], [ids[2], ids[3], ids[5]], ids[4:5]]
-    assert [items(sessions)[i].attempts for i in ids] == [2, 2, 1, 1, 3, 1]
+    assert [items(sessions)[i].attempts for i in ids] == [1, 1, 0, 0, 2, 0]
+
+
+def test_a_run_counts_when_a_worker_takes_it_and_a_shutdown_refunds_it(sessions):
+    add_batch(sessions, {"status": "queued"}, {"status": "queued"}, {"status": "queued"})
+    own, other = dispatcher(sessions), dispatcher(sessions)
+    solving, waiting = own.claim_next(), own.claim_next()
+    elsewhere = other.claim_next()
+    own.mark_started([solving.id, elsewhere.id])            # not ours: another server's item is not charged
+    state = items(sessions)
+    assert (state[solving.id].attempts, state[waiting.id].attempts, state[elsewhere.id].attempts) == (1, 0, 0)
+    own.release_own()
+    state = items(sessions)
+    assert [(state[i].status, state[i].attempts) for i in (solving.id, waiting.id)] == [("queued", 0)] * 2
+    assert state[elsewhere.id].status == "running"
