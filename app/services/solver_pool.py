@@ -255,6 +255,9 @@ class _Worker:
 
     def stop(self, wait: bool) -> None:
         """Ask the worker to exit after its job; ``wait``: join it (kill it if it will not go)."""
+        if self.state == "starting" and self._process is not None:
+            self.kill()                       # still warming up: nothing to finish, and it reads no message until done
+            return
         self.state = "stopped"
         if self._executor is not None:
             self._executor.shutdown(wait=wait, cancel_futures=True)

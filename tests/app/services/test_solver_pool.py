@@ -62,3 +62,18 @@ def test_a_job_past_its_deadline_is_a_504():
             await pool.close()
 
     run(scenario())
+
+
+def test_a_worker_still_warming_up_at_shutdown_is_stopped_not_waited_for():
+    """A worker reads no message until its warm-up is done, so asking it to stop would wait out the warm-up."""
+    async def scenario():
+        pool = SolverPool(worker_processes=1, warm_up=True, reserve_workers=0)
+        await pool.start()
+        (worker,) = pool._workers
+        assert worker.state == "starting"
+        await pool.close()
+        return worker
+
+    worker = run(scenario())
+    worker._process.join(10)
+    assert worker._process.exitcode == -9, "killed while warming up (SIGKILL), not left to finish and exit"
