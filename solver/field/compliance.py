@@ -175,13 +175,33 @@ def robust_problem(problem: DesignProblem, sheet: RequirementsSheet) -> RobustPr
         requirements = dataclasses.replace(requirements, max_acceleration_g=sheet.max_acceleration_g)
     rail = dataclasses.replace(problem.rail, elevation_rad=math.radians(
         _hardest_angle(tuple(angles), problem.vehicle.friction_coefficient)))
-    return RobustProblem(
-        vehicle=problem.vehicle, rail=rail, stall_speed_m_s=problem.stall_speed_m_s, cords=problem.cords,
-        uav_masses_kg=tuple(masses), temperatures_c=tuple(temps), requirements=requirements,
-        objective=problem.objective, max_cords=problem.max_cords, cord_length_m=problem.cord_length_m,
-        alternatives=0, derating=problem.derating, include_cord_mass=problem.include_cord_mass,
-        check_grid=None, time_limit_s=problem.time_limit_s,
-    )
+    try:
+        return RobustProblem(
+            vehicle=problem.vehicle, rail=rail, stall_speed_m_s=problem.stall_speed_m_s, cords=problem.cords,
+            uav_masses_kg=tuple(masses), temperatures_c=tuple(temps), requirements=requirements,
+            objective=problem.objective, max_cords=problem.max_cords, cord_length_m=problem.cord_length_m,
+            alternatives=0, derating=problem.derating, include_cord_mass=problem.include_cord_mass,
+            check_grid=None, time_limit_s=problem.time_limit_s,
+        )
+    except LaunchError as exc:
+        raise _in_sheet_terms(exc, sheet) from None
+
+
+#: The robust problem's inputs that the sheet's ranges fill, by the sheet's own names.
+_SHEET_RANGES = {"robust_problem.uav_masses_kg": "take_off_mass_range_kg",
+                 "robust_problem.temperatures_c": "temperature_range_c"}
+
+
+def _in_sheet_terms(exc: LaunchError, sheet: RequirementsSheet) -> LaunchError:
+    """``exc`` naming the sheet's range where the robust problem's input came from it (else ``exc`` itself):
+    the user wrote the range in the sheet, not the scenarios it expands into."""
+    robust_name = exc.details.get("field")
+    name = _SHEET_RANGES.get(robust_name)
+    if name is None or getattr(sheet, name) is None:
+        return exc
+    sheet_name = f"requirements_sheet.{name}"
+    return LaunchError(exc.reason, exc.message.replace(str(robust_name), sheet_name, 1),
+                       **{**exc.details, "field": sheet_name})
 
 
 def corners(problem: DesignProblem, sheet: RequirementsSheet, robust: RobustProblem):

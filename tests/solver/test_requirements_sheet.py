@@ -10,13 +10,14 @@ corner, and the crew figures by hand.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
 
 from catalog.cord import Cord
 from catalog.curves import ForceCurve
-from solver.domain import Rail, Thrust, Vehicle
+from solver.domain import LaunchError, Rail, Thrust, Vehicle
 from solver.field.compliance import RequirementsSheet, size_to_sheet
 from solver.sizing.problem import DesignProblem
 from tests.solver.test_reference_integration import Case, reference_launch
@@ -150,3 +151,16 @@ def test_an_impossible_range_is_not_met():
     rows = {r.requirement: r for r in answer.compliance}
     assert rows["take_off_mass_range"].status == "not_met"
     assert answer.message.startswith("the sheet is not met")
+
+
+def test_a_temperature_the_cord_cannot_take_names_the_sheet_range():
+    # +0.2 %/K about 20 °C: 1 + 0.002 (T - 20) = 0 at T = -480 °C is out of reach, so a steeper cord:
+    # +2 %/K gives no force at 20 - 1/0.02 = -30 °C, and the sheet reaches -40 °C.
+    steep = Cord(id="o18-steep", name="Ø18 line, steep coefficient", loading=CORD.loading,
+                 mass_kg_per_m=0.29, temperature_coefficient_per_k=0.02, diameter_mm=18.0)
+    problem = dataclasses.replace(PROBLEM, cords=(steep,))
+    sheet = dataclasses.replace(SHEET, temperature_range_c=(-40.0, 40.0))
+    with pytest.raises(LaunchError) as caught:
+        size_to_sheet(problem, sheet)
+    assert caught.value.details["field"] == "requirements_sheet.temperature_range_c"
+    assert caught.value.message.startswith("requirements_sheet.temperature_range_c: cord o18-steep: temperature -40")

@@ -62,3 +62,20 @@ def test_an_unmeetable_sheet_says_which_row_and_by_how_much(client, design_body)
 def test_a_reversed_range_is_a_422_naming_the_field(client, design_body):
     document = assert_problem(client.post(URL, json=_body(design_body, launch_angle_range_deg=[15, 5])), 422)
     assert "launch_angle_range_deg" in str(document)
+
+
+def test_a_sheet_temperature_the_cord_cannot_take_is_a_422_naming_the_sheet_field(client, design_body):
+    # A coefficient of +2 %/K about 20 °C takes the force to zero at 20 - 1/0.02 = -30 °C: a sheet reaching
+    # -40 °C asks for a launch the cord cannot give, and the request said so in requirements_sheet.
+    steep = {**CORD, "id": "o18-steep-coefficient", "temperature_coefficient_per_k": 0.02}
+    if client.get(f"/api/v1/cords/{steep['id']}").status_code != 200:
+        assert client.post("/api/v1/cords", json=steep).status_code == 201
+    body = _body(design_body, temperature_range_c=[-40, 40])
+    body["search"] = {**body["search"], "cord_ids": [steep["id"]]}
+    document = assert_problem(client.post(URL, json=body), 422)
+    assert document["details"]["field"] == "requirements_sheet.temperature_range_c", document
+    [error] = document["errors"]
+    assert error["field"] == "requirements_sheet.temperature_range_c"
+    assert error["location"] == ["body", "requirements_sheet", "temperature_range_c"]
+    assert document["detail"].startswith("requirements_sheet.temperature_range_c: ")
+    assert "-40" in document["detail"] and "scenarios" not in str(document), document
