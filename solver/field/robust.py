@@ -53,14 +53,15 @@ from solver.field.setting_chart import SettingChart, roller_setting, setting_cha
 from solver.forces import CORD_MASS_FRACTION, pack_parameters
 from solver.limits import MAX_CHECK_CELLS, MAX_SCENARIOS
 from solver.geometry import roller_ceiling_m, roller_floor_m, start_strain
-from solver.simulate import LaunchResult, linearised_launch_time, simulate
+from solver.simulate import LaunchResult, linearised_launch_time
 from solver.sizing.budget import SearchBudget
 from solver.sizing.nlp import WorstCaseSolution, objective_weights, segment_slots_for, worst_case_nlp
 from solver.sizing.problem import ConstraintMargin, DesignProblem, Objective, Requirements, SolverStats
-from solver.sizing.search import (BACKOFF, STRAIN_BACKOFF, ScenarioSearch, branch_and_bound, breaks_text,
-                                  broken_margins, check_search, launch_margins, pruned_by_bounds,
-                                  rated_load_on_launch_branch, size_catapult)
-from solver.sizing.space import CordSpace, build_space, launch_demand
+from solver.sizing.search import (BACKOFF, NOT_PROVEN_NOTE, Candidate, Case, ScenarioSearch, branch_and_bound,
+                                  check_search, checked_launch, decision_box, nlp_scales, nlp_window,
+                                  pruned_by_bounds, size_catapult, stored_energy_j, top_speed_m_s,
+                                  worst_objective_value, worst_rated_load_n)
+from solver.sizing.space import build_space, launch_demand
 
 #: The thread's worst-case NLP for K scenarios and a curve's segment slots (built on first use).
 robust_nlp = worst_case_nlp
@@ -390,43 +391,25 @@ class RobustOutcome:
 
 # -- the search --------------------------------------------------------------------------------------
 
-@dataclass
-class _Case:
-    """What one scenario contributes for one cord type."""
-
-    scenario: Scenario
-    vehicle: Vehicle
-    force_scale: float
-    required_speed_m_s: float
-    space: CordSpace
-    demand: object
-
-
-@dataclass
-class _Candidate:
-    cord: Cord
-    cases: list[_Case]
-    count: int
-    bound: float
-    pruned: str | None = None             # "energy", "acceleration" or "rated_load"
-    blame: Scenario | None = None         # the scenario whose bound pruned it
-
-    @property
-    def cord_id(self) -> str:
-        return self.cord.id
-
-
 class RobustRun(ScenarioSearch):
-    """One call of :func:`size_robust`: the scenarios' cases, searched by
-    :func:`solver.sizing.search.branch_and_bound`."""
+    """One call of :func:`size_robust`: one :class:`~solver.sizing.search.Case` per scenario and cord,
+    searched by :func:`solver.sizing.search.branch_and_bound` with the candidates and bounds of
+    :class:`~solver.sizing.search.ScenarioSearch`.
+
+    What stays its own (a nominal :class:`~solver.sizing.search.SizingRun` does it differently, and folding
+    either into the other would move answers): each case's bounds (:meth:`case_bounds`: the start bound of
+    the peak only, the energy without the cords' kinetic energy, a demand not capped by the acceleration
+    limit); the start point, a length scan with each scenario's least-energy roller setting; the K-scenario
+    worst-case NLP with its stored-energy epigraph and least-preload weight, with no edge start, vertex
+    certificate or reachability screen; and the verification at each scenario's gentlest setting on the
+    fine grid (:func:`~solver.field.setting_chart.roller_setting`), not at the NLP's.
+    """
 
     def __init__(self, problem: RobustProblem, scenarios: Sequence[Scenario] | None = None,
                  budget: SearchBudget | None = None):
         super().__init__(problem, budget)
         self.scenarios = tuple(problem.scenarios if scenarios is None else scenarios)
-        self.cases: dict[str, list[_Case]] = {}
         self.blocked: dict[str, str] = {}
-        self.considered: list[_Candidate] = []
         p = problem
         for cord in p.cords:
             cases = []
@@ -434,70 +417,47 @@ class RobustRun(ScenarioSearch):
                 v_req = p.required_speed_m_s(sc.uav_mass_kg)
                 space = build_space(cord, p.rail, p.requirements, p.cord_length_m, sc.temperature_c, p.derating,
                                     v_req, p.include_cord_mass)
-                cases.append(_Case(sc, p.vehicle_for(sc), space.force_scale, v_req, space, None))
+                cases.append(Case(sc, p.vehicle_for(sc), space.force_scale, v_req, space, None))
             if not cases[0].space.feasible:
                 self.blocked[cord.id] = cases[0].space.blocked
                 continue
             self.cases[cord.id] = cases
         for i, sc in enumerate(self.scenarios):
-            top = max([self.cases[c][i].space.max_energy_per_cord_j for c in self.cases] or [0.0]) * p.max_cords
             veh = p.vehicle_for(sc)
-            v_max = math.sqrt(2 * (top + veh.thrust.static_n * p.rail.stroke_m) / veh.mass_kg)
+            v_max = top_speed_m_s([cases[i].space.max_energy_per_cord_j for cases in self.cases.values()],
+                                  p.max_cords, veh, p.rail.stroke_m)
             for cases in self.cases.values():
                 case = cases[i]
                 case.demand = launch_demand(veh, p.rail, case.required_speed_m_s, v_max)
 
-    # -- candidates and bounds -------------------------------------------------------------------------
-    def candidates(self, objective: Objective | None = None) -> list[_Candidate]:
-        """Every (cord, count), bounded over the scenarios (the objective is the problem's)."""
-        p = self.problem
-        out = []
-        for cord in p.cords:
-            cases = self.cases.get(cord.id)
-            if cases is None:
-                continue
-            if p.objective is Objective.MIN_CORD_MASS and not cord.mass_kg_per_m:
-                self.notes.append(f"cord {cord.id}: no mass per metre known, left out of the lightest-set search")
-                continue
-            out.extend(self._bounded(cord, cases))
-        self.considered = out
-        return out
-
-    def _bounded(self, cord: Cord, cases: list[_Case]) -> list[_Candidate]:
-        """Every count of one cord: pruned by the first scenario whose bound excludes it, else bounded by
-        the worst scenario's."""
-        p = self.problem
-        counts = np.arange(1, p.max_cords + 1)
-        per_case = [pruned_by_bounds(case.space, counts, case.vehicle, p.rail, case.demand,
-                                     p.requirements.max_acceleration_g, p.include_cord_mass) for case in cases]
-        b_lo = cases[0].space.length_range_m[0]
-        out = []
-        for i, n in enumerate(int(n) for n in counts):
-            cand = _Candidate(cord, cases, n, 0.0)
-            blamed = next(((reasons[i], case) for (reasons, _), case in zip(per_case, cases) if reasons[i]), None)
-            if blamed is not None:
-                cand.pruned, cand.blame = blamed[0], blamed[1].scenario
-            else:
-                peak_lb = max(0.0, *(float(lb[i]) for _, lb in per_case))
-                need_lb = max(0.0, *(max(case.demand.lower_bound_j, n * case.space.min_energy_per_cord_j)
-                                     for case in cases))
-                cand.bound = {Objective.MIN_PEAK_ACCELERATION: peak_lb, Objective.MIN_CORD_COUNT: float(n),
-                              Objective.MIN_STORED_ENERGY: need_lb,
-                              Objective.MIN_CORD_MASS: n * b_lo * (cord.mass_kg_per_m or 0.0)}[p.objective]
-            out.append(cand)
-        return out
+    # -- bounds ------------------------------------------------------------------------------------------
+    def case_bounds(self, case: Case, counts: np.ndarray, objective: Objective) -> tuple[list, np.ndarray]:
+        """One scenario's :func:`pruned_by_bounds`; the peak bounded at the start only, the stored energy by
+        the scenario's need without the cords' kinetic energy (both at least 0)."""
+        p, space = self.problem, case.space
+        reasons, peak_lb = pruned_by_bounds(space, counts, case.vehicle, p.rail, case.demand,
+                                            p.requirements.max_acceleration_g, p.include_cord_mass)
+        if objective is Objective.MIN_PEAK_ACCELERATION:
+            bounds = np.maximum(peak_lb, 0.0)
+        elif objective is Objective.MIN_CORD_COUNT:
+            bounds = counts.astype(float)
+        elif objective is Objective.MIN_STORED_ENERGY:
+            bounds = np.maximum(np.maximum(case.demand.lower_bound_j, counts * space.min_energy_per_cord_j), 0.0)
+        else:
+            bounds = counts * space.length_range_m[0] * space.mass_kg_per_m
+        return reasons, bounds
 
     def rank_key(self, design: RobustDesign) -> tuple[float, float]:
         return (design.objective_value, design.worst_peak_acceleration_g)
 
-    def attempt(self, cand: _Candidate, objective: Objective, rank_limit=None) -> RobustDesign | None:
+    def attempt(self, cand: Candidate, objective: Objective, rank_limit=None) -> RobustDesign | None:
         if self.out_of_time():
             return None
         design, _ = self.solve(cand)
         return design
 
     # -- one candidate ------------------------------------------------------------------------------------
-    def start_point(self, cand: _Candidate) -> np.ndarray:
+    def start_point(self, cand: Candidate) -> np.ndarray:
         """A start for IPOPT from energy estimates: the length whose worst estimated peak is least."""
         p = self.problem
         rail, n, cases = p.rail, cand.count, cand.cases
@@ -516,7 +476,7 @@ class RobustRun(ScenarioSearch):
             D = np.linspace(d_floor, d_ceil, 40)
             eps0 = np.clip(start_strain(b, D, P0), curve.strain_min, curve.strain_max)
             epsL = np.clip(eps0 - L / b, curve.strain_min, curve.strain_max)
-            stored_unit = n * b * (curve.antiderivative_n(eps0) - curve.antiderivative_n(epsL))
+            stored_unit = stored_energy_j(curve, n, b, eps0, epsL)
             cord_ke_mass = CORD_MASS_FRACTION * n * b * mu if p.include_cord_mass else 0.0
             settings, peaks, worst_ratio = [], [], math.inf
             for case in cases:
@@ -549,7 +509,7 @@ class RobustRun(ScenarioSearch):
         x0[2 * K + 2] = 1.0
         return x0
 
-    def solve(self, cand: _Candidate) -> tuple[RobustDesign | None, WorstCaseSolution]:
+    def solve(self, cand: Candidate) -> tuple[RobustDesign | None, WorstCaseSolution]:
         """The robust NLP for one (cord, count), then every scenario verified by simulation."""
         p = self.problem
         req = p.requirements
@@ -562,27 +522,22 @@ class RobustRun(ScenarioSearch):
             pack_parameters(p.field_design(cand.cord, n, float(x0[0]), c.scenario).launch(), slots) for c in cases])
         speeds = np.array([c.required_speed_m_s for c in cases]) * (1 + BACKOFF)
         # The rated load holds at lock on the loading branch; carried over to each scenario's launch branch.
-        rated = (None if cand.cord.rated_load_n is None
-                 else min(rated_load_on_launch_branch(c.space) for c in cases))
-        demand_scale = max(max(c.demand.estimate_j for c in cases), 1.0)
-        w = objective_weights(p.objective, rated, demand_scale, max(n * b_lo * (cand.cord.mass_kg_per_m or 0.0), 1e-3),
+        rated = worst_rated_load_n(cases)
+        w = objective_weights(p.objective, rated, *nlp_scales(cases, n),
                               roller_scale_m=max(p.rail.roller_travel_m, 0.1), roller_weight=ROLLER_WEIGHT)
-        t_hi = max(20.0 * float(np.max(x0[K + 1:2 * K + 1])), 5.0)
-        lbx = np.concatenate([[b_lo], np.zeros(K), np.full(K, 1e-4), [0.0, 0.0]])
-        ubx = np.concatenate([[b_hi], np.full(K, p.rail.roller_travel_m), np.full(K, t_hi),
-                              [req.max_acceleration_g * (1 - BACKOFF), 1e3]])
+        lbx, ubx = decision_box((b_lo, b_hi), p.rail.roller_travel_m, x0[K + 1:2 * K + 1], req.max_acceleration_g)
+        # The worst stored energy's epigraph variable, last.
+        lbx, ubx = np.append(lbx, 0.0), np.append(ubx, 1e3)
         x0 = np.clip(x0, lbx, ubx)
-        lo, hi = cases[0].space.window
-        sol = nlp.solve_worst_case(x0, lbx, ubx, p_launch, speeds, w, (lo + STRAIN_BACKOFF, hi - STRAIN_BACKOFF),
-                        rated is not None)
+        sol = nlp.solve_worst_case(x0, lbx, ubx, p_launch, speeds, w, nlp_window(cases[0].space), rated is not None)
         self.stats.nlp_solves += 1
         if not sol.success:
-            self.rejections.append(f"{cand.cord.id} × {n}: IPOPT {sol.return_status}")
+            self.reject(cand, f"IPOPT {sol.return_status}")
             return None, sol
         b = float(np.clip(sol.cord_length_m, b_lo, b_hi))
         return self.verify(cand, b, sol), sol
 
-    def verify(self, cand: _Candidate, b: float, sol: WorstCaseSolution) -> RobustDesign | None:
+    def verify(self, cand: Candidate, b: float, sol: WorstCaseSolution) -> RobustDesign | None:
         """Every scenario's gentlest setting at length ``b``, re-simulated; None if any breaks a requirement."""
         p = self.problem
         settings = []
@@ -598,24 +553,21 @@ class RobustRun(ScenarioSearch):
                 set_by = cell.set_by
             try:
                 launch = design.launch(roller_displacement_m=d)
-                result = simulate(launch, working_window=case.space.window, compare_without_cord_mass=False)
-            except ValueError as err:  # LaunchError (a ValueError): cannot start, stops, leaves the curve
-                self.rejections.append(f"{cand.cord.id} × {cand.count}: {case.scenario.label}: "
-                                       f"re-simulation failed: {err}")
+            except ValueError as err:  # LaunchError (a ValueError): not a launch the cords can give
+                checked = f"re-simulation failed: {err}"
+            else:
+                checked = checked_launch(launch, case.space, case.required_speed_m_s,
+                                         p.requirements.max_acceleration_g, p.rail.roller_travel_m)
+            if isinstance(checked, str):
+                self.reject(cand, f"{case.scenario.label}: {checked}")
                 return None
-            margins = _margins(p, case, launch, result)
-            broken = broken_margins(margins)
-            if broken:
-                self.rejections.append(f"{cand.cord.id} × {cand.count}: {case.scenario.label}: " + breaks_text(broken))
-                return None
+            result, margins = checked
             settings.append(ScenarioSetting(case.scenario, case.force_scale, case.required_speed_m_s, d, set_by,
                                             result, margins))
         peaks = [s.performance.peak_acceleration_g for s in settings]
         worst = int(np.argmax(peaks))
         mass = cand.count * b * (cand.cord.mass_kg_per_m or 0.0)
-        value = {Objective.MIN_PEAK_ACCELERATION: peaks[worst], Objective.MIN_CORD_COUNT: float(cand.count),
-                 Objective.MIN_CORD_MASS: mass,
-                 Objective.MIN_STORED_ENERGY: max(s.performance.stored_energy_j for s in settings)}[p.objective]
+        value = worst_objective_value(p.objective, cand.count, [s.performance for s in settings], mass)
         return RobustDesign(
             cord_id=cand.cord.id, diameter_mm=cand.cord.diameter_mm, count=cand.count, cord_length_m=b,
             worst_peak_acceleration_g=peaks[worst], worst_scenario=settings[worst].scenario,
@@ -639,15 +591,6 @@ class RobustRun(ScenarioSearch):
                               f"impossible with this design: {cell.message}; add it as a scenario")
 
 
-def _margins(p: RobustProblem, case: _Case, launch, result: LaunchResult) -> list[ConstraintMargin]:
-    return launch_margins(case.space, launch, result, case.required_speed_m_s, p.requirements.max_acceleration_g,
-                          p.rail.roller_travel_m)
-
-
-def _search(run: RobustRun, keep: int) -> list[RobustDesign]:
-    return branch_and_bound(run, run.problem.objective, keep)
-
-
 def size_robust(problem: RobustProblem) -> RobustOutcome:
     """One cord set (type, count, length) for every scenario of ``problem``, or the scenario that forbids it.
 
@@ -664,7 +607,7 @@ def size_robust(problem: RobustProblem) -> RobustOutcome:
         ``impossible_scenarios`` names the scenarios to blame.
     """
     run = RobustRun(problem)
-    found = _search(run, keep=1 + problem.alternatives)
+    found = branch_and_bound(run, problem.objective, keep=1 + problem.alternatives)
     scenarios = run.scenarios
     if found:
         best = found[0]
@@ -673,17 +616,17 @@ def size_robust(problem: RobustProblem) -> RobustOutcome:
         notes = list(cord.assumption_notes(problem.temperatures_c[0]))
         for s in best.settings:
             notes.extend(s.performance.warnings)
-        status = "feasible" if run.stats.timed_out else "optimal"
+        status = run.outcome_status(True)
         message = (f"{best.count} × {best.cord_id}, b = {best.cord_length_m:.3f} m for all {len(scenarios)} "
                    f"scenarios: worst peak {best.worst_peak_acceleration_g:.2f} g ({best.worst_scenario.label}); "
                    f"roller " + ", ".join(f"{s.roller_displacement_m:.3f} m" for s in best.settings))
         if run.stats.timed_out:
-            message += " (time limit reached: best found, not proven optimal)"
+            message += NOT_PROVEN_NOTE
         outcome = RobustOutcome(True, status, message, scenarios, best, found[1:], [], run.stats,
                                 list(dict.fromkeys(notes + run.notes)))
     else:
         verdicts, message = _blame(run)
-        status = "time_limit" if run.stats.timed_out else "infeasible"
+        status = run.outcome_status(False)
         outcome = RobustOutcome(False, status, message, scenarios, None, [], verdicts, run.stats,
                                 list(dict.fromkeys(run.notes)))
     run.stats.wall_time_ms = (time.perf_counter() - run.started) * 1e3
@@ -728,7 +671,7 @@ def _blame(run: RobustRun) -> tuple[list[ScenarioVerdict], str]:
                                                    -cases[i].vehicle.thrust.static_n))
     pair = [run.scenarios[hungry], run.scenarios[lively]] if hungry != lively else [run.scenarios[hungry]]
     sub = RobustRun(dataclasses.replace(p, check_grid=None), pair, run.budget)
-    found_pair = _search(sub, keep=1) if len(pair) == 2 else None
+    found_pair = branch_and_bound(sub, sub.problem.objective, keep=1) if len(pair) == 2 else None
     if sub.stats.timed_out:
         run.stats.timed_out = True
         return [], _out_of_time_text(run)
@@ -758,7 +701,7 @@ def _prune_summary(run: RobustRun, a_max: float) -> str:
     words = {"energy": "store too little energy for", "acceleration": f"exceed {a_max:g} g at release for",
              "rated_load": "exceed the rated load for"}
     parts = []
-    by_cord: dict[str, list[_Candidate]] = {}
+    by_cord: dict[str, list[Candidate]] = {}
     for cand in run.considered:
         by_cord.setdefault(cand.cord.id, []).append(cand)
     for cord_id, cands in by_cord.items():

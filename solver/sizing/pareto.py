@@ -231,13 +231,13 @@ def pareto_front(problem: DesignProblem, levels: int = PEAK_LEVELS) -> ParetoFro
     front.sort(key=lambda p: (p.objectives["peak_acceleration_g"], p.objectives["stored_energy_j"]))
     run.stats.wall_time_ms = run.elapsed_s() * 1e3
     if front:
-        status = "feasible" if run.stats.timed_out else "optimal"
+        status = run.outcome_status(True)
         message = (f"{len(front)} non-dominated designs, peak {front[0].objectives['peak_acceleration_g']:.2f} … "
                    f"{front[-1].objectives['peak_acceleration_g']:.2f} g")
         if run.stats.timed_out:
             message += " (time limit reached: the front certified so far)"
     else:
-        status = "time_limit" if run.stats.timed_out else "infeasible"
+        status = run.outcome_status(False)
         message = "no design meets every requirement" if not run.stats.timed_out else \
             "the time limit was reached before a design was certified"
     return ParetoFront(bool(front), status, message, run.required_speed, front, run.stats, uncertified)

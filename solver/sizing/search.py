@@ -60,20 +60,139 @@ EDGE_NEWTON_STEPS = 12
 EDGE_CLOSE_RTOL = 1e-5
 #: Lengths on which the edge start's energy estimate is tabulated.
 EDGE_ESTIMATE_POINTS = 16
+#: Said of a design the time limit stopped the search at.
+NOT_PROVEN_NOTE = " (time limit reached: best found, not proven optimal)"
 #: A constraint counts as binding when its relative margin is below this [-].
 BINDING_RTOL = 1e-3
 
 
 @dataclass
-class Candidate:
+class Case:
+    """What one scenario of a search contributes for one cord type.
+
+    A nominal sizing has one case per cord (``scenario`` None); a robust one
+    has one per scenario (mass, temperature, thrust).
+    """
+
+    scenario: object
+    vehicle: object
+    force_scale: float
+    required_speed_m_s: float
     space: CordSpace
+    demand: LaunchDemand | None
+
+
+@dataclass
+class Candidate:
+    """One (cord, count) of a search, over every case (scenario) of its cord."""
+
+    cases: list[Case]
     count: int
-    bound: float                  # lower bound on the objective
-    pruned: str | None = None     # why the bounds exclude it
+    bound: float                  # lower bound on the objective (the worst case's)
+    pruned: str | None = None     # why the bounds exclude it: "energy", "acceleration" or "rated_load"
+    blame: object = None          # the scenario whose bound pruned it (None for a nominal sizing)
+
+    @property
+    def space(self) -> CordSpace:
+        """The first case's space (a nominal sizing's only one)."""
+        return self.cases[0].space
+
+    @property
+    def cord(self):
+        return self.cases[0].space.cord
 
     @property
     def cord_id(self) -> str:
-        return self.space.cord.id
+        return self.cord.id
+
+
+def bounded_over_cases(cases: list[Case], counts: np.ndarray, per_case: list[tuple[list, np.ndarray]]
+                       ) -> list[Candidate]:
+    """Every count of one cord: pruned by the first case whose reason excludes it, else bounded by the
+    worst (largest) of the cases' bounds.
+
+    ``per_case`` holds, for each case, (reason or None per count, lower bound on the objective per count).
+    """
+    out = []
+    for i, n in enumerate(counts):
+        blamed = next(((reasons[i], case) for (reasons, _), case in zip(per_case, cases) if reasons[i]), None)
+        if blamed is not None:
+            out.append(Candidate(cases, int(n), 0.0, blamed[0], blamed[1].scenario))
+        else:
+            out.append(Candidate(cases, int(n), max(float(bounds[i]) for _, bounds in per_case)))
+    return out
+
+
+def top_speed_m_s(max_energy_per_cord_j: list[float], max_cords: int, vehicle, stroke_m: float) -> float:
+    """No launch is faster [m/s]: ``max_cords`` of the most energetic cord and the static thrust, all into the
+    vehicle's kinetic energy."""
+    top_energy = max(max_energy_per_cord_j or [0.0]) * max_cords
+    return math.sqrt(2 * (top_energy + vehicle.thrust.static_n * stroke_m) / vehicle.mass_kg)
+
+
+def decision_box(length_range_m: tuple[float, float], roller_travel_m: float, launch_times_s,
+                 peak_limit_g: float) -> tuple[np.ndarray, np.ndarray]:
+    """(lbx, ubx) of the NLP's decision ``[b, d_1…d_K, t_F,1…t_F,K, z]`` for K scenarios.
+
+    ``launch_times_s`` are the start point's launch times [s]: the time bound is twenty times the longest
+    (at least 5 s); ``z``, the (worst) peak, stays :data:`BACKOFF` inside ``peak_limit_g``.
+    """
+    times = np.atleast_1d(np.asarray(launch_times_s, dtype=float))
+    K = times.size
+    t_hi = max(20.0 * float(np.max(times)), 5.0)
+    lbx = np.concatenate([[length_range_m[0]], np.zeros(K), np.full(K, 1e-4), [0.0]])
+    ubx = np.concatenate([[length_range_m[1]], np.full(K, roller_travel_m), np.full(K, t_hi),
+                          [peak_limit_g * (1 - BACKOFF)]])
+    return lbx, ubx
+
+
+def worst_rated_load_n(cases: list[Case]) -> float | None:
+    """The least of the cases' rated loads carried over to their launch branch [N]
+    (:func:`rated_load_on_launch_branch`); None when the cord has no rated load."""
+    if cases[0].space.cord.rated_load_n is None:
+        return None
+    return min(rated_load_on_launch_branch(case.space) for case in cases)
+
+
+def nlp_scales(cases: list[Case], count: int) -> tuple[float, float]:
+    """(energy [J], cord mass [kg]) the NLP's objective is scaled by: the most energy a case's launch is
+    estimated to need, and the mass of ``count`` cords of the shortest length (each at least a floor)."""
+    space = cases[0].space
+    return (max(max(case.demand.estimate_j for case in cases), 1.0),
+            max(count * space.length_range_m[0] * space.mass_kg_per_m, 1e-3))
+
+
+def nlp_window(space: CordSpace) -> tuple[float, float]:
+    """The elongation window the NLP keeps: :data:`STRAIN_BACKOFF` inside the space's, so the fine grid verifies."""
+    lo, hi = space.window
+    return lo + STRAIN_BACKOFF, hi - STRAIN_BACKOFF
+
+
+def stored_energy_j(curve, count, length_m, start_strain_, end_strain) -> np.ndarray:
+    """Energy [J] ``count`` cords of ``length_m`` give up from ``start_strain_`` to ``end_strain`` (clipped
+    to the curve's data), element-wise."""
+    start = np.clip(start_strain_, curve.strain_min, curve.strain_max)
+    end = np.clip(end_strain, curve.strain_min, curve.strain_max)
+    shape = np.shape(start)
+    return count * length_m * (curve.antiderivative_n(np.ravel(start)) - curve.antiderivative_n(np.ravel(end))
+                               ).reshape(shape)
+
+
+def checked_launch(launch: Launch, space: CordSpace, required_speed_m_s: float, max_acceleration_g: float,
+                   roller_travel_m: float, speed_required: bool = True,
+                   launch_time_guess_s: float | None = None) -> tuple[LaunchResult, list[ConstraintMargin]] | str:
+    """Re-simulate one launch on the fine grid: (result, margins) when it meets every requirement to the
+    verification tolerances, else why not (a text)."""
+    try:
+        result = simulate(launch, working_window=space.window, compare_without_cord_mass=False,
+                          launch_time_guess_s=launch_time_guess_s)
+    except ValueError as err:   # LaunchError (a ValueError): cannot start, stops, leaves the curve
+        return f"re-simulation failed: {err}"
+    margins = launch_margins(space, launch, result, required_speed_m_s, max_acceleration_g, roller_travel_m)
+    broken = broken_margins(margins, speed_required)
+    if broken:
+        return breaks_text(broken)
+    return result, margins
 
 
 def pruned_by_bounds(space: CordSpace, counts: np.ndarray, vehicle, rail, demand: LaunchDemand,
@@ -118,13 +237,19 @@ def breaks_text(broken: list[ConstraintMargin]) -> str:
 
 def objective_value(objective: Objective, count: int, result: LaunchResult, cords_mass_kg: float) -> float:
     """The number a design is ranked by (lower is better)."""
+    return worst_objective_value(objective, count, [result], cords_mass_kg)
+
+
+def worst_objective_value(objective: Objective, count: int, results: list[LaunchResult],
+                          cords_mass_kg: float) -> float:
+    """The number a design is ranked by over its scenarios' launches: the worst peak or stored energy."""
     if objective is Objective.MIN_STORED_ENERGY:
-        return result.stored_energy_j
+        return max(r.stored_energy_j for r in results)
     if objective is Objective.MIN_CORD_MASS:
         return cords_mass_kg
     if objective is Objective.MIN_CORD_COUNT:
         return float(count)
-    return result.peak_acceleration_g
+    return max(r.peak_acceleration_g for r in results)
 
 
 def _rank_key(candidate: DesignCandidate) -> tuple[float, float]:
@@ -151,9 +276,12 @@ def _nlp_rank_key(objective: Objective, count: int, sol, space: CordSpace) -> tu
 class ScenarioSearch:
     """What :func:`branch_and_bound` needs of a sizing run, for one scenario or several.
 
-    A run lists its candidates (one per cord and count) with a lower bound on
-    the objective, says how a design ranks, may prune a candidate by a bound
-    of its own once ``keep`` designs are known, and attempts a candidate: an
+    A run holds, per usable cord, one :class:`Case` per scenario (a nominal
+    sizing: one). It lists its candidates (one per cord and count), each
+    pruned by the first case whose rigorous bound excludes it or bounded by
+    the worst case's (:meth:`case_bounds` says how one case bounds the
+    objective); says how a design ranks; may prune a candidate by a bound of
+    its own once ``keep`` designs are known; and attempts a candidate: an
     NLP, then verification by simulation of every scenario.
     """
 
@@ -166,9 +294,20 @@ class ScenarioSearch:
         self.stats = SolverStats()
         self.notes: list[str] = []
         self.rejections: list[str] = []
+        #: cord id -> one case per scenario, for the cords whose space is feasible (in the catalogue's order)
+        self.cases: dict[str, list[Case]] = {}
+        self.massless: list[str] = []   # cords left out of a lightest-set search
+        #: The candidates of the last :meth:`candidates`, pruned or not.
+        self.considered: list[Candidate] = []
 
     def elapsed_s(self) -> float:
         return time.perf_counter() - self.started
+
+    def outcome_status(self, found: bool) -> str:
+        """``optimal`` or ``infeasible``; ``feasible`` or ``time_limit`` once the time limit stopped the search."""
+        if found:
+            return "feasible" if self.stats.timed_out else "optimal"
+        return "time_limit" if self.stats.timed_out else "infeasible"
 
     def out_of_time(self) -> bool:
         """True (and noted in the stats) once the search's CPU-time limit or its request's deadline is past."""
@@ -177,8 +316,30 @@ class ScenarioSearch:
             return True
         return False
 
-    def candidates(self, objective: Objective) -> list:
+    def candidates(self, objective: Objective) -> list[Candidate]:
+        """Every (cord, count) of the usable cords, bounded over the cases or pruned."""
+        out: list[Candidate] = []
+        for cord_id, cases in self.cases.items():
+            if objective is Objective.MIN_CORD_MASS and not cases[0].space.cord.mass_kg_per_m:
+                self.notes.append(f"cord {cord_id}: no mass per metre known, left out of the lightest-set search")
+                self.massless.append(cord_id)
+                continue
+            out.extend(self.bounded_cases(cases, objective))
+        self.considered = out
+        return out
+
+    def bounded_cases(self, cases: list[Case], objective: Objective) -> list[Candidate]:
+        """Every count of one cord, with its lower bound on the objective or the reason (and case) it is pruned."""
+        counts = np.arange(1, self.problem.max_cords + 1)
+        return bounded_over_cases(cases, counts, [self.case_bounds(case, counts, objective) for case in cases])
+
+    def case_bounds(self, case: Case, counts: np.ndarray, objective: Objective) -> tuple[list, np.ndarray]:
+        """(reason each count is pruned or None, lower bound on the objective per count) for one case."""
         raise NotImplementedError
+
+    def reject(self, cand: Candidate, why: str) -> None:
+        """Note why a candidate's design is not returned."""
+        self.rejections.append(f"{cand.cord_id} × {cand.count}: {why}")
 
     def rank_key(self, design) -> tuple[float, float]:
         """Designs rank by this (lower is better)."""
@@ -203,15 +364,15 @@ class SizingRun(ScenarioSearch):
         self.spaces = [build_space(c, p.rail, p.requirements, p.cord_length_m, p.temperature_c, p.derating,
                                    self.required_speed, p.include_cord_mass)
                        for c in p.cords]
-        top_energy = max([s.max_energy_per_cord_j for s in self.spaces if s.feasible] or [0.0]) * p.max_cords
-        max_speed = math.sqrt(2 * (top_energy + p.vehicle.thrust.static_n * p.rail.stroke_m) / p.vehicle.mass_kg)
+        max_speed = top_speed_m_s([s.max_energy_per_cord_j for s in self.spaces if s.feasible], p.max_cords,
+                                  p.vehicle, p.rail.stroke_m)
         self.max_speed_m_s = max_speed
         # Any feasible launch keeps its acceleration under the limit: the demand bound may use that.
         self.demand: LaunchDemand = launch_demand(p.vehicle, p.rail, self.required_speed, max_speed,
                                                   p.requirements.max_acceleration_g)
+        self.cases = {s.cord.id: [self.case_of(s)] for s in self.spaces if s.feasible}
         self._demand_below: dict[float, LaunchDemand] = {}
         self.nlp_failures: list[str] = []
-        self.massless: list[str] = []   # cords left out of a lightest-set search
         #: (cord, count) -> exit speed of the strongest setting, where :meth:`gentlest_start` found it short [m/s]
         self.strongest_speed_estimates: dict[tuple[str, int], float] = {}
         # Per-run caches of what depends only on the space (and count, objective): the edge start and the
@@ -221,17 +382,9 @@ class SizingRun(ScenarioSearch):
         self._nlp_inputs: dict[tuple, tuple] = {}
 
     # -- candidates ----------------------------------------------------------
-    def candidates(self, objective: Objective) -> list[Candidate]:
-        out: list[Candidate] = []
-        for space in self.spaces:
-            if not space.feasible:
-                continue
-            if objective is Objective.MIN_CORD_MASS and not space.cord.mass_kg_per_m:
-                self.notes.append(f"cord {space.cord.id}: no mass per metre known, left out of the lightest-set search")
-                self.massless.append(space.cord.id)
-                continue
-            out.extend(self.bounded(space, objective))
-        return out
+    def case_of(self, space: CordSpace) -> Case:
+        """The request's one scenario for one cord."""
+        return Case(None, self.problem.vehicle, space.force_scale, self.required_speed, space, self.demand)
 
     def rank_key(self, design: DesignCandidate) -> tuple[float, float]:
         return _rank_key(design)
@@ -279,15 +432,19 @@ class SizingRun(ScenarioSearch):
 
     def bounded(self, space: CordSpace, objective: Objective) -> list[Candidate]:
         """Every count of one cord, with its lower bound on the objective or the reason it is pruned."""
-        p, demand = self.problem, self.demand
-        counts = np.arange(1, p.max_cords + 1)
+        return self.bounded_cases([self.case_of(space)], objective)
+
+    def case_bounds(self, case: Case, counts: np.ndarray, objective: Objective) -> tuple[list, np.ndarray]:
+        """The rigorous bounds of :func:`pruned_by_bounds`; the peak is bounded at the start and at release,
+        the stored energy with the cords' own kinetic energy."""
+        p, demand, space = self.problem, case.demand, case.space
         b_lo = space.length_range_m[0]
         cord_mass_lb = CORD_MASS_FRACTION * counts * b_lo * space.mass_kg_per_m if p.include_cord_mass else 0 * counts
-        energy_needed = demand.lower_bound_j + 0.5 * cord_mass_lb * self.required_speed**2
-        reasons, accel_lb = pruned_by_bounds(space, counts, p.vehicle, p.rail, demand,
+        energy_needed = demand.lower_bound_j + 0.5 * cord_mass_lb * case.required_speed_m_s**2
+        reasons, accel_lb = pruned_by_bounds(space, counts, case.vehicle, p.rail, demand,
                                              p.requirements.max_acceleration_g, p.include_cord_mass)
         if objective is Objective.MIN_PEAK_ACCELERATION:
-            bounds = np.maximum(accel_lb, release_acceleration_lower_bound_g(space, counts, p.vehicle, demand,
+            bounds = np.maximum(accel_lb, release_acceleration_lower_bound_g(space, counts, case.vehicle, demand,
                                                                              p.include_cord_mass))
         elif objective is Objective.MIN_CORD_COUNT:
             bounds = counts.astype(float)
@@ -295,8 +452,7 @@ class SizingRun(ScenarioSearch):
             bounds = np.maximum(energy_needed, counts * space.min_energy_per_cord_j)
         else:
             bounds = counts * b_lo * space.mass_kg_per_m
-        return [Candidate(space, int(n), 0.0, reasons[i]) if reasons[i] else Candidate(space, int(n), float(bounds[i]))
-                for i, n in enumerate(counts)]
+        return reasons, bounds
 
     # -- one candidate ---------------------------------------------------------
     def start_point(self, space: CordSpace, n: int, objective: Objective) -> np.ndarray:
@@ -321,7 +477,7 @@ class SizingRun(ScenarioSearch):
         curve = space.curve
         e0c = np.clip(eps0, curve.strain_min, curve.strain_max)
         eLc = np.clip(epsL, curve.strain_min, curve.strain_max)
-        stored = n * B * (curve.antiderivative_n(e0c.ravel()) - curve.antiderivative_n(eLc.ravel())).reshape(B.shape)
+        stored = stored_energy_j(curve, n, B, e0c, eLc)
         m_eff = veh.mass_kg + (CORD_MASS_FRACTION * n * B * space.mass_kg_per_m if p.include_cord_mass else 0)
         need = self.demand.estimate_j + 0.5 * (m_eff - veh.mass_kg) * self.required_speed**2
         start_force = n * curve.force_n(e0c.ravel()).reshape(B.shape)
@@ -353,12 +509,10 @@ class SizingRun(ScenarioSearch):
         if cached is not None:
             return cached
         slots = segment_slots_for(space.curve.segment_count)
-        b_lo = space.length_range_m[0]
         # The NLP's own decision replaces this launch's length and roller setting.
         launch = self._launch(space, n, space.strongest_length_m, space.strongest_roller_m)
-        weights = objective_weights(objective, self.rated_load(space), max(self.demand.estimate_j, 1.0),
-                                    max(n * b_lo * space.mass_kg_per_m, 1e-3), max(self.required_speed, 1.0),
-                                    maximise_speed=not speed_required)
+        weights = objective_weights(objective, self.rated_load(space), *nlp_scales([self.case_of(space)], n),
+                                    max(self.required_speed, 1.0), maximise_speed=not speed_required)
         extra = np.concatenate([[self.required_speed * (1 + BACKOFF)], weights])
         inputs = sizing_nlp(slots, maximise_speed=not speed_required), pack_parameters(launch, slots), extra
         self._nlp_inputs[key] = inputs
@@ -368,7 +522,7 @@ class SizingRun(ScenarioSearch):
         """:func:`rated_load_on_launch_branch` of one space, computed once per run."""
         key = id(space)
         if key not in self._rated_loads:
-            self._rated_loads[key] = rated_load_on_launch_branch(space)
+            self._rated_loads[key] = worst_rated_load_n([self.case_of(space)])
         return self._rated_loads[key]
 
     def gentlest_start(self, space: CordSpace, n: int, objective: Objective) -> np.ndarray | None:
@@ -466,12 +620,10 @@ class SizingRun(ScenarioSearch):
         nlp, p_launch, extra = self.nlp_inputs(space, n, objective, speed_required)
         x0 = start if start is not None else self.start_point(space, n, objective)
         a_limit = req.max_acceleration_g if acceleration_limit_g is None else acceleration_limit_g
-        lbx = [b_lo, 0.0, 1e-4, 0.0]
-        ubx = [b_hi, p.rail.roller_travel_m, max(20.0 * x0[2], 5.0), a_limit * (1 - BACKOFF)]
+        lbx, ubx = decision_box(space.length_range_m, p.rail.roller_travel_m, x0[2], a_limit)
         x0 = np.clip(x0, lbx, ubx)
-        lo, hi = space.window
         rated = space.cord.rated_load_n
-        window = (lo + STRAIN_BACKOFF, hi - STRAIN_BACKOFF)
+        window = nlp_window(space)
         sol = None
         if start is not None:
             # A start that solves the active constraints may already be the optimum: check before IPOPT.
@@ -556,17 +708,14 @@ class SizingRun(ScenarioSearch):
                launch_time_guess_s: float | None = None) -> DesignCandidate | None:
         """Re-simulate a design on the fine grid; None (with the reason noted) if it breaks a requirement."""
         launch = self._launch(space, n, b, d)
-        try:
-            result = simulate(launch, working_window=space.window, compare_without_cord_mass=False,
-                              launch_time_guess_s=launch_time_guess_s)
-        except LaunchError as err:
-            self.rejections.append(f"{space.cord.id} × {n}: re-simulation failed: {err.message}")
+        p = self.problem
+        a_max = p.requirements.max_acceleration_g if a_limit is None else a_limit
+        checked = checked_launch(launch, space, self.required_speed, a_max, p.rail.roller_travel_m, speed_required,
+                                 launch_time_guess_s)
+        if isinstance(checked, str):
+            self.rejections.append(f"{space.cord.id} × {n}: {checked}")
             return None
-        margins = self.margins(space, launch, result, a_limit)
-        broken = broken_margins(margins, speed_required)
-        if broken:
-            self.rejections.append(f"{space.cord.id} × {n}: " + breaks_text(broken))
-            return None
+        result, margins = checked
         choice = DesignChoice(
             cord_id=space.cord.id, diameter_mm=space.cord.diameter_mm, count=n, cord_length_m=b,
             roller_displacement_m=d,
@@ -588,12 +737,6 @@ class SizingRun(ScenarioSearch):
             guess = perf.launch_time_s * math.sqrt(launch.vehicle.mass_kg / perf.effective_mass_kg)
             perf.exit_speed_without_cord_mass_m_s = simulate(
                 light, compare_without_cord_mass=False, launch_time_guess_s=guess).exit_speed_m_s
-
-    def margins(self, space: CordSpace, launch: Launch, result: LaunchResult,
-                a_limit: float | None = None) -> list[ConstraintMargin]:
-        p = self.problem
-        a_max = p.requirements.max_acceleration_g if a_limit is None else a_limit
-        return launch_margins(space, launch, result, self.required_speed, a_max, p.rail.roller_travel_m)
 
 
 def rated_load_on_launch_branch(space: CordSpace) -> float | None:
@@ -663,12 +806,12 @@ def size_catapult(problem: DesignProblem, budget: SearchBudget | None = None) ->
         run.notes[:0] = chosen.assumption_notes(problem.temperature_c) + best.performance.warnings
     warnings = list(dict.fromkeys(run.notes))
     if found:
-        status = "optimal" if not run.stats.timed_out else "feasible"
+        status = run.outcome_status(True)
         message = (f"{best.design.count} × {best.design.cord_id}, b = {best.design.cord_length_m:.3f} m, "
                    f"roller {best.design.roller_displacement_m:.3f} m: "
                    f"{best.performance.exit_speed_m_s:.2f} m/s at {best.performance.peak_acceleration_g:.2f} g peak")
         if run.stats.timed_out:
-            message += " (time limit reached: best found, not proven optimal)"
+            message += NOT_PROVEN_NOTE
         outcome = DesignOutcome(True, status, message, run.required_speed, best, alternatives, None,
                                 run.stats, warnings)
     else:
@@ -680,7 +823,7 @@ def size_catapult(problem: DesignProblem, budget: SearchBudget | None = None) ->
         # The diagnosis or the alternative may have used up the budget too.
         note_time_limit(diagnosis, run)
         outcome.message = diagnosis.message
-        outcome.status = "infeasible" if not run.stats.timed_out else "time_limit"
+        outcome.status = run.outcome_status(False)
     run.stats.wall_time_ms = run.elapsed_s() * 1e3
     return outcome
 
