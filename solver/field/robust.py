@@ -13,7 +13,8 @@ Method
    :mod:`solver.sizing.space` (energy the cords can store at that
    temperature against the energy that scenario needs; the least release
    acceleration) prune pairs; the robust peak is at least the largest
-   scenario bound, which orders the rest best-bound first.
+   scenario bound, which orders the rest best-bound first (the candidates
+   of :class:`solver.sizing.search.ScenarioSearch`, the nominal sizing's).
 2. One multi-scenario NLP per pair (:class:`solver.sizing.nlp.SizingNLP`, worst case), built once per
    process, thread and structure (scenario count, curve segments, steps)
    from the very :func:`solver.integrator.trajectory_expressions` and force

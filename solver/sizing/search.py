@@ -14,6 +14,11 @@
 4. Each NLP answer that could be returned is re-simulated by
    :func:`solver.simulate.simulate` on its fine grid; an answer that breaks a
    requirement by more than :data:`VERIFY_RTOL` is never returned as feasible.
+
+The candidates, their bounds over a list of scenarios (:class:`Case`) and
+:func:`branch_and_bound` also serve the robust sizing
+(:class:`solver.field.robust.RobustRun`), with the NLP's box
+(:func:`decision_box`) and the re-simulation check (:func:`checked_launch`).
 """
 
 from __future__ import annotations
