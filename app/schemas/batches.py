@@ -38,7 +38,8 @@ class BatchItem(ResponseModel):
         description="The design case's status; deleted: the case was deleted after this item made it (design_id "
                     "names it still, but it is gone from every read)")
     error: ProblemDocument | None = Field(description="Problem document when the case failed")
-    attempts: int
+    attempts: int = Field(description="Runs a solver worker started on this case (a server that stopped while the "
+                                      "case waited does not count); at most CATAPULT_BATCH_MAX_ATTEMPTS")
 
 
 class BatchLinks(ResponseModel):
