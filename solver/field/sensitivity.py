@@ -1,10 +1,12 @@
 """Sensitivities of a design: how exit speed and peak acceleration move with each physical input.
 
-The derivatives come from CasADi's automatic differentiation (forward mode)
-of the very RK4 function :func:`solver.simulate.simulate` evaluates
-(:func:`solver.integrator.launch_function` over
-:func:`solver.integrator.trajectory_expressions`, same step count), so they
+The derivatives come from CasADi's automatic differentiation of the very
+RK4 expressions :func:`solver.simulate.simulate` evaluates
+(:func:`solver.integrator.trajectory_expressions`, which
+:func:`solver.integrator.launch_function` wraps, same step count), so they
 are the exact derivatives of the reported figures, not of a model of them.
+Only the three figures used (end travel, end speed, the acceleration at the
+peak's grid point) are differentiated.
 
 The launch time is implicit: ``t_F`` solves ``s(t_F, θ) = L``. By the
 implicit function theorem
@@ -54,8 +56,8 @@ import solver.simulate as simulate_module
 from catalog.curves import segment_slot
 from solver.domain import G
 from solver.field.design import FieldDesign
-from solver.forces import INDEX, pack_parameters
-from solver.integrator import launch_function
+from solver.forces import INDEX, pack_parameters, parameter_count
+from solver.integrator import trajectory_expressions
 from solver.per_thread import per_thread
 from solver.simulate import simulate
 
@@ -161,29 +163,33 @@ class SensitivityReport:
 
 @per_thread
 def sensitivity_function(n_steps: int, segment_slots: int) -> ca.Function:
-    """Forward-mode AD of the simulator's launch function with ``1 + len(PARAMETERS)`` directions.
+    """``(t_F, p, w) -> ∂[s(t_F), v(t_F), Σ w_i·a_i]/∂[t_F, p[PARAMETERS]]``, a 3 × (1 + len(PARAMETERS)) matrix.
 
-    The simulator's own :func:`solver.integrator.launch_function` is
-    differentiated (CasADi ``Function.forward``), so the derivatives are those
-    of the exact expressions it evaluates. Cached per thread and structure.
+    Built from the simulator's own RK4 expressions
+    (:func:`solver.integrator.trajectory_expressions`, as
+    :func:`solver.integrator.launch_function` wraps them), so the derivatives
+    are those of the exact figures it evaluates. Only the three rows the
+    sensitivities use are differentiated (``w`` picks the peak's grid point),
+    not every grid output in every direction: about a quarter of the
+    operations of forward mode over the whole launch function. Cached per
+    thread and structure.
     """
-    return launch_function(n_steps, segment_slots).forward(1 + len(PARAMETERS))
+    t_final = ca.SX.sym("t_final")
+    p = ca.SX.sym("p", parameter_count(segment_slots))
+    weights = ca.SX.sym("peak_weights", n_steps + 1)
+    ex = trajectory_expressions(t_final, p, n_steps, segment_slots)
+    rows = ca.vertcat(ex["travel_m"][-1], ex["speed_m_s"][-1], ca.dot(weights, ca.vertcat(*ex["acceleration_m_s2"])))
+    inputs = ca.vertcat(t_final, *[p[INDEX[name]] for name in PARAMETERS])
+    return ca.Function(f"launch_sensitivities_{n_steps}_{segment_slots}", [t_final, p, weights],
+                       [ca.jacobian(rows, inputs)], ["t_final", "p", "peak_weights"], ["jacobian"])
 
 
-def _jacobians(n_steps: int, segment_slots: int, t_final: float, p: np.ndarray):
-    """∂/∂[t_F, p[PARAMETERS]] of the end travel, the end speed and every grid acceleration."""
-    fwd = sensitivity_function(n_steps, segment_slots)
-    directions = 1 + len(PARAMETERS)
-    seed_t = np.zeros((1, directions))
-    seed_t[0, 0] = 1.0
-    seed_p = np.zeros((len(p), directions))
-    for j, name in enumerate(PARAMETERS, start=1):
-        seed_p[INDEX[name], j] = 1.0
-    out = fwd(t_final=t_final, p=p, fwd_t_final=seed_t, fwd_p=seed_p)
-    travel = np.asarray(out["fwd_travel_m"])[-1]
-    speed = np.asarray(out["fwd_speed_m_s"])[-1]
-    accel = np.asarray(out["fwd_acceleration_m_s2"])
-    return travel, speed, accel
+def _jacobians(n_steps: int, segment_slots: int, t_final: float, p: np.ndarray, i_peak: int):
+    """∂/∂[t_F, p[PARAMETERS]] of the end travel, the end speed and the acceleration at grid point ``i_peak``."""
+    weights = np.zeros(n_steps + 1)
+    weights[i_peak] = 1.0
+    jac = np.asarray(sensitivity_function(n_steps, segment_slots)(t_final, p, weights))
+    return jac[0], jac[1], jac[2]
 
 
 def sensitivities(design: FieldDesign, uav_mass_kg: float | None = None, temperature_c: float | None = None,
@@ -218,12 +224,12 @@ def sensitivities(design: FieldDesign, uav_mass_kg: float | None = None, tempera
     slots = segment_slot(launch.cords.curve.segment_count)
     p = pack_parameters(launch, slots)
     tf = result.launch_time_s
-    j_s, j_v, j_a = _jacobians(steps, slots, tf, p)
-    dtf = -j_s[1:] / j_s[0]                      # dt_F/dp, from s(t_F, p) = L
-    dv = j_v[1:] + j_v[0] * dtf
     accel = result.trajectory.acceleration_g
     i_peak = int(np.argmax(accel))
-    da = (j_a[i_peak, 1:] + j_a[i_peak, 0] * dtf) / G
+    j_s, j_v, j_a = _jacobians(steps, slots, tf, p, i_peak)
+    dtf = -j_s[1:] / j_s[0]                      # dt_F/dp, from s(t_F, p) = L
+    dv = j_v[1:] + j_v[0] * dtf
+    da = (j_a[1:] + j_a[0] * dtf) / G
 
     vehicle, t = launch.vehicle, (design.temperature_c if temperature_c is None else temperature_c)
     col = {name: i for i, name in enumerate(PARAMETERS)}
