@@ -10,8 +10,9 @@ this one run, so the ratios compare like with like on the same load.
    the very job the designs route runs in its worker (``designs.job_for`` of
    the prepared request, so the design checks are included), p50/p99 over
    all requests and for the feasible and infeasible ones apart.
-2. The design checks alone (``jobs.design_checks``: what every answer gets;
-   then the engine-out check and the sensitivities in full) against the
+2. The design checks alone (``jobs.design_checks``: what every answer gets,
+   given the sizing's verification launch as the route's job gives it; then
+   the engine-out check and the sensitivities each on its own, from nothing) against the
    sizing alone (``size_catapult``), per feasible request: the median share
    and the share of the totals. Target: checks ≤ 20 % of the sizing.
 3. Over HTTP: the real server (``python -m app``, one solver worker, a
@@ -129,7 +130,8 @@ def checks_share(prepared: list, rounds: int) -> dict:
         if answer.best is None:
             continue
         design = FieldDesign.from_sizing(item.problem, answer.best.design)
-        checks_s, _ = timed(jobs.design_checks, design, rounds=rounds)
+        # As the route's job calls them: with the sizing's verification of the design's launch.
+        checks_s, _ = timed(jobs.design_checks, design, answer.best.performance, rounds=rounds)
         rows.append({"sizing": sizing_s, "checks": checks_s,
                      "engine_out": _timed_or_nan(engine_out, design, rounds),
                      "sensitivities": _timed_or_nan(sensitivities, design, rounds)})

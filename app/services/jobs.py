@@ -41,7 +41,7 @@ def run_design(problem, cords: Sequence[Cord] = (), hysteresis_reduced: frozense
     if best is not None:
         from solver.field import FieldDesign
 
-        outcome.update(design_checks(FieldDesign.from_sizing(problem, best.design)))
+        outcome.update(design_checks(FieldDesign.from_sizing(problem, best.design), best.performance))
     outcome.update(cord_data_checks(problem, outcome, cords or problem.cords, hysteresis_reduced))
     return {
         "outcome": outcome,
@@ -106,7 +106,7 @@ def run_sheet_design(problem, sheet, cords: Sequence[Cord] = (),
         at_corner = dataclasses.replace(
             design, vehicle=design.vehicle_at(hardest.uav_mass_kg), temperature_c=hardest.temperature_c,
             roller_displacement_m=hardest.roller_displacement_m)
-        outcome.update(design_checks(at_corner))
+        outcome.update(design_checks(at_corner, hardest.performance))
     outcome.update(cord_data_checks(problem, outcome, cords or problem.cords, hysteresis_reduced))
     return {
         "outcome": outcome,
@@ -131,22 +131,23 @@ def run_pareto(problem, cords: Sequence[Cord] = (), hysteresis_reduced: frozense
     best = front.points[0].candidate
     from solver.field import FieldDesign
 
-    outcome.update(design_checks(FieldDesign.from_sizing(problem, best.design)))
+    outcome.update(design_checks(FieldDesign.from_sizing(problem, best.design), best.performance))
     outcome.update(cord_data_checks(problem, outcome, cords or problem.cords, hysteresis_reduced))
     return {"outcome": outcome, "trajectory": results.trajectory(best.performance)}
 
 
 # -- field tools ---------------------------------------------------------------------------
-def design_checks(design) -> dict[str, Any]:
+def design_checks(design, nominal_performance=None) -> dict[str, Any]:
     """The engine-out check and the sensitivities every solved design reports (None where one fails).
 
-    The sensitivities differentiate the engine-out check's nominal launch rather than simulating it again."""
+    ``nominal_performance``: the sizing's verification of this very launch, reused by the engine-out check
+    where it is that launch (else simulated again); the sensitivities differentiate the same launch."""
     from solver.field import engine_out, sensitivities
 
     checks: dict[str, Any] = {"engine_out": None, "sensitivities": None}
     nominal = None
     try:
-        check = engine_out(design)
+        check = engine_out(design, nominal_performance=nominal_performance)
         checks["engine_out"], nominal = results.block(EngineOutCheck, check), check.nominal_performance
     except LaunchError:
         pass

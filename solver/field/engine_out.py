@@ -17,19 +17,23 @@ two simulations, inside the bracket that keeps it exact.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from solver.domain import Launch, LaunchError, Thrust
+import solver.simulate as simulate_module
+from solver.domain import G, Launch, LaunchError, Thrust
 from solver.field.design import FieldDesign
 from solver.field.setting_chart import RollerSetting, roller_setting
-from solver.forces import pack_parameters
+from solver.forces import CORD_MASS_FRACTION, pack_parameters
 from solver.simulate import LaunchResult, simulate
 
 #: Newton steps of the setting estimate on the NLP's grid, and its tolerance on travel and speed (relative).
 ESTIMATE_NEWTON_STEPS = 12
 ESTIMATE_RTOL = 1e-10
+#: Relative agreement of a launch already simulated with the one asked for (:func:`same_launch`) [-].
+SAME_LAUNCH_RTOL = 1e-12
 
 
 @dataclass(frozen=True)
@@ -92,7 +96,7 @@ class EngineOutCheck:
 
 
 def engine_out(design: FieldDesign, uav_mass_kg: float | None = None,
-               temperature_c: float | None = None) -> EngineOutCheck:
+               temperature_c: float | None = None, nominal_performance: LaunchResult | None = None) -> EngineOutCheck:
     """Exit speed of ``design`` at its roller setting with zero thrust, flagged against stall.
 
     Parameters
@@ -103,6 +107,10 @@ def engine_out(design: FieldDesign, uav_mass_kg: float | None = None,
         UAV mass [kg]; default the design's.
     temperature_c : float, optional
         Cord temperature [°C]; default the design's.
+    nominal_performance : LaunchResult, optional
+        The launch with the design's thrust at this mass, temperature and setting, already simulated on
+        the simulator's grid (the sizing's verification of the design): reused rather than simulated
+        again where it is that launch (:func:`same_launch`).
 
     Returns
     -------
@@ -112,16 +120,21 @@ def engine_out(design: FieldDesign, uav_mass_kg: float | None = None,
     t = design.temperature_c if temperature_c is None else float(temperature_c)
     stall, required = design.stall_speed_at(m), design.required_speed_m_s(m)
     d = design.roller_displacement_m
-    try:
-        nominal_result = simulate(design.launch(m, t), compare_without_cord_mass=False)
-        nominal = nominal_result.exit_speed_m_s
-    except LaunchError:
-        nominal_result = nominal = None
+    nominal_launch = design.launch(m, t)
+    nominal_result = nominal_performance if same_launch(nominal_performance, nominal_launch) else None
+    if nominal_result is None:
+        try:
+            nominal_result = simulate(nominal_launch, compare_without_cord_mass=False)
+        except LaunchError:
+            pass
+    nominal = None if nominal_result is None else nominal_result.exit_speed_m_s
     error = None
     result = None
     launch = design.launch(m, t, thrust=Thrust())
     try:
-        result = simulate(launch, compare_without_cord_mass=False)
+        # Without thrust the launch takes longer; Newton on t_F from the nominal time settles it in a few steps.
+        result = simulate(launch, compare_without_cord_mass=False,
+                          launch_time_guess_s=None if nominal_result is None else nominal_result.launch_time_s)
         speed = result.exit_speed_m_s
         known: LaunchResult | LaunchError = result
     except LaunchError as err:
@@ -153,6 +166,29 @@ def engine_out(design: FieldDesign, uav_mass_kg: float | None = None,
         peak_acceleration_g=None if result is None else result.peak_acceleration_g, launch_error=error,
         message=message, setting_for_required_speed=setting, performance=result,
         nominal_performance=nominal_result)
+
+
+def same_launch(result: LaunchResult | None, launch: Launch) -> bool:
+    """Whether ``result`` can stand for :func:`~solver.simulate.simulate` of ``launch`` on the simulator's grid.
+
+    The sizing builds its launches from the same request (the same vehicle, rail,
+    cords and setting), so its verification of a design is this launch; the
+    grid, the elongations, the moving mass, the stored energy and the work
+    against gravity it reports must agree to rounding (1e-12 relative), else
+    it is simulated again.
+    """
+    if result is None or len(result.trajectory.time_s) != simulate_module.DEFAULT_STEPS + 1:
+        return False
+    cords = launch.cords
+    fraction = CORD_MASS_FRACTION if launch.include_cord_mass else 0.0
+    stored = cords.count * cords.length_m * cords.force_scale * cords.curve.work_per_unit_length_n(
+        launch.end_strain, launch.start_strain)
+    pairs = ((result.start_elongation, launch.start_strain), (result.end_elongation, launch.end_strain),
+             (result.effective_mass_kg, launch.vehicle.mass_kg + fraction * cords.cords_mass_kg),
+             (result.stored_energy_j, stored),
+             (result.energy.gravity_work_j, launch.vehicle.mass_kg * G * launch.rail.stroke_m
+              * math.sin(launch.rail.elevation_rad)))
+    return all(abs(a - b) <= SAME_LAUNCH_RTOL * max(abs(b), 1e-300) for a, b in pairs)
 
 
 def setting_estimate(launch: Launch, launch_time_s: float, required_speed_m_s: float,

@@ -34,10 +34,18 @@ import math
 from dataclasses import dataclass
 from typing import Iterable, Sequence
 
+import casadi as ca
+import numpy as np
+
+import solver.simulate as simulate_module
+from catalog.curves import segment_slot
 from solver.domain import G, Launch, LaunchError, Thrust
 from solver.field.design import FieldDesign, RollerRange, invalid
+from solver.forces import INDEX, pack_parameters, parameter_count
+from solver.integrator import trajectory_expressions
 from solver.limits import MAX_CHART_CELLS
 from solver.geometry import length_at_start_strain_m, start_strain, window_length_m
+from solver.per_thread import per_thread
 from solver.simulate import LaunchResult, simulate
 
 #: Absolute tolerance on a roller setting [m] (0.1 µm: far below anything a crew can set).
@@ -165,6 +173,27 @@ class RollerSetting:
         return out
 
 
+@per_thread
+def end_state_function(n_steps: int, segment_slots: int) -> ca.Function:
+    """``(t_F, p) -> (s(t_F) [m], v(t_F) [m/s])``: the simulator's RK4 (same expressions, same grid), its end only.
+
+    A trial setting of the root search needs the exit speed alone; without the
+    grid outputs, the works and the result's figures it costs a fraction of a
+    full :func:`solver.simulate.simulate`. Cached per thread and structure.
+    """
+    t_final = ca.SX.sym("t_final")
+    p = ca.SX.sym("p", parameter_count(segment_slots))
+    ex = trajectory_expressions(t_final, p, n_steps, segment_slots)
+    return ca.Function(f"launch_end_{n_steps}_{segment_slots}", [t_final, p],
+                       [ex["travel_m"][-1], ex["speed_m_s"][-1]], ["t_final", "p"], ["travel_m", "speed_m_s"])
+
+
+#: Newton steps on ``s(t_F) = L`` of a trial setting's exit speed before a full simulation takes over.
+END_NEWTON_STEPS = 8
+#: Tolerance of that Newton iteration, relative to the stroke (the simulator's own) [-].
+END_TRAVEL_RTOL = 1e-13
+
+
 class _Evaluator:
     """Simulations of one case at trial roller settings (remembering each, and the last launch time)."""
 
@@ -175,6 +204,8 @@ class _Evaluator:
         self.thrust = thrust
         self.guess: float | None = None
         self.results: dict[float, LaunchResult | LaunchError] = {}
+        self.end_speeds: dict[float, float] = {}
+        self._end_model: tuple[ca.Function, np.ndarray] | None = None
 
     def launch(self, d: float) -> Launch:
         rail = self.design.rail
@@ -196,6 +227,52 @@ class _Evaluator:
         """Exit speed [m/s] at ``d`` [m]; 0 where the cradle does not reach the rail end."""
         r = self(d)
         return r.exit_speed_m_s if isinstance(r, LaunchResult) else 0.0
+
+    def exit_speed(self, d: float) -> float:
+        """:meth:`speed` of a trial setting, from the end of the fine-grid launch alone where that is sure.
+
+        Above a setting that launched and within the cord's data, the launch at
+        ``d`` launches too (more preload pulls harder at every point: see the
+        module docstring), so only ``s(t_F) = L`` needs solving: Newton on
+        ``t_F`` as the simulator does, to its tolerance, from the last launch
+        time. Anywhere else, or where that iteration does not settle, a full
+        simulation answers.
+        """
+        if d in self.results:
+            return self.speed(d)
+        if d in self.end_speeds:
+            return self.end_speeds[d]
+        launched = any(isinstance(r, LaunchResult) and k <= d for k, r in self.results.items())
+        speed = None
+        if launched and self.guess is not None and d <= self.design.roller_range().data_ceiling_m:
+            speed = self._end_speed(d)
+        if speed is None:
+            return self.speed(d)
+        self.end_speeds[d] = speed
+        return speed
+
+    def _end_speed(self, d: float) -> float | None:
+        if self._end_model is None:
+            launch = self.launch(d)
+            slots = segment_slot(launch.cords.curve.segment_count)
+            self._end_model = (end_state_function(simulate_module.DEFAULT_STEPS, slots),
+                               pack_parameters(launch, slots))
+        fn, p = self._end_model
+        p[INDEX["roller_displacement_m"]] = d      # the only parameter a setting moves
+        stroke = self.design.rail.stroke_m
+        t_final = self.guess
+        for _ in range(END_NEWTON_STEPS):
+            travel, speed = (float(x) for x in fn(t_final, p))
+            if not speed > 0:
+                return None
+            residual = travel - stroke
+            if abs(residual) <= END_TRAVEL_RTOL * stroke:
+                self.guess = t_final
+                return speed
+            t_final -= residual / speed
+            if not t_final > 0:
+                return None
+        return None
 
 
 def least_setting(speed, lo: float, hi: float, speed_lo: float, speed_hi: float, required: float,
@@ -221,7 +298,7 @@ def least_setting(speed, lo: float, hi: float, speed_lo: float, speed_hi: float,
     for step in range(200):
         if hi - lo <= xtol or f_hi <= rtol * required:
             break
-        if newton is not None and lo < newton[0] < hi and step < NEWTON_TRIALS:
+        if newton is not None and lo < newton[0] <= hi and step < NEWTON_TRIALS:
             c = newton[0]
         else:
             newton = None
@@ -315,6 +392,7 @@ def roller_setting(design: FieldDesign, uav_mass_kg: float | None = None, temper
 
     ev = _Evaluator(design, m, t, thrust)
     ev.results.update(known or {})
+    ev.guess = next((r.launch_time_s for r in ev.results.values() if isinstance(r, LaunchResult)), None)
     floor, ceiling = rng.floor_m, rng.ceiling_m
     # A known setting in the range that falls short says the floor does too (the speed rises with d).
     short = [k for k in ev.results if floor <= k <= ceiling and ev.speed(k) < v_req]
@@ -325,7 +403,7 @@ def roller_setting(design: FieldDesign, uav_mass_kg: float | None = None, temper
     else:
         v_ceiling = ev.speed(ceiling) if ceiling > lo else v_lo
         if v_ceiling >= v_req:
-            d = least_setting(ev.speed, lo, ceiling, v_lo, v_ceiling, v_req, guess=guess)
+            d = least_setting(ev.exit_speed, lo, ceiling, v_lo, v_ceiling, v_req, guess=guess)
             set_by = "exit_speed"
         else:
             return _short_of_speed(design, ev, base, rng, v_ceiling, v_req, guess)
@@ -361,9 +439,13 @@ def _short_of_speed(design: FieldDesign, ev: _Evaluator, base: dict, rng: Roller
     needed = None
     top = rng.data_ceiling_m
     if top > ceiling + ROLLER_XTOL_M:
-        v_top = ev.speed(top)
-        if v_top >= v_req:
-            needed = least_setting(ev.speed, ceiling, top, v_ceiling, v_top, v_req, guess=guess)
+        # The guess, where it reaches the speed, closes the bracket as well as the data's top would.
+        upper = top
+        if guess is not None and ceiling < guess[0] < top and ev.exit_speed(guess[0]) >= v_req:
+            upper = guess[0]
+        v_upper = ev.exit_speed(upper)
+        if v_upper >= v_req:
+            needed = least_setting(ev.exit_speed, ceiling, upper, v_ceiling, v_upper, v_req, guess=guess)
     violations = []
     if needed is not None:
         if needed > dmax:
