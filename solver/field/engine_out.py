@@ -9,10 +9,16 @@ reach the required speed without thrust (where one exists).
 That setting is started from the sizing's own rail-end Newton iteration
 (:meth:`solver.sizing.nlp.SizingNLP.rail_end`, here in ``(t_F, d)`` with the
 cords fixed): on the NLP's grid it gives the setting where the engine-out
-launch reaches the required speed, and the exit speed's slope there. Newton
-steps on the simulator's fine grid from that estimate
-(:func:`solver.field.setting_chart.least_setting`) then settle it in about
-two simulations, inside the bracket that keeps it exact.
+launch reaches the required speed, and the exit speed's slope there. The
+same iteration on the simulator's fine grid then settles the setting just
+above the required speed in two or three steps, and the bracketed search
+(:func:`solver.field.setting_chart.least_setting`) confirms it with one
+evaluation of the fine-grid launch, so the answer stays exact for the model
+that reports it.
+
+The nominal launch (with the design's thrust) is the sizing's own
+verification of the design where the caller passes it (``nominal_performance``):
+it is the same launch, so it is not simulated again.
 """
 
 from __future__ import annotations
@@ -20,13 +26,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import casadi as ca
 import numpy as np
 
 import solver.simulate as simulate_module
+from catalog.curves import segment_slot
 from solver.domain import G, Launch, LaunchError, Thrust
 from solver.field.design import FieldDesign
-from solver.field.setting_chart import RollerSetting, roller_setting
-from solver.forces import CORD_MASS_FRACTION, pack_parameters
+from solver.field.setting_chart import END_TRAVEL_RTOL, SPEED_RTOL, RollerSetting, roller_setting
+from solver.forces import CORD_MASS_FRACTION, INDEX, pack_parameters, parameter_count
+from solver.integrator import trajectory_expressions
+from solver.per_thread import per_thread
 from solver.simulate import LaunchResult, simulate
 
 #: Newton steps of the setting estimate on the NLP's grid, and its tolerance on travel and speed (relative).
@@ -132,17 +142,17 @@ def engine_out(design: FieldDesign, uav_mass_kg: float | None = None,
     result = None
     launch = design.launch(m, t, thrust=Thrust())
     try:
-        # Without thrust the launch takes longer; Newton on t_F from the nominal time settles it in a few steps.
         result = simulate(launch, compare_without_cord_mass=False,
-                          launch_time_guess_s=None if nominal_result is None else nominal_result.launch_time_s)
+                          launch_time_guess_s=_launch_time_without_thrust(nominal_result))
         speed = result.exit_speed_m_s
         known: LaunchResult | LaunchError = result
     except LaunchError as err:
         error, speed, known = err.reason, 0.0, err
     below_stall, below_required = speed < stall, speed < required
-    guess = None if result is None else setting_estimate(launch, result.launch_time_s, required,
-                                                         design.roller_range().data_ceiling_m)
-    setting = roller_setting(design, m, t, thrust=Thrust(), guess=guess, known={d: known})
+    estimate = None if result is None else setting_estimate(launch, result.launch_time_s, required,
+                                                            design.roller_range().data_ceiling_m)
+    setting = roller_setting(design, m, t, thrust=Thrust(), guess=None if estimate is None else estimate[:2],
+                             guess_launch_time_s=None if estimate is None else estimate[2], known={d: known})
     if design.vehicle.thrust.static_n == 0:
         message = "the design has no thrust: the engine-out launch is the nominal one"
     elif error is not None:
@@ -166,6 +176,15 @@ def engine_out(design: FieldDesign, uav_mass_kg: float | None = None,
         peak_acceleration_g=None if result is None else result.peak_acceleration_g, launch_error=error,
         message=message, setting_for_required_speed=setting, performance=result,
         nominal_performance=nominal_result)
+
+
+def _launch_time_without_thrust(nominal: LaunchResult | None) -> float | None:
+    """A start for Newton on ``t_F`` of the engine-out launch [s]: the nominal time, stretched by the speed lost
+    with the thrust's work (``½·m_eff·Δ(v²)``, the other works taken as equal). None without a nominal launch."""
+    if nominal is None:
+        return None
+    v2 = nominal.exit_speed_m_s ** 2 - 2.0 * nominal.energy.thrust_work_j / nominal.effective_mass_kg
+    return nominal.launch_time_s * nominal.exit_speed_m_s / math.sqrt(v2) if v2 > 0 else nominal.launch_time_s
 
 
 def same_launch(result: LaunchResult | None, launch: Launch) -> bool:
@@ -192,14 +211,22 @@ def same_launch(result: LaunchResult | None, launch: Launch) -> bool:
 
 
 def setting_estimate(launch: Launch, launch_time_s: float, required_speed_m_s: float,
-                     top_m: float) -> tuple[float, float] | None:
-    """The roller setting at which ``launch`` reaches ``required_speed_m_s`` on the sizing NLP's grid, and
-    the exit speed's slope there [m, m/s per m]; None where the iteration does not settle.
+                     top_m: float) -> tuple[float, float, float | None] | None:
+    """The roller setting at which ``launch`` reaches ``required_speed_m_s``, the exit speed's slope there and,
+    where it is from the simulator's own grid, the launch time there [m, m/s per m, s]; None where the
+    iteration does not settle.
 
     The sizing's rail-end conditions ``s(t_F) = L`` and ``v(t_F) = required``
     (:meth:`~solver.sizing.nlp.SizingNLP.rail_end`) are solved by Newton in
     ``(t_F, d)`` from the launch's own setting and time, with ``d`` kept in
-    ``[0, top_m]``. The slope is ``dv/dd`` along ``s(t_F) = L`` (implicit function).
+    ``[0, top_m]``, on the NLP's grid (cheap, close); then the same iteration
+    on the simulator's grid (:func:`fine_rail_end_function`) settles the
+    setting where ``v(t_F)`` is just above the required speed, half the
+    roller search's tolerance (:data:`~solver.field.setting_chart.SPEED_RTOL`),
+    in two or three steps: the search then confirms it with one evaluation.
+    Where that second iteration does not settle, the NLP grid's setting is
+    the estimate (launch time None). The slope is ``dv/dd`` along
+    ``s(t_F) = L`` (implicit function).
     """
     from solver.sizing.nlp import EXTRA, EXTRA_PARAMETERS, segment_slots_for, sizing_nlp
 
@@ -208,20 +235,67 @@ def setting_estimate(launch: Launch, launch_time_s: float, required_speed_m_s: f
     p_launch = pack_parameters(launch, slots)
     extra = np.zeros(len(EXTRA_PARAMETERS))
     extra[EXTRA["required_speed_m_s"]] = required_speed_m_s
-    x = np.array([launch.cords.length_m, launch.roller_displacement_m, launch_time_s, 0.0])
+    b = launch.cords.length_m
+
+    def coarse(t_final: float, d: float):
+        ends, jac, _ = nlp.rail_end(np.array([b, d, t_final, 0.0]), p_launch, extra, free="roller_displacement_m")
+        return ends, jac
+
+    estimate = _rail_end_newton(coarse, launch.roller_displacement_m, launch_time_s, top_m,
+                                ESTIMATE_RTOL, ESTIMATE_RTOL * required_speed_m_s)
+    if estimate is None:
+        return None
+    fine_slots = segment_slot(launch.cords.curve.segment_count)
+    fine_fn = fine_rail_end_function(simulate_module.DEFAULT_STEPS, fine_slots)
+    p_fine = pack_parameters(launch, fine_slots)
+    target = required_speed_m_s * (1.0 + 0.5 * SPEED_RTOL)
+
+    def fine(t_final: float, d: float):
+        p_fine[INDEX["roller_displacement_m"]] = d
+        ends, jac = (np.asarray(x) for x in fine_fn(t_final, p_fine))
+        ends = ends.ravel()
+        ends[1] -= target
+        return ends, jac
+
+    settled = _rail_end_newton(fine, estimate[0], estimate[2], top_m, END_TRAVEL_RTOL,
+                               0.25 * SPEED_RTOL * required_speed_m_s)
+    return settled if settled is not None else (estimate[0], estimate[1], None)
+
+
+def _rail_end_newton(rail_end, d: float, t_final: float, top_m: float, travel_rtol: float,
+                     speed_tol_m_s: float) -> tuple[float, float, float] | None:
+    """Newton in ``(t_F, d)`` on ``rail_end(t_F, d) -> ((s − L)/L, v − target), Jacobian in (t_F, d)``,
+    ``d`` kept in ``[0, top_m]``: ``(d, dv/dd along s = L, t_F)`` once both residuals are within tolerance."""
     for _ in range(ESTIMATE_NEWTON_STEPS):
-        ends, jac, _ = nlp.rail_end(x, p_launch, extra, free="roller_displacement_m")
-        if not np.all(np.isfinite(jac)) or jac[0, 0] == 0:
+        ends, jac = rail_end(t_final, d)
+        if not (np.all(np.isfinite(jac)) and np.all(np.isfinite(ends))) or jac[0, 0] == 0:
             return None
         slope = float(jac[1, 1] - jac[1, 0] * jac[0, 1] / jac[0, 0])
-        if abs(ends[0]) <= ESTIMATE_RTOL and abs(ends[1]) <= ESTIMATE_RTOL * required_speed_m_s:
-            return (float(x[1]), slope) if slope > 0 else None
+        if abs(ends[0]) <= travel_rtol and abs(ends[1]) <= speed_tol_m_s:
+            return (float(d), slope, float(t_final)) if slope > 0 else None
         try:
             step = np.linalg.solve(jac, -ends)
         except np.linalg.LinAlgError:
             return None
-        x[2] += step[0]
-        x[1] = min(max(x[1] + step[1], 0.0), top_m)
-        if not x[2] > 0:
+        t_final += float(step[0])
+        d = min(max(d + float(step[1]), 0.0), top_m)
+        if not t_final > 0:
             return None
     return None
+
+
+@per_thread
+def fine_rail_end_function(n_steps: int, segment_slots: int) -> ca.Function:
+    """``(t_F, p) -> ([(s(t_F) − L)/L, v(t_F)], their Jacobian in (t_F, d))`` on the simulator's grid.
+
+    The simulator's RK4 expressions (:func:`solver.integrator.trajectory_expressions`)
+    with the sizing NLP's scaling of the rail-end row. Cached per thread and structure.
+    """
+    t_final = ca.SX.sym("t_final")
+    p = ca.SX.sym("p", parameter_count(segment_slots))
+    ex = trajectory_expressions(t_final, p, n_steps, segment_slots)
+    stroke = p[INDEX["stroke_m"]]
+    ends = ca.vertcat((ex["travel_m"][-1] - stroke) / stroke, ex["speed_m_s"][-1])
+    return ca.Function(f"launch_rail_end_{n_steps}_{segment_slots}", [t_final, p],
+                       [ends, ca.jacobian(ends, ca.vertcat(t_final, p[INDEX["roller_displacement_m"]]))],
+                       ["t_final", "p"], ["ends", "jacobian"])

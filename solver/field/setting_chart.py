@@ -202,9 +202,9 @@ class _Evaluator:
         self.uav_mass_kg = uav_mass_kg
         self.temperature_c = temperature_c
         self.thrust = thrust
-        self.guess: float | None = None
         self.results: dict[float, LaunchResult | LaunchError] = {}
         self.end_speeds: dict[float, float] = {}
+        self.launch_times: dict[float, float] = {}    # t_F [s] on the simulator's grid, by setting [m]
         self._end_model: tuple[ca.Function, np.ndarray] | None = None
 
     def launch(self, d: float) -> Launch:
@@ -213,11 +213,29 @@ class _Evaluator:
             rail = dataclasses.replace(rail, roller_travel_m=d)
         return self.design.launch(self.uav_mass_kg, self.temperature_c, d, self.thrust, rail)
 
+    def remember(self, known: dict[float, LaunchResult | LaunchError]) -> None:
+        """Simulations of this case made elsewhere, by setting [m]."""
+        self.results.update(known)
+        self.launch_times.update((k, r.launch_time_s) for k, r in known.items() if isinstance(r, LaunchResult))
+
+    def launch_time_guess(self, d: float) -> float | None:
+        """``t_F`` at ``d`` [s], interpolated (or extrapolated) through the two nearest launches that ran."""
+        near = sorted(self.launch_times.items(), key=lambda item: abs(item[0] - d))[:2]
+        if not near:
+            return None
+        (d0, t0), *rest = near
+        if not rest:
+            return t0
+        (d1, t1), = rest
+        guess = t0 + (t1 - t0) * (d - d0) / (d1 - d0)
+        return guess if guess > 0 else t0
+
     def __call__(self, d: float) -> LaunchResult | LaunchError:
         if d not in self.results:
             try:
-                result = simulate(self.launch(d), compare_without_cord_mass=False, launch_time_guess_s=self.guess)
-                self.guess = result.launch_time_s
+                result = simulate(self.launch(d), compare_without_cord_mass=False,
+                                  launch_time_guess_s=self.launch_time_guess(d))
+                self.launch_times[d] = result.launch_time_s
             except LaunchError as err:
                 result = err
             self.results[d] = result
@@ -234,8 +252,8 @@ class _Evaluator:
         Above a setting that launched and within the cord's data, the launch at
         ``d`` launches too (more preload pulls harder at every point: see the
         module docstring), so only ``s(t_F) = L`` needs solving: Newton on
-        ``t_F`` as the simulator does, to its tolerance, from the last launch
-        time. Anywhere else, or where that iteration does not settle, a full
+        ``t_F`` as the simulator does, to its tolerance, from the launch time
+        interpolated through the nearest settings tried. Anywhere else, or where that iteration does not settle, a full
         simulation answers.
         """
         if d in self.results:
@@ -244,7 +262,7 @@ class _Evaluator:
             return self.end_speeds[d]
         launched = any(isinstance(r, LaunchResult) and k <= d for k, r in self.results.items())
         speed = None
-        if launched and self.guess is not None and d <= self.design.roller_range().data_ceiling_m:
+        if launched and d <= self.design.roller_range().data_ceiling_m:
             speed = self._end_speed(d)
         if speed is None:
             return self.speed(d)
@@ -260,14 +278,14 @@ class _Evaluator:
         fn, p = self._end_model
         p[INDEX["roller_displacement_m"]] = d      # the only parameter a setting moves
         stroke = self.design.rail.stroke_m
-        t_final = self.guess
+        t_final = self.launch_time_guess(d)
         for _ in range(END_NEWTON_STEPS):
             travel, speed = (float(x) for x in fn(t_final, p))
             if not speed > 0:
                 return None
             residual = travel - stroke
             if abs(residual) <= END_TRAVEL_RTOL * stroke:
-                self.guess = t_final
+                self.launch_times[d] = t_final
                 return speed
             t_final -= residual / speed
             if not t_final > 0:
@@ -352,6 +370,7 @@ def _geometry_violation(design: FieldDesign, rng: RollerRange) -> LimitViolation
 
 def roller_setting(design: FieldDesign, uav_mass_kg: float | None = None, temperature_c: float | None = None,
                    *, thrust: Thrust | None = None, guess: tuple[float, float] | None = None,
+                   guess_launch_time_s: float | None = None,
                    known: dict[float, LaunchResult | LaunchError] | None = None) -> RollerSetting:
     """The gentlest rear-roller setting for one UAV mass and temperature, or why there is none.
 
@@ -368,6 +387,8 @@ def roller_setting(design: FieldDesign, uav_mass_kg: float | None = None, temper
     guess : (float, float), optional
         A setting near the one reaching the required speed and the exit speed's slope there
         [m, m/s per m] (see :func:`least_setting`); it saves simulations, never changes the answer.
+    guess_launch_time_s : float, optional
+        ``t_F`` at the guess's setting on the simulator's grid [s]: where the trial there starts Newton.
     known : dict, optional
         Simulations of this very case already made, by setting [m] (results or LaunchErrors).
 
@@ -391,8 +412,9 @@ def roller_setting(design: FieldDesign, uav_mass_kg: float | None = None, temper
         return _cell(base, False, None, None, None, None, None, (_geometry_violation(design, rng),))
 
     ev = _Evaluator(design, m, t, thrust)
-    ev.results.update(known or {})
-    ev.guess = next((r.launch_time_s for r in ev.results.values() if isinstance(r, LaunchResult)), None)
+    ev.remember(known or {})
+    if guess is not None and guess_launch_time_s is not None:
+        ev.launch_times.setdefault(guess[0], guess_launch_time_s)
     floor, ceiling = rng.floor_m, rng.ceiling_m
     # A known setting in the range that falls short says the floor does too (the speed rises with d).
     short = [k for k in ev.results if floor <= k <= ceiling and ev.speed(k) < v_req]
