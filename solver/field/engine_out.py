@@ -26,22 +26,23 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import casadi as ca
 import numpy as np
 
 import solver.simulate as simulate_module
 from catalog.curves import segment_slot
 from solver.domain import G, Launch, LaunchError, Thrust
 from solver.field.design import FieldDesign
-from solver.field.setting_chart import END_TRAVEL_RTOL, SPEED_RTOL, RollerSetting, roller_setting
-from solver.forces import CORD_MASS_FRACTION, INDEX, pack_parameters, parameter_count
-from solver.integrator import trajectory_expressions
-from solver.per_thread import per_thread
+from solver.field.fine_grid import rail_end_function
+from solver.field.setting_chart import SPEED_RTOL, RollerSetting, roller_setting
+from solver.forces import CORD_MASS_FRACTION, INDEX, pack_parameters
 from solver.simulate import LaunchResult, simulate
 
-#: Newton steps of the setting estimate on the NLP's grid, and its tolerance on travel and speed (relative).
+#: Newton steps of the setting estimate, and the residuals (relative, on travel and speed) after which one
+#: last step ends it: on the NLP's grid (only a start for the fine grid's), then on the simulator's (whose
+#: last step lands within ~1e-14, inside the roller search's tolerance).
 ESTIMATE_NEWTON_STEPS = 12
-ESTIMATE_RTOL = 1e-10
+ESTIMATE_RTOL = 1e-6
+FINE_RTOL = 1e-7
 #: Relative agreement of a launch already simulated with the one asked for (:func:`same_launch`) [-].
 SAME_LAUNCH_RTOL = 1e-12
 
@@ -220,7 +221,7 @@ def setting_estimate(launch: Launch, launch_time_s: float, required_speed_m_s: f
     (:meth:`~solver.sizing.nlp.SizingNLP.rail_end`) are solved by Newton in
     ``(t_F, d)`` from the launch's own setting and time, with ``d`` kept in
     ``[0, top_m]``, on the NLP's grid (cheap, close); then the same iteration
-    on the simulator's grid (:func:`fine_rail_end_function`) settles the
+    on the simulator's grid (:func:`~solver.field.fine_grid.rail_end_function`) settles the
     setting where ``v(t_F)`` is just above the required speed, half the
     roller search's tolerance (:data:`~solver.field.setting_chart.SPEED_RTOL`),
     in two or three steps: the search then confirms it with one evaluation.
@@ -241,12 +242,12 @@ def setting_estimate(launch: Launch, launch_time_s: float, required_speed_m_s: f
         ends, jac, _ = nlp.rail_end(np.array([b, d, t_final, 0.0]), p_launch, extra, free="roller_displacement_m")
         return ends, jac
 
-    estimate = _rail_end_newton(coarse, launch.roller_displacement_m, launch_time_s, top_m,
-                                ESTIMATE_RTOL, ESTIMATE_RTOL * required_speed_m_s)
+    estimate = _rail_end_newton(coarse, launch.roller_displacement_m, launch_time_s, top_m, ESTIMATE_RTOL,
+                                required_speed_m_s)
     if estimate is None:
         return None
     fine_slots = segment_slot(launch.cords.curve.segment_count)
-    fine_fn = fine_rail_end_function(simulate_module.DEFAULT_STEPS, fine_slots)
+    fine_fn = rail_end_function(simulate_module.DEFAULT_STEPS, fine_slots)
     p_fine = pack_parameters(launch, fine_slots)
     target = required_speed_m_s * (1.0 + 0.5 * SPEED_RTOL)
 
@@ -257,45 +258,34 @@ def setting_estimate(launch: Launch, launch_time_s: float, required_speed_m_s: f
         ends[1] -= target
         return ends, jac
 
-    settled = _rail_end_newton(fine, estimate[0], estimate[2], top_m, END_TRAVEL_RTOL,
-                               0.25 * SPEED_RTOL * required_speed_m_s)
+    settled = _rail_end_newton(fine, estimate[0], estimate[2], top_m, FINE_RTOL, required_speed_m_s)
     return settled if settled is not None else (estimate[0], estimate[1], None)
 
 
-def _rail_end_newton(rail_end, d: float, t_final: float, top_m: float, travel_rtol: float,
-                     speed_tol_m_s: float) -> tuple[float, float, float] | None:
+def _rail_end_newton(rail_end, d: float, t_final: float, top_m: float, rtol: float,
+                     required_speed_m_s: float) -> tuple[float, float, float] | None:
     """Newton in ``(t_F, d)`` on ``rail_end(t_F, d) -> ((s − L)/L, v − target), Jacobian in (t_F, d)``,
-    ``d`` kept in ``[0, top_m]``: ``(d, dv/dd along s = L, t_F)`` once both residuals are within tolerance."""
+    ``d`` kept in ``[0, top_m]``: ``(d, dv/dd along s = L, t_F)``.
+
+    Once both residuals are within ``rtol`` (of 1 and of the required speed),
+    the last Newton step is taken and its point returned without evaluating
+    it: Newton converges quadratically, so that point is within about
+    ``rtol²``, and whoever uses it evaluates it anyway.
+    """
     for _ in range(ESTIMATE_NEWTON_STEPS):
         ends, jac = rail_end(t_final, d)
         if not (np.all(np.isfinite(jac)) and np.all(np.isfinite(ends))) or jac[0, 0] == 0:
             return None
         slope = float(jac[1, 1] - jac[1, 0] * jac[0, 1] / jac[0, 0])
-        if abs(ends[0]) <= travel_rtol and abs(ends[1]) <= speed_tol_m_s:
-            return (float(d), slope, float(t_final)) if slope > 0 else None
         try:
             step = np.linalg.solve(jac, -ends)
         except np.linalg.LinAlgError:
             return None
+        settled = abs(ends[0]) <= rtol and abs(ends[1]) <= rtol * required_speed_m_s
         t_final += float(step[0])
         d = min(max(d + float(step[1]), 0.0), top_m)
         if not t_final > 0:
             return None
+        if settled:
+            return (float(d), slope, float(t_final)) if slope > 0 else None
     return None
-
-
-@per_thread
-def fine_rail_end_function(n_steps: int, segment_slots: int) -> ca.Function:
-    """``(t_F, p) -> ([(s(t_F) − L)/L, v(t_F)], their Jacobian in (t_F, d))`` on the simulator's grid.
-
-    The simulator's RK4 expressions (:func:`solver.integrator.trajectory_expressions`)
-    with the sizing NLP's scaling of the rail-end row. Cached per thread and structure.
-    """
-    t_final = ca.SX.sym("t_final")
-    p = ca.SX.sym("p", parameter_count(segment_slots))
-    ex = trajectory_expressions(t_final, p, n_steps, segment_slots)
-    stroke = p[INDEX["stroke_m"]]
-    ends = ca.vertcat((ex["travel_m"][-1] - stroke) / stroke, ex["speed_m_s"][-1])
-    return ca.Function(f"launch_rail_end_{n_steps}_{segment_slots}", [t_final, p],
-                       [ends, ca.jacobian(ends, ca.vertcat(t_final, p[INDEX["roller_displacement_m"]]))],
-                       ["t_final", "p"], ["ends", "jacobian"])

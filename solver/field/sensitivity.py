@@ -1,9 +1,9 @@
 """Sensitivities of a design: how exit speed and peak acceleration move with each physical input.
 
 The derivatives come from CasADi's automatic differentiation of the very
-RK4 expressions :func:`solver.simulate.simulate` evaluates
-(:func:`solver.integrator.trajectory_expressions`, which
-:func:`solver.integrator.launch_function` wraps, same step count), so they
+RK4 function :func:`solver.simulate.simulate` evaluates
+(:func:`solver.integrator.launch_function` over
+:func:`solver.integrator.trajectory_expressions`, same step count), so they
 are the exact derivatives of the reported figures, not of a model of them.
 Only the three figures used (end travel, end speed, the acceleration at the
 peak's grid point) are differentiated.
@@ -56,8 +56,8 @@ import solver.simulate as simulate_module
 from catalog.curves import segment_slot
 from solver.domain import G
 from solver.field.design import FieldDesign
-from solver.forces import INDEX, pack_parameters, parameter_count
-from solver.integrator import trajectory_expressions
+from solver.field.fine_grid import symbolic_launch
+from solver.forces import INDEX, pack_parameters
 from solver.per_thread import per_thread
 from solver.simulate import simulate
 
@@ -165,20 +165,17 @@ class SensitivityReport:
 def sensitivity_function(n_steps: int, segment_slots: int) -> ca.Function:
     """``(t_F, p, w) -> ∂[s(t_F), v(t_F), Σ w_i·a_i]/∂[t_F, p[PARAMETERS]]``, a 3 × (1 + len(PARAMETERS)) matrix.
 
-    Built from the simulator's own RK4 expressions
-    (:func:`solver.integrator.trajectory_expressions`, as
-    :func:`solver.integrator.launch_function` wraps them), so the derivatives
-    are those of the exact figures it evaluates. Only the three rows the
-    sensitivities use are differentiated (``w`` picks the peak's grid point),
-    not every grid output in every direction: about a quarter of the
-    operations of forward mode over the whole launch function. Cached per
-    thread and structure.
+    The simulator's own :func:`solver.integrator.launch_function`, called on
+    symbols (:func:`solver.field.fine_grid.symbolic_launch`), is
+    differentiated, so the derivatives are those of the exact expressions it
+    evaluates. Only the three rows the sensitivities use are differentiated
+    (``w`` picks the peak's grid point), not every grid output in every
+    direction: about a quarter of the operations of forward mode over the
+    whole launch function. Cached per thread and structure.
     """
-    t_final = ca.SX.sym("t_final")
-    p = ca.SX.sym("p", parameter_count(segment_slots))
+    t_final, p, out = symbolic_launch(n_steps, segment_slots)
     weights = ca.SX.sym("peak_weights", n_steps + 1)
-    ex = trajectory_expressions(t_final, p, n_steps, segment_slots)
-    rows = ca.vertcat(ex["travel_m"][-1], ex["speed_m_s"][-1], ca.dot(weights, ca.vertcat(*ex["acceleration_m_s2"])))
+    rows = ca.vertcat(out["travel_m"][-1], out["speed_m_s"][-1], ca.dot(weights, out["acceleration_m_s2"]))
     inputs = ca.vertcat(t_final, *[p[INDEX[name]] for name in PARAMETERS])
     return ca.Function(f"launch_sensitivities_{n_steps}_{segment_slots}", [t_final, p, weights],
                        [ca.jacobian(rows, inputs)], ["t_final", "p", "peak_weights"], ["jacobian"])

@@ -41,11 +41,10 @@ import solver.simulate as simulate_module
 from catalog.curves import segment_slot
 from solver.domain import G, Launch, LaunchError, Thrust
 from solver.field.design import FieldDesign, RollerRange, invalid
-from solver.forces import INDEX, pack_parameters, parameter_count
-from solver.integrator import trajectory_expressions
+from solver.field.fine_grid import end_state_function
+from solver.forces import INDEX, pack_parameters
 from solver.limits import MAX_CHART_CELLS
 from solver.geometry import length_at_start_strain_m, start_strain, window_length_m
-from solver.per_thread import per_thread
 from solver.simulate import LaunchResult, simulate
 
 #: Absolute tolerance on a roller setting [m] (0.1 µm: far below anything a crew can set).
@@ -171,21 +170,6 @@ class RollerSetting:
         out["limit"] = self.limit
         out["message"] = self.message
         return out
-
-
-@per_thread
-def end_state_function(n_steps: int, segment_slots: int) -> ca.Function:
-    """``(t_F, p) -> (s(t_F) [m], v(t_F) [m/s])``: the simulator's RK4 (same expressions, same grid), its end only.
-
-    A trial setting of the root search needs the exit speed alone; without the
-    grid outputs, the works and the result's figures it costs a fraction of a
-    full :func:`solver.simulate.simulate`. Cached per thread and structure.
-    """
-    t_final = ca.SX.sym("t_final")
-    p = ca.SX.sym("p", parameter_count(segment_slots))
-    ex = trajectory_expressions(t_final, p, n_steps, segment_slots)
-    return ca.Function(f"launch_end_{n_steps}_{segment_slots}", [t_final, p],
-                       [ex["travel_m"][-1], ex["speed_m_s"][-1]], ["t_final", "p"], ["travel_m", "speed_m_s"])
 
 
 #: Newton steps on ``s(t_F) = L`` of a trial setting's exit speed before a full simulation takes over.
