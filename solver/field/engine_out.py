@@ -38,10 +38,10 @@ from solver.forces import CORD_MASS_FRACTION, INDEX, pack_parameters
 from solver.simulate import LaunchResult, simulate
 
 #: Newton steps of the setting estimate, and the residuals (relative, on travel and speed) after which one
-#: last step ends it: on the NLP's grid (only a start for the fine grid's), then on the simulator's (whose
-#: last step lands within ~1e-14, inside the roller search's tolerance).
+#: last step ends it: on the NLP's grid (only a start for the fine grid's: the two grids differ by ~1e-6),
+#: then on the simulator's (whose last step lands within ~1e-12, inside the roller search's tolerance).
 ESTIMATE_NEWTON_STEPS = 12
-ESTIMATE_RTOL = 1e-6
+ESTIMATE_RTOL = 1e-3
 FINE_RTOL = 1e-7
 #: Relative agreement of a launch already simulated with the one asked for (:func:`same_launch`) [-].
 SAME_LAUNCH_RTOL = 1e-12

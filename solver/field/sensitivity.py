@@ -162,30 +162,40 @@ class SensitivityReport:
 
 
 @per_thread
-def sensitivity_function(n_steps: int, segment_slots: int) -> ca.Function:
+def sensitivity_function(n_steps: int, segment_slots: int, peak_at_release: bool = True) -> ca.Function:
     """``(t_F, p, w) -> ∂[s(t_F), v(t_F), Σ w_i·a_i]/∂[t_F, p[PARAMETERS]]``, a 3 × (1 + len(PARAMETERS)) matrix.
 
     The simulator's own :func:`solver.integrator.launch_function`, called on
     symbols (:func:`solver.field.fine_grid.symbolic_launch`), is
     differentiated, so the derivatives are those of the exact expressions it
-    evaluates. Only the three rows the sensitivities use are differentiated
-    (``w`` picks the peak's grid point), not every grid output in every
-    direction: about a quarter of the operations of forward mode over the
-    whole launch function. Cached per thread and structure.
+    evaluates. Only the rows the sensitivities use are differentiated, not
+    every grid output in every direction: ``w`` picks the peak's grid point.
+    With ``peak_at_release`` the third row is the release's acceleration
+    alone (``w`` is ignored): it does not depend on the trajectory, so its
+    derivative costs next to nothing and the whole is about two thirds of the
+    general case. Cached per thread and structure.
     """
     t_final, p, out = symbolic_launch(n_steps, segment_slots)
     weights = ca.SX.sym("peak_weights", n_steps + 1)
-    rows = ca.vertcat(out["travel_m"][-1], out["speed_m_s"][-1], ca.dot(weights, out["acceleration_m_s2"]))
     inputs = ca.vertcat(t_final, *[p[INDEX[name]] for name in PARAMETERS])
-    return ca.Function(f"launch_sensitivities_{n_steps}_{segment_slots}", [t_final, p, weights],
-                       [ca.jacobian(rows, inputs)], ["t_final", "p", "peak_weights"], ["jacobian"])
+    ends = ca.vertcat(out["travel_m"][-1], out["speed_m_s"][-1])
+    name = f"launch_sensitivities_{n_steps}_{segment_slots}" + ("_release" if peak_at_release else "")
+    if peak_at_release:
+        # Two Jacobians: the release's row would otherwise cost a sweep of the whole launch.
+        release = ca.Function("release", [t_final, p], [ca.jacobian(out["acceleration_m_s2"][0], inputs)])
+        ends_jacobian = ca.Function("ends", [t_final, p], [ca.jacobian(ends, inputs)])
+        jacobian = ca.vertcat(ends_jacobian(t_final, p), release(t_final, p))
+        return ca.Function(name, [t_final, p, weights], [jacobian], ["t_final", "p", "peak_weights"], ["jacobian"])
+    rows = ca.vertcat(ends, ca.dot(weights, out["acceleration_m_s2"]))
+    return ca.Function(name, [t_final, p, weights], [ca.jacobian(rows, inputs)], ["t_final", "p", "peak_weights"],
+                       ["jacobian"])
 
 
 def _jacobians(n_steps: int, segment_slots: int, t_final: float, p: np.ndarray, i_peak: int):
     """∂/∂[t_F, p[PARAMETERS]] of the end travel, the end speed and the acceleration at grid point ``i_peak``."""
     weights = np.zeros(n_steps + 1)
     weights[i_peak] = 1.0
-    jac = np.asarray(sensitivity_function(n_steps, segment_slots)(t_final, p, weights))
+    jac = np.asarray(sensitivity_function(n_steps, segment_slots, i_peak == 0)(t_final, p, weights))
     return jac[0], jac[1], jac[2]
 
 

@@ -137,3 +137,64 @@ def test_setting_needed_beyond_the_travel_against_independent_simulations():
     assert speed(needed) >= 1.15 * STALL_M_S * (1 - 1e-12)
     assert speed(needed - 1e-5) < 1.15 * STALL_M_S
     assert fix.violations[0].excess == pytest.approx(needed - 1.1, rel=1e-12)
+
+
+def test_the_sizings_verification_is_the_nominal_launch_and_the_answer_is_unchanged():
+    """Passed the sizing's own re-simulation of the design, the check keeps it as the nominal launch (no second
+    simulation) and answers what an independent simulation of the design gives, with and without thrust."""
+    from solver.sizing import DesignProblem, size_catapult
+
+    problem = DesignProblem(Vehicle(65.0, 5.0, 0.1, Thrust(250.0)), RAIL, STALL_M_S, (cord(),), alternatives=0,
+                            cord_length_m=11.0, temperature_c=20.0)
+    best = size_catapult(problem).best
+    field_design = FieldDesign.from_sizing(problem, best.design)
+    check = engine_out(field_design, nominal_performance=best.performance)
+    assert check.nominal_performance is best.performance
+    roller, count = best.design.roller_displacement_m, best.design.count
+    assert check.nominal_exit_speed_m_s == pytest.approx(reference(Thrust(250.0), roller, count=count).exit_speed_m_s,
+                                                         rel=1e-12)
+    assert check.exit_speed_m_s == pytest.approx(reference(Thrust(0.0), roller, count=count).exit_speed_m_s,
+                                                 rel=1e-12)
+    alone = engine_out(field_design)
+    assert alone.nominal_performance is not best.performance
+    assert check.below_required == alone.below_required and check.below_stall == alone.below_stall
+    fix, fix_alone = check.setting_for_required_speed, alone.setting_for_required_speed
+    assert fix.feasible == fix_alone.feasible and fix.limit == fix_alone.limit
+    for a, b in ((fix.evaluated_roller_displacement_m, fix_alone.evaluated_roller_displacement_m),
+                 (fix.needed_roller_displacement_m, fix_alone.needed_roller_displacement_m)):
+        assert (a is None) == (b is None) and (a is None or a == pytest.approx(b, abs=1e-6))
+
+
+@pytest.mark.parametrize("other", [{"uav_mass_kg": 55.0}, {"roller_m": 1.5}, {"temperature_c": -10.0}])
+def test_a_launch_of_another_case_is_not_taken_for_the_nominal(other):
+    """A nominal launch of another mass, setting or temperature is simulated again: the figures are the
+    design's own, by an independent simulation."""
+    given = reference(Thrust(250.0), other.get("roller_m", 1.9), temperature_c=other.get("temperature_c", 20.0),
+                      uav_mass_kg=other.get("uav_mass_kg", 65.0))
+    check = engine_out(design(Thrust(250.0), 1.9), nominal_performance=given)
+    assert check.nominal_performance is not given
+    assert check.nominal_exit_speed_m_s == pytest.approx(reference(Thrust(250.0), 1.9).exit_speed_m_s, rel=1e-12)
+    assert check.nominal_exit_speed_m_s != pytest.approx(given.exit_speed_m_s, rel=1e-6)
+
+
+def test_the_setting_estimate_settles_on_the_simulators_grid():
+    """55 kg at the window floor: the estimate's setting reaches the required speed in an independent zero-thrust
+    simulation, by less than the roller search's tolerance, at that simulation's launch time."""
+    from solver.field.engine_out import setting_estimate
+    from solver.field.setting_chart import SPEED_RTOL
+
+    d = FieldDesign(Vehicle(55.0, 5.0, 0.1, Thrust(250.0)), RAIL, cord(), 4, 11.0, STALL_M_S, 1.1,
+                    temperature_c=20.0)
+    required = 1.15 * STALL_M_S
+    start = reference(Thrust(0.0), 1.1, uav_mass_kg=55.0)
+    estimate = setting_estimate(d.launch(thrust=Thrust()), start.launch_time_s, required,
+                                d.roller_range().data_ceiling_m)
+    roller, slope, launch_time_s = estimate
+    assert launch_time_s is not None
+    there = reference(Thrust(0.0), roller, uav_mass_kg=55.0)
+    assert 0.0 <= there.exit_speed_m_s - required <= SPEED_RTOL * required
+    assert launch_time_s == pytest.approx(there.launch_time_s, rel=1e-12)
+    step = 1e-5
+    central = (reference(Thrust(0.0), roller + step, uav_mass_kg=55.0).exit_speed_m_s
+               - reference(Thrust(0.0), roller - step, uav_mass_kg=55.0).exit_speed_m_s) / (2 * step)
+    assert slope == pytest.approx(central, rel=1e-6)

@@ -1,0 +1,54 @@
+"""The fine-grid pieces the field tools evaluate many times, against independent simulations.
+
+The references build their launches from solver.domain directly and run the
+simulator (its own Newton solve for t_F); the derivatives are checked against
+central differences of the function itself.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from catalog.curves import ForceCurve, segment_slot
+from solver.domain import CordSet, Launch, Rail, Thrust, Vehicle
+from solver.field.fine_grid import end_state_function, rail_end_function
+from solver.forces import pack_parameters
+from solver.simulate import DEFAULT_STEPS, simulate
+
+RAIL = Rail(stroke_m=5.0, elevation_rad=0.2, cord_path_length_m=16.0, roller_travel_m=2.0)
+#: A four-segment (PCHIP) curve, aero, linear thrust and cord mass: every term of the force model.
+CURVE = ForceCurve.from_points((0.1, 0.3, 0.5, 0.7, 0.9), (300.0, 560.0, 760.0, 990.0, 1300.0))
+
+
+def launch(roller_m: float = 1.4) -> Launch:
+    vehicle = Vehicle(60.0, 6.0, 0.12, Thrust(300.0, 45.0), 1.2, 0.05, 0.6)
+    return Launch(vehicle, RAIL, CordSet(CURVE, 4, 11.0, mass_kg_per_m=0.29), roller_m)
+
+
+def parameters(roller_m: float = 1.4) -> np.ndarray:
+    return pack_parameters(launch(roller_m), segment_slot(CURVE.segment_count))
+
+
+def test_the_end_is_the_simulators_exit():
+    ref = simulate(launch(), compare_without_cord_mass=False)
+    travel, speed = (float(x) for x in end_state_function(DEFAULT_STEPS, segment_slot(CURVE.segment_count))(
+        ref.launch_time_s, parameters()))
+    assert speed == pytest.approx(ref.exit_speed_m_s, rel=1e-14)
+    assert travel == pytest.approx(RAIL.stroke_m, rel=1e-12)
+
+
+def test_rail_end_rows_and_their_jacobian():
+    ref = simulate(launch(), compare_without_cord_mass=False)
+    fn = rail_end_function(DEFAULT_STEPS, segment_slot(CURVE.segment_count))
+    ends, jac = (np.asarray(x) for x in fn(ref.launch_time_s, parameters()))
+    assert abs(ends[0, 0]) <= 1e-12 and ends[1, 0] == pytest.approx(ref.exit_speed_m_s, rel=1e-14)
+
+    def rows(t_final, roller_m):
+        return np.asarray(fn(t_final, parameters(roller_m))[0]).ravel()
+
+    h_t, h_d = 1e-6, 1e-6
+    by_time = (rows(ref.launch_time_s + h_t, 1.4) - rows(ref.launch_time_s - h_t, 1.4)) / (2 * h_t)
+    by_roller = (rows(ref.launch_time_s, 1.4 + h_d) - rows(ref.launch_time_s, 1.4 - h_d)) / (2 * h_d)
+    np.testing.assert_allclose(jac[:, 0], by_time, rtol=1e-6)
+    np.testing.assert_allclose(jac[:, 1], by_roller, rtol=1e-6)
