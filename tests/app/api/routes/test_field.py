@@ -85,6 +85,22 @@ def test_new_design_reports_engine_out(client, paper):
     assert client.get(paper["links"]["engine_out"]).json() == check            # the stored block, as answered
 
 
+def test_the_checks_nominal_launch_is_the_designs_own(client, paper):
+    """One launch, one figure: the engine-out check's nominal exit speed and the sensitivities' exit speed are the
+    design's performance itself (the sizing's verification, not a second simulation), and an independent
+    simulation of the design from solver.domain gives it."""
+    assert paper["engine_out"]["nominal_exit_speed_m_s"] == paper["performance"]["exit_speed_m_s"]
+    assert paper["sensitivities"]["exit_speed_m_s"] == paper["performance"]["exit_speed_m_s"]
+    cord = builtin_catalog().get(paper["design"]["cord_id"])
+    vehicle = Vehicle(65.0, 5.0, 0.1, Thrust(250.0))
+    cords = CordSet(cord.launch_curve(), paper["design"]["count"], paper["design"]["cord_length_m"],
+                    mass_kg_per_m=cord.mass_kg_per_m or 0.0)
+    rail = Rail(5.0, math.radians(15.0), 14.5, 1.0)              # the example's rail (app/schemas/examples.py)
+    ref = simulate(Launch(vehicle, rail, cords, paper["design"]["roller_displacement_m"]),
+                   compare_without_cord_mass=False)
+    assert paper["engine_out"]["nominal_exit_speed_m_s"] == pytest.approx(ref.exit_speed_m_s, rel=1e-12)
+
+
 def test_engine_out_below_stall_where_the_speed_needs_the_thrust(client):
     body = paper_body()
     del body["search"]["cord_length_m"]                 # the length left free
