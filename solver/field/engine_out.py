@@ -32,7 +32,7 @@ import solver.simulate as simulate_module
 from catalog.curves import segment_slot
 from solver.domain import G, Launch, LaunchError, Thrust
 from solver.field.design import FieldDesign
-from solver.field.fine_grid import rail_end_function
+from solver.field.fine_grid import end_state_function, rail_end_function
 from solver.field.setting_chart import SPEED_RTOL, RollerSetting, roller_setting
 from solver.forces import CORD_MASS_FRACTION, INDEX, pack_parameters
 from solver.simulate import LaunchResult, simulate
@@ -238,7 +238,7 @@ def setting_estimate(launch: Launch, launch_time_s: float, required_speed_m_s: f
     extra[EXTRA["required_speed_m_s"]] = required_speed_m_s
     b = launch.cords.length_m
 
-    def coarse(t_final: float, d: float):
+    def coarse(t_final: float, d: float, jacobian: bool):
         ends, jac, _ = nlp.rail_end(np.array([b, d, t_final, 0.0]), p_launch, extra, free="roller_displacement_m")
         return ends, jac
 
@@ -247,33 +247,44 @@ def setting_estimate(launch: Launch, launch_time_s: float, required_speed_m_s: f
     if estimate is None:
         return None
     fine_slots = segment_slot(launch.cords.curve.segment_count)
-    fine_fn = rail_end_function(simulate_module.DEFAULT_STEPS, fine_slots)
+    with_jacobian = rail_end_function(simulate_module.DEFAULT_STEPS, fine_slots)
+    end_only = end_state_function(simulate_module.DEFAULT_STEPS, fine_slots)
     p_fine = pack_parameters(launch, fine_slots)
+    stroke = launch.rail.stroke_m
     target = required_speed_m_s * (1.0 + 0.5 * SPEED_RTOL)
 
-    def fine(t_final: float, d: float):
+    def fine(t_final: float, d: float, jacobian: bool):
         p_fine[INDEX["roller_displacement_m"]] = d
-        ends, jac = (np.asarray(x) for x in fine_fn(t_final, p_fine))
+        if not jacobian:
+            travel, speed = (float(x) for x in end_only(t_final, p_fine))
+            return np.array([(travel - stroke) / stroke, speed - target]), None
+        ends, jac = (np.asarray(x) for x in with_jacobian(t_final, p_fine))
         ends = ends.ravel()
         ends[1] -= target
         return ends, jac
 
-    settled = _rail_end_newton(fine, estimate[0], estimate[2], top_m, FINE_RTOL, required_speed_m_s)
+    # The grids differ by ~1e-6, so the Jacobian at the NLP grid's setting serves every later step (a chord
+    # iteration, each step ~1e-6 of the last): the steps after the first evaluate the launch's end alone.
+    settled = _rail_end_newton(fine, estimate[0], estimate[2], top_m, FINE_RTOL, required_speed_m_s, chord=True)
     return settled if settled is not None else (estimate[0], estimate[1], None)
 
 
-def _rail_end_newton(rail_end, d: float, t_final: float, top_m: float, rtol: float,
-                     required_speed_m_s: float) -> tuple[float, float, float] | None:
-    """Newton in ``(t_F, d)`` on ``rail_end(t_F, d) -> ((s − L)/L, v − target), Jacobian in (t_F, d)``,
+def _rail_end_newton(rail_end, d: float, t_final: float, top_m: float, rtol: float, required_speed_m_s: float,
+                     chord: bool = False) -> tuple[float, float, float] | None:
+    """Newton in ``(t_F, d)`` on ``rail_end(t_F, d, jacobian) -> ((s − L)/L, v − target), Jacobian in (t_F, d)``,
     ``d`` kept in ``[0, top_m]``: ``(d, dv/dd along s = L, t_F)``.
 
     Once both residuals are within ``rtol`` (of 1 and of the required speed),
     the last Newton step is taken and its point returned without evaluating
     it: Newton converges quadratically, so that point is within about
-    ``rtol²``, and whoever uses it evaluates it anyway.
+    ``rtol²``, and whoever uses it evaluates it anyway. ``chord``: the first
+    point's Jacobian is kept for every step (``rail_end`` is asked for it
+    only there), for a start already close to the root.
     """
+    jac = None
     for _ in range(ESTIMATE_NEWTON_STEPS):
-        ends, jac = rail_end(t_final, d)
+        ends, new_jac = rail_end(t_final, d, jac is None or not chord)
+        jac = jac if new_jac is None else new_jac
         if not (np.all(np.isfinite(jac)) and np.all(np.isfinite(ends))) or jac[0, 0] == 0:
             return None
         slope = float(jac[1, 1] - jac[1, 0] * jac[0, 1] / jac[0, 0])
