@@ -179,7 +179,7 @@ END_TRAVEL_RTOL = 1e-13
 
 
 class _Evaluator:
-    """Simulations of one case at trial roller settings (remembering each, and the last launch time)."""
+    """Simulations of one case at trial roller settings (remembering each, and every launch time found)."""
 
     def __init__(self, design: FieldDesign, uav_mass_kg: float, temperature_c: float | None, thrust: Thrust | None):
         self.design = design
@@ -237,8 +237,8 @@ class _Evaluator:
         ``d`` launches too (more preload pulls harder at every point: see the
         module docstring), so only ``s(t_F) = L`` needs solving: Newton on
         ``t_F`` as the simulator does, to its tolerance, from the launch time
-        interpolated through the nearest settings tried. Anywhere else, or where that iteration does not settle, a full
-        simulation answers.
+        interpolated through the nearest settings tried. Anywhere else, or
+        where that iteration does not settle, a full simulation answers.
         """
         if d in self.results:
             return self.speed(d)
