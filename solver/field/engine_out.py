@@ -9,27 +9,42 @@ reach the required speed without thrust (where one exists).
 That setting is started from the sizing's own rail-end Newton iteration
 (:meth:`solver.sizing.nlp.SizingNLP.rail_end`, here in ``(t_F, d)`` with the
 cords fixed): on the NLP's grid it gives the setting where the engine-out
-launch reaches the required speed, and the exit speed's slope there. Newton
-steps on the simulator's fine grid from that estimate
-(:func:`solver.field.setting_chart.least_setting`) then settle it in about
-two simulations, inside the bracket that keeps it exact.
+launch reaches the required speed, and the exit speed's slope there. The
+same iteration on the simulator's fine grid then settles the setting just
+above the required speed in two or three steps, and the bracketed search
+(:func:`solver.field.setting_chart.least_setting`) confirms it with one
+evaluation of the fine-grid launch, so the answer stays exact for the model
+that reports it.
+
+The nominal launch (with the design's thrust) is the sizing's own
+verification of the design where the caller passes it (``nominal_performance``):
+it is the same launch, so it is not simulated again.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from solver.domain import Launch, LaunchError, Thrust
+import solver.simulate as simulate_module
+from catalog.curves import segment_slot
+from solver.domain import G, Launch, LaunchError, Thrust
 from solver.field.design import FieldDesign
-from solver.field.setting_chart import RollerSetting, roller_setting
-from solver.forces import pack_parameters
+from solver.field.fine_grid import end_state_function, rail_end_function
+from solver.field.setting_chart import SPEED_RTOL, RollerSetting, roller_setting
+from solver.forces import CORD_MASS_FRACTION, INDEX, pack_parameters
 from solver.simulate import LaunchResult, simulate
 
-#: Newton steps of the setting estimate on the NLP's grid, and its tolerance on travel and speed (relative).
+#: Newton steps of the setting estimate, and the residuals (relative, on travel and speed) after which one
+#: last step ends it: on the NLP's grid (only a start for the fine grid's: the two grids differ by ~1e-6),
+#: then on the simulator's (whose last step lands within ~1e-12, inside the roller search's tolerance).
 ESTIMATE_NEWTON_STEPS = 12
-ESTIMATE_RTOL = 1e-10
+ESTIMATE_RTOL = 1e-3
+FINE_RTOL = 1e-7
+#: Relative agreement of a launch already simulated with the one asked for (:func:`same_launch`) [-].
+SAME_LAUNCH_RTOL = 1e-12
 
 
 @dataclass(frozen=True)
@@ -92,7 +107,7 @@ class EngineOutCheck:
 
 
 def engine_out(design: FieldDesign, uav_mass_kg: float | None = None,
-               temperature_c: float | None = None) -> EngineOutCheck:
+               temperature_c: float | None = None, nominal_performance: LaunchResult | None = None) -> EngineOutCheck:
     """Exit speed of ``design`` at its roller setting with zero thrust, flagged against stall.
 
     Parameters
@@ -103,6 +118,10 @@ def engine_out(design: FieldDesign, uav_mass_kg: float | None = None,
         UAV mass [kg]; default the design's.
     temperature_c : float, optional
         Cord temperature [°C]; default the design's.
+    nominal_performance : LaunchResult, optional
+        The launch with the design's thrust at this mass, temperature and setting, already simulated on
+        the simulator's grid (the sizing's verification of the design): reused rather than simulated
+        again where it is that launch (:func:`same_launch`).
 
     Returns
     -------
@@ -112,24 +131,29 @@ def engine_out(design: FieldDesign, uav_mass_kg: float | None = None,
     t = design.temperature_c if temperature_c is None else float(temperature_c)
     stall, required = design.stall_speed_at(m), design.required_speed_m_s(m)
     d = design.roller_displacement_m
-    try:
-        nominal_result = simulate(design.launch(m, t), compare_without_cord_mass=False)
-        nominal = nominal_result.exit_speed_m_s
-    except LaunchError:
-        nominal_result = nominal = None
+    nominal_launch = design.launch(m, t)
+    nominal_result = nominal_performance if same_launch(nominal_performance, nominal_launch) else None
+    if nominal_result is None:
+        try:
+            nominal_result = simulate(nominal_launch, compare_without_cord_mass=False)
+        except LaunchError:
+            pass
+    nominal = None if nominal_result is None else nominal_result.exit_speed_m_s
     error = None
     result = None
     launch = design.launch(m, t, thrust=Thrust())
     try:
-        result = simulate(launch, compare_without_cord_mass=False)
+        result = simulate(launch, compare_without_cord_mass=False,
+                          launch_time_guess_s=_launch_time_without_thrust(nominal_result))
         speed = result.exit_speed_m_s
         known: LaunchResult | LaunchError = result
     except LaunchError as err:
         error, speed, known = err.reason, 0.0, err
     below_stall, below_required = speed < stall, speed < required
-    guess = None if result is None else setting_estimate(launch, result.launch_time_s, required,
-                                                         design.roller_range().data_ceiling_m)
-    setting = roller_setting(design, m, t, thrust=Thrust(), guess=guess, known={d: known})
+    estimate = None if result is None else setting_estimate(launch, result.launch_time_s, required,
+                                                            design.roller_range().data_ceiling_m)
+    setting = roller_setting(design, m, t, thrust=Thrust(), guess=None if estimate is None else estimate[:2],
+                             guess_launch_time_s=None if estimate is None else estimate[2], known={d: known})
     if design.vehicle.thrust.static_n == 0:
         message = "the design has no thrust: the engine-out launch is the nominal one"
     elif error is not None:
@@ -155,15 +179,55 @@ def engine_out(design: FieldDesign, uav_mass_kg: float | None = None,
         nominal_performance=nominal_result)
 
 
+def _launch_time_without_thrust(nominal: LaunchResult | None) -> float | None:
+    """A start for Newton on ``t_F`` of the engine-out launch [s]: the nominal time, stretched by the speed lost
+    with the thrust's work (``½·m_eff·Δ(v²)``, the other works taken as equal). None without a nominal launch."""
+    if nominal is None:
+        return None
+    v2 = nominal.exit_speed_m_s ** 2 - 2.0 * nominal.energy.thrust_work_j / nominal.effective_mass_kg
+    return nominal.launch_time_s * nominal.exit_speed_m_s / math.sqrt(v2) if v2 > 0 else nominal.launch_time_s
+
+
+def same_launch(result: LaunchResult | None, launch: Launch) -> bool:
+    """Whether ``result`` can stand for :func:`~solver.simulate.simulate` of ``launch`` on the simulator's grid.
+
+    The sizing builds its launches from the same request (the same vehicle, rail,
+    cords and setting), so its verification of a design is this launch; the
+    grid, the elongations, the moving mass, the stored energy and the work
+    against gravity it reports must agree to rounding (1e-12 relative), else
+    it is simulated again.
+    """
+    if result is None or len(result.trajectory.time_s) != simulate_module.DEFAULT_STEPS + 1:
+        return False
+    cords = launch.cords
+    fraction = CORD_MASS_FRACTION if launch.include_cord_mass else 0.0
+    stored = cords.count * cords.length_m * cords.force_scale * cords.curve.work_per_unit_length_n(
+        launch.end_strain, launch.start_strain)
+    pairs = ((result.start_elongation, launch.start_strain), (result.end_elongation, launch.end_strain),
+             (result.effective_mass_kg, launch.vehicle.mass_kg + fraction * cords.cords_mass_kg),
+             (result.stored_energy_j, stored),
+             (result.energy.gravity_work_j, launch.vehicle.mass_kg * G * launch.rail.stroke_m
+              * math.sin(launch.rail.elevation_rad)))
+    return all(abs(a - b) <= SAME_LAUNCH_RTOL * max(abs(b), 1e-300) for a, b in pairs)
+
+
 def setting_estimate(launch: Launch, launch_time_s: float, required_speed_m_s: float,
-                     top_m: float) -> tuple[float, float] | None:
-    """The roller setting at which ``launch`` reaches ``required_speed_m_s`` on the sizing NLP's grid, and
-    the exit speed's slope there [m, m/s per m]; None where the iteration does not settle.
+                     top_m: float) -> tuple[float, float, float | None] | None:
+    """The roller setting at which ``launch`` reaches ``required_speed_m_s``, the exit speed's slope there and,
+    where it is from the simulator's own grid, the launch time there [m, m/s per m, s]; None where the
+    iteration does not settle.
 
     The sizing's rail-end conditions ``s(t_F) = L`` and ``v(t_F) = required``
     (:meth:`~solver.sizing.nlp.SizingNLP.rail_end`) are solved by Newton in
     ``(t_F, d)`` from the launch's own setting and time, with ``d`` kept in
-    ``[0, top_m]``. The slope is ``dv/dd`` along ``s(t_F) = L`` (implicit function).
+    ``[0, top_m]``, on the NLP's grid (cheap, close); then the same iteration
+    on the simulator's grid (:func:`~solver.field.fine_grid.rail_end_function`) settles the
+    setting where ``v(t_F)`` is just above the required speed, half the
+    roller search's tolerance (:data:`~solver.field.setting_chart.SPEED_RTOL`),
+    in two or three steps: the search then confirms it with one evaluation.
+    Where that second iteration does not settle, the NLP grid's setting is
+    the estimate (launch time None). The slope is ``dv/dd`` along
+    ``s(t_F) = L`` (implicit function).
     """
     from solver.sizing.nlp import EXTRA, EXTRA_PARAMETERS, segment_slots_for, sizing_nlp
 
@@ -172,20 +236,67 @@ def setting_estimate(launch: Launch, launch_time_s: float, required_speed_m_s: f
     p_launch = pack_parameters(launch, slots)
     extra = np.zeros(len(EXTRA_PARAMETERS))
     extra[EXTRA["required_speed_m_s"]] = required_speed_m_s
-    x = np.array([launch.cords.length_m, launch.roller_displacement_m, launch_time_s, 0.0])
+    b = launch.cords.length_m
+
+    def coarse(t_final: float, d: float, jacobian: bool):
+        ends, jac, _ = nlp.rail_end(np.array([b, d, t_final, 0.0]), p_launch, extra, free="roller_displacement_m")
+        return ends, jac
+
+    estimate = _rail_end_newton(coarse, launch.roller_displacement_m, launch_time_s, top_m, ESTIMATE_RTOL,
+                                required_speed_m_s)
+    if estimate is None:
+        return None
+    fine_slots = segment_slot(launch.cords.curve.segment_count)
+    with_jacobian = rail_end_function(simulate_module.DEFAULT_STEPS, fine_slots)
+    end_only = end_state_function(simulate_module.DEFAULT_STEPS, fine_slots)
+    p_fine = pack_parameters(launch, fine_slots)
+    stroke = launch.rail.stroke_m
+    target = required_speed_m_s * (1.0 + 0.5 * SPEED_RTOL)
+
+    def fine(t_final: float, d: float, jacobian: bool):
+        p_fine[INDEX["roller_displacement_m"]] = d
+        if not jacobian:
+            travel, speed = (float(x) for x in end_only(t_final, p_fine))
+            return np.array([(travel - stroke) / stroke, speed - target]), None
+        ends, jac = (np.asarray(x) for x in with_jacobian(t_final, p_fine))
+        ends = ends.ravel()
+        ends[1] -= target
+        return ends, jac
+
+    # The grids differ by ~1e-6, so the Jacobian at the NLP grid's setting serves every later step (a chord
+    # iteration, each step ~1e-6 of the last): the steps after the first evaluate the launch's end alone.
+    settled = _rail_end_newton(fine, estimate[0], estimate[2], top_m, FINE_RTOL, required_speed_m_s, chord=True)
+    return settled if settled is not None else (estimate[0], estimate[1], None)
+
+
+def _rail_end_newton(rail_end, d: float, t_final: float, top_m: float, rtol: float, required_speed_m_s: float,
+                     chord: bool = False) -> tuple[float, float, float] | None:
+    """Newton in ``(t_F, d)`` on ``rail_end(t_F, d, jacobian) -> ((s − L)/L, v − target), Jacobian in (t_F, d)``,
+    ``d`` kept in ``[0, top_m]``: ``(d, dv/dd along s = L, t_F)``.
+
+    Once both residuals are within ``rtol`` (of 1 and of the required speed),
+    the last Newton step is taken and its point returned without evaluating
+    it: Newton converges quadratically, so that point is within about
+    ``rtol²``, and whoever uses it evaluates it anyway. ``chord``: the first
+    point's Jacobian is kept for every step (``rail_end`` is asked for it
+    only there), for a start already close to the root.
+    """
+    jac = None
     for _ in range(ESTIMATE_NEWTON_STEPS):
-        ends, jac, _ = nlp.rail_end(x, p_launch, extra, free="roller_displacement_m")
-        if not np.all(np.isfinite(jac)) or jac[0, 0] == 0:
+        ends, new_jac = rail_end(t_final, d, jac is None or not chord)
+        jac = jac if new_jac is None else new_jac
+        if not (np.all(np.isfinite(jac)) and np.all(np.isfinite(ends))) or jac[0, 0] == 0:
             return None
         slope = float(jac[1, 1] - jac[1, 0] * jac[0, 1] / jac[0, 0])
-        if abs(ends[0]) <= ESTIMATE_RTOL and abs(ends[1]) <= ESTIMATE_RTOL * required_speed_m_s:
-            return (float(x[1]), slope) if slope > 0 else None
         try:
             step = np.linalg.solve(jac, -ends)
         except np.linalg.LinAlgError:
             return None
-        x[2] += step[0]
-        x[1] = min(max(x[1] + step[1], 0.0), top_m)
-        if not x[2] > 0:
+        settled = abs(ends[0]) <= rtol and abs(ends[1]) <= rtol * required_speed_m_s
+        t_final += float(step[0])
+        d = min(max(d + float(step[1]), 0.0), top_m)
+        if not t_final > 0:
             return None
+        if settled:
+            return (float(d), slope, float(t_final)) if slope > 0 else None
     return None

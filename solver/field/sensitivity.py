@@ -1,10 +1,12 @@
 """Sensitivities of a design: how exit speed and peak acceleration move with each physical input.
 
-The derivatives come from CasADi's automatic differentiation (forward mode)
-of the very RK4 function :func:`solver.simulate.simulate` evaluates
+The derivatives come from CasADi's automatic differentiation of the very
+RK4 function :func:`solver.simulate.simulate` evaluates
 (:func:`solver.integrator.launch_function` over
 :func:`solver.integrator.trajectory_expressions`, same step count), so they
 are the exact derivatives of the reported figures, not of a model of them.
+Only the three figures used (end travel, end speed, the acceleration at the
+peak's grid point) are differentiated.
 
 The launch time is implicit: ``t_F`` solves ``s(t_F, θ) = L``. By the
 implicit function theorem
@@ -54,8 +56,8 @@ import solver.simulate as simulate_module
 from catalog.curves import segment_slot
 from solver.domain import G
 from solver.field.design import FieldDesign
+from solver.field.fine_grid import symbolic_launch
 from solver.forces import INDEX, pack_parameters
-from solver.integrator import launch_function
 from solver.per_thread import per_thread
 from solver.simulate import simulate
 
@@ -160,30 +162,41 @@ class SensitivityReport:
 
 
 @per_thread
-def sensitivity_function(n_steps: int, segment_slots: int) -> ca.Function:
-    """Forward-mode AD of the simulator's launch function with ``1 + len(PARAMETERS)`` directions.
+def sensitivity_function(n_steps: int, segment_slots: int, peak_at_release: bool = True) -> ca.Function:
+    """``(t_F, p, w) -> ∂[s(t_F), v(t_F), Σ w_i·a_i]/∂[t_F, p[PARAMETERS]]``, a 3 × (1 + len(PARAMETERS)) matrix.
 
-    The simulator's own :func:`solver.integrator.launch_function` is
-    differentiated (CasADi ``Function.forward``), so the derivatives are those
-    of the exact expressions it evaluates. Cached per thread and structure.
+    The simulator's own :func:`solver.integrator.launch_function`, called on
+    symbols (:func:`solver.field.fine_grid.symbolic_launch`), is
+    differentiated, so the derivatives are those of the exact expressions it
+    evaluates. Only the rows the sensitivities use are differentiated, not
+    every grid output in every direction: ``w`` picks the peak's grid point.
+    With ``peak_at_release`` the third row is the release's acceleration
+    alone (``w`` is ignored): it does not depend on the trajectory, so its
+    derivative costs next to nothing and the whole is about two thirds of the
+    general case. Cached per thread and structure.
     """
-    return launch_function(n_steps, segment_slots).forward(1 + len(PARAMETERS))
+    t_final, p, out = symbolic_launch(n_steps, segment_slots)
+    weights = ca.SX.sym("peak_weights", n_steps + 1)
+    inputs = ca.vertcat(t_final, *[p[INDEX[name]] for name in PARAMETERS])
+    ends = ca.vertcat(out["travel_m"][-1], out["speed_m_s"][-1])
+    name = f"launch_sensitivities_{n_steps}_{segment_slots}" + ("_release" if peak_at_release else "")
+    if peak_at_release:
+        # Two Jacobians: the release's row would otherwise cost a sweep of the whole launch.
+        release = ca.Function("release", [t_final, p], [ca.jacobian(out["acceleration_m_s2"][0], inputs)])
+        ends_jacobian = ca.Function("ends", [t_final, p], [ca.jacobian(ends, inputs)])
+        jacobian = ca.vertcat(ends_jacobian(t_final, p), release(t_final, p))
+        return ca.Function(name, [t_final, p, weights], [jacobian], ["t_final", "p", "peak_weights"], ["jacobian"])
+    rows = ca.vertcat(ends, ca.dot(weights, out["acceleration_m_s2"]))
+    return ca.Function(name, [t_final, p, weights], [ca.jacobian(rows, inputs)], ["t_final", "p", "peak_weights"],
+                       ["jacobian"])
 
 
-def _jacobians(n_steps: int, segment_slots: int, t_final: float, p: np.ndarray):
-    """∂/∂[t_F, p[PARAMETERS]] of the end travel, the end speed and every grid acceleration."""
-    fwd = sensitivity_function(n_steps, segment_slots)
-    directions = 1 + len(PARAMETERS)
-    seed_t = np.zeros((1, directions))
-    seed_t[0, 0] = 1.0
-    seed_p = np.zeros((len(p), directions))
-    for j, name in enumerate(PARAMETERS, start=1):
-        seed_p[INDEX[name], j] = 1.0
-    out = fwd(t_final=t_final, p=p, fwd_t_final=seed_t, fwd_p=seed_p)
-    travel = np.asarray(out["fwd_travel_m"])[-1]
-    speed = np.asarray(out["fwd_speed_m_s"])[-1]
-    accel = np.asarray(out["fwd_acceleration_m_s2"])
-    return travel, speed, accel
+def _jacobians(n_steps: int, segment_slots: int, t_final: float, p: np.ndarray, i_peak: int):
+    """∂/∂[t_F, p[PARAMETERS]] of the end travel, the end speed and the acceleration at grid point ``i_peak``."""
+    weights = np.zeros(n_steps + 1)
+    weights[i_peak] = 1.0
+    jac = np.asarray(sensitivity_function(n_steps, segment_slots, i_peak == 0)(t_final, p, weights))
+    return jac[0], jac[1], jac[2]
 
 
 def sensitivities(design: FieldDesign, uav_mass_kg: float | None = None, temperature_c: float | None = None,
@@ -218,12 +231,12 @@ def sensitivities(design: FieldDesign, uav_mass_kg: float | None = None, tempera
     slots = segment_slot(launch.cords.curve.segment_count)
     p = pack_parameters(launch, slots)
     tf = result.launch_time_s
-    j_s, j_v, j_a = _jacobians(steps, slots, tf, p)
-    dtf = -j_s[1:] / j_s[0]                      # dt_F/dp, from s(t_F, p) = L
-    dv = j_v[1:] + j_v[0] * dtf
     accel = result.trajectory.acceleration_g
     i_peak = int(np.argmax(accel))
-    da = (j_a[i_peak, 1:] + j_a[i_peak, 0] * dtf) / G
+    j_s, j_v, j_a = _jacobians(steps, slots, tf, p, i_peak)
+    dtf = -j_s[1:] / j_s[0]                      # dt_F/dp, from s(t_F, p) = L
+    dv = j_v[1:] + j_v[0] * dtf
+    da = (j_a[1:] + j_a[0] * dtf) / G
 
     vehicle, t = launch.vehicle, (design.temperature_c if temperature_c is None else temperature_c)
     col = {name: i for i, name in enumerate(PARAMETERS)}

@@ -34,8 +34,15 @@ import math
 from dataclasses import dataclass
 from typing import Iterable, Sequence
 
+import casadi as ca
+import numpy as np
+
+import solver.simulate as simulate_module
+from catalog.curves import segment_slot
 from solver.domain import G, Launch, LaunchError, Thrust
 from solver.field.design import FieldDesign, RollerRange, invalid
+from solver.field.fine_grid import end_state_function
+from solver.forces import INDEX, pack_parameters
 from solver.limits import MAX_CHART_CELLS
 from solver.geometry import length_at_start_strain_m, start_strain, window_length_m
 from solver.simulate import LaunchResult, simulate
@@ -165,16 +172,24 @@ class RollerSetting:
         return out
 
 
+#: Newton steps on ``s(t_F) = L`` of a trial setting's exit speed before a full simulation takes over.
+END_NEWTON_STEPS = 8
+#: Tolerance of that Newton iteration, relative to the stroke (the simulator's own) [-].
+END_TRAVEL_RTOL = 1e-13
+
+
 class _Evaluator:
-    """Simulations of one case at trial roller settings (remembering each, and the last launch time)."""
+    """Simulations of one case at trial roller settings (remembering each, and every launch time found)."""
 
     def __init__(self, design: FieldDesign, uav_mass_kg: float, temperature_c: float | None, thrust: Thrust | None):
         self.design = design
         self.uav_mass_kg = uav_mass_kg
         self.temperature_c = temperature_c
         self.thrust = thrust
-        self.guess: float | None = None
         self.results: dict[float, LaunchResult | LaunchError] = {}
+        self.end_speeds: dict[float, float] = {}
+        self.launch_times: dict[float, float] = {}    # t_F [s] on the simulator's grid, by setting [m]
+        self._end_model: tuple[ca.Function, np.ndarray] | None = None
 
     def launch(self, d: float) -> Launch:
         rail = self.design.rail
@@ -182,11 +197,29 @@ class _Evaluator:
             rail = dataclasses.replace(rail, roller_travel_m=d)
         return self.design.launch(self.uav_mass_kg, self.temperature_c, d, self.thrust, rail)
 
+    def remember(self, known: dict[float, LaunchResult | LaunchError]) -> None:
+        """Simulations of this case made elsewhere, by setting [m]."""
+        self.results.update(known)
+        self.launch_times.update((k, r.launch_time_s) for k, r in known.items() if isinstance(r, LaunchResult))
+
+    def launch_time_guess(self, d: float) -> float | None:
+        """``t_F`` at ``d`` [s], interpolated (or extrapolated) through the two nearest launches that ran."""
+        near = sorted(self.launch_times.items(), key=lambda item: abs(item[0] - d))[:2]
+        if not near:
+            return None
+        (d0, t0), *rest = near
+        if not rest:
+            return t0
+        (d1, t1), = rest
+        guess = t0 + (t1 - t0) * (d - d0) / (d1 - d0)
+        return guess if guess > 0 else t0
+
     def __call__(self, d: float) -> LaunchResult | LaunchError:
         if d not in self.results:
             try:
-                result = simulate(self.launch(d), compare_without_cord_mass=False, launch_time_guess_s=self.guess)
-                self.guess = result.launch_time_s
+                result = simulate(self.launch(d), compare_without_cord_mass=False,
+                                  launch_time_guess_s=self.launch_time_guess(d))
+                self.launch_times[d] = result.launch_time_s
             except LaunchError as err:
                 result = err
             self.results[d] = result
@@ -196,6 +229,52 @@ class _Evaluator:
         """Exit speed [m/s] at ``d`` [m]; 0 where the cradle does not reach the rail end."""
         r = self(d)
         return r.exit_speed_m_s if isinstance(r, LaunchResult) else 0.0
+
+    def exit_speed(self, d: float) -> float:
+        """:meth:`speed` of a trial setting, from the end of the fine-grid launch alone where that is sure.
+
+        Above a setting that launched and within the cord's data, the launch at
+        ``d`` launches too (more preload pulls harder at every point: see the
+        module docstring), so only ``s(t_F) = L`` needs solving: Newton on
+        ``t_F`` as the simulator does, to its tolerance, from the launch time
+        interpolated through the nearest settings tried. Anywhere else, or
+        where that iteration does not settle, a full simulation answers.
+        """
+        if d in self.results:
+            return self.speed(d)
+        if d in self.end_speeds:
+            return self.end_speeds[d]
+        launched = any(isinstance(r, LaunchResult) and k <= d for k, r in self.results.items())
+        speed = None
+        if launched and d <= self.design.roller_range().data_ceiling_m:
+            speed = self._end_speed(d)
+        if speed is None:
+            return self.speed(d)
+        self.end_speeds[d] = speed
+        return speed
+
+    def _end_speed(self, d: float) -> float | None:
+        if self._end_model is None:
+            launch = self.launch(d)
+            slots = segment_slot(launch.cords.curve.segment_count)
+            self._end_model = (end_state_function(simulate_module.DEFAULT_STEPS, slots),
+                               pack_parameters(launch, slots))
+        fn, p = self._end_model
+        p[INDEX["roller_displacement_m"]] = d      # the only parameter a setting moves
+        stroke = self.design.rail.stroke_m
+        t_final = self.launch_time_guess(d)
+        for _ in range(END_NEWTON_STEPS):
+            travel, speed = (float(x) for x in fn(t_final, p))
+            if not speed > 0:
+                return None
+            residual = travel - stroke
+            if abs(residual) <= END_TRAVEL_RTOL * stroke:
+                self.launch_times[d] = t_final
+                return speed
+            t_final -= residual / speed
+            if not t_final > 0:
+                return None
+        return None
 
 
 def least_setting(speed, lo: float, hi: float, speed_lo: float, speed_hi: float, required: float,
@@ -221,7 +300,7 @@ def least_setting(speed, lo: float, hi: float, speed_lo: float, speed_hi: float,
     for step in range(200):
         if hi - lo <= xtol or f_hi <= rtol * required:
             break
-        if newton is not None and lo < newton[0] < hi and step < NEWTON_TRIALS:
+        if newton is not None and lo < newton[0] <= hi and step < NEWTON_TRIALS:
             c = newton[0]
         else:
             newton = None
@@ -275,6 +354,7 @@ def _geometry_violation(design: FieldDesign, rng: RollerRange) -> LimitViolation
 
 def roller_setting(design: FieldDesign, uav_mass_kg: float | None = None, temperature_c: float | None = None,
                    *, thrust: Thrust | None = None, guess: tuple[float, float] | None = None,
+                   guess_launch_time_s: float | None = None,
                    known: dict[float, LaunchResult | LaunchError] | None = None) -> RollerSetting:
     """The gentlest rear-roller setting for one UAV mass and temperature, or why there is none.
 
@@ -291,6 +371,8 @@ def roller_setting(design: FieldDesign, uav_mass_kg: float | None = None, temper
     guess : (float, float), optional
         A setting near the one reaching the required speed and the exit speed's slope there
         [m, m/s per m] (see :func:`least_setting`); it saves simulations, never changes the answer.
+    guess_launch_time_s : float, optional
+        ``t_F`` at the guess's setting on the simulator's grid [s]: where the trial there starts Newton.
     known : dict, optional
         Simulations of this very case already made, by setting [m] (results or LaunchErrors).
 
@@ -314,7 +396,9 @@ def roller_setting(design: FieldDesign, uav_mass_kg: float | None = None, temper
         return _cell(base, False, None, None, None, None, None, (_geometry_violation(design, rng),))
 
     ev = _Evaluator(design, m, t, thrust)
-    ev.results.update(known or {})
+    ev.remember(known or {})
+    if guess is not None and guess_launch_time_s is not None:
+        ev.launch_times.setdefault(guess[0], guess_launch_time_s)
     floor, ceiling = rng.floor_m, rng.ceiling_m
     # A known setting in the range that falls short says the floor does too (the speed rises with d).
     short = [k for k in ev.results if floor <= k <= ceiling and ev.speed(k) < v_req]
@@ -325,7 +409,7 @@ def roller_setting(design: FieldDesign, uav_mass_kg: float | None = None, temper
     else:
         v_ceiling = ev.speed(ceiling) if ceiling > lo else v_lo
         if v_ceiling >= v_req:
-            d = least_setting(ev.speed, lo, ceiling, v_lo, v_ceiling, v_req, guess=guess)
+            d = least_setting(ev.exit_speed, lo, ceiling, v_lo, v_ceiling, v_req, guess=guess)
             set_by = "exit_speed"
         else:
             return _short_of_speed(design, ev, base, rng, v_ceiling, v_req, guess)
@@ -361,9 +445,13 @@ def _short_of_speed(design: FieldDesign, ev: _Evaluator, base: dict, rng: Roller
     needed = None
     top = rng.data_ceiling_m
     if top > ceiling + ROLLER_XTOL_M:
-        v_top = ev.speed(top)
-        if v_top >= v_req:
-            needed = least_setting(ev.speed, ceiling, top, v_ceiling, v_top, v_req, guess=guess)
+        # The guess, where it reaches the speed, closes the bracket as well as the data's top would.
+        upper = top
+        if guess is not None and ceiling < guess[0] < top and ev.exit_speed(guess[0]) >= v_req:
+            upper = guess[0]
+        v_upper = ev.exit_speed(upper)
+        if v_upper >= v_req:
+            needed = least_setting(ev.exit_speed, ceiling, upper, v_ceiling, v_upper, v_req, guess=guess)
     violations = []
     if needed is not None:
         if needed > dmax:
