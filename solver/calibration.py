@@ -335,8 +335,9 @@ class CalibrationNLP:
         hessian = ca.triu(lam_f * (ca.mtimes(jr.T, jr) + prior_w * prior_curvature))
         gauss_newton = ca.Function("calibration_gauss_newton", [x, p, lam_f, lam_g], [hessian],
                                    ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
+        # max_iter only, no max_wall_time: a wall-clock stop would make the same fit's answer depend on the load.
         options = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-12,
-                   "ipopt.acceptable_tol": 1e-8, "ipopt.max_iter": 200, "ipopt.max_wall_time": 20.0,
+                   "ipopt.acceptable_tol": 1e-8, "ipopt.max_iter": 200,
                    "ipopt.fixed_variable_treatment": "make_parameter", "error_on_fail": False,
                    "ipopt.mu_init": 1e-4,
                    "ipopt.honor_original_bounds": "yes", "hess_lag": gauss_newton}

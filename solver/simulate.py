@@ -18,6 +18,7 @@ from catalog.curves import segment_slot
 from solver.domain import G, Launch, LaunchError
 from solver.forces import forces_at, pack_parameters, parameter_count
 from solver.integrator import END_OUTPUTS, GRID_OUTPUTS, launch_function
+from solver import work
 from solver.per_thread import per_thread
 
 #: RK4 steps of the reference simulation; the closed form is matched to ~1e-10 with it.
@@ -161,6 +162,7 @@ def simulate(launch: Launch, n_steps: int = DEFAULT_STEPS,
         raise LaunchError("invalid_input", f"simulate.winch_mechanical_advantage: must be finite and > 0 "
                           f"(got {winch_mechanical_advantage!r})", field="simulate.winch_mechanical_advantage")
     check_elongation(launch)
+    work.charge_simulation()
     slots = segment_slot(launch.cords.curve.segment_count)
     p = pack_parameters(launch, slots)
     stroke = launch.rail.stroke_m
@@ -175,7 +177,7 @@ def simulate(launch: Launch, n_steps: int = DEFAULT_STEPS,
             net_force_n=net0,
         )
     net_end_static = float(net_fn(stroke, 0.0, p)[0])
-    fn = LastCall(launch_function(n_steps, slots))
+    fn = LastCall(launch_function(n_steps, slots), n_steps)
     final_time = None
     if launch_time_guess_s is not None:
         final_time = _newton_from_guess(fn, p, stroke, launch_time_guess_s)
@@ -280,8 +282,9 @@ def _stopped(travel, speed, stroke: float) -> LaunchError:
 class LastCall:
     """A launch function that remembers its last call: the search's final step is the answer's."""
 
-    def __init__(self, fn: ca.Function):
+    def __init__(self, fn: ca.Function, steps: int):
         self._fn = fn
+        self._steps = steps     # RK4 steps of one call: the work each integration charges (solver.work)
         self._key = None
         self._out = None
 
@@ -289,6 +292,7 @@ class LastCall:
         key = (float(final_time), id(p))
         if key != self._key:
             self._key, self._out = key, self._fn(final_time, p)
+            work.charge_integration(self._steps)
         return self._out
 
 

@@ -136,7 +136,7 @@ class RobustProblem:
     check_grid : tuple of int or None, default (5, 3)
         Masses × temperatures of the interior check chart of the best design (None: no check).
     time_limit_s : float or None
-        CPU seconds of the search, the blame included (:mod:`solver.sizing.budget`).
+        Work of the search, the blame included, in seconds of the reference machine (:mod:`solver.sizing.budget`).
     deadline_monotonic_s : float or None
         The request's hard stop, a :func:`time.monotonic` instant [s].
     """

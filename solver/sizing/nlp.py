@@ -44,6 +44,7 @@ from catalog.curves import piecewise_cubic_antiderivative_symbolic, piecewise_cu
 from solver.domain import G
 from solver.forces import INDEX, SCALAR_PARAMETERS, parameter_count, strain_at
 from solver.integrator import trajectory_expressions
+from solver import work
 from solver.per_thread import per_thread
 from solver.sizing.problem import Objective
 
@@ -294,15 +295,16 @@ class SizingNLP:
     def _solver_for(self, near_optimum: bool) -> ca.Function:
         """IPOPT for this NLP; built on first use for each kind of start point."""
         if near_optimum not in self._solvers:
+            # Only deterministic limits (max_iter), no max_wall_time: a wall-clock stop inside a solve would
+            # make the same case's answer depend on the load (the search's budget counts work: solver.work).
             options = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                        "ipopt.tol": 1e-9, "ipopt.acceptable_tol": 1e-6, "error_on_fail": False}
             if self.worst_case:
-                options.update({"ipopt.max_iter": 300, "ipopt.mu_init": 1e-2, "ipopt.honor_original_bounds": "yes",
-                                "ipopt.max_wall_time": 10.0})
+                options.update({"ipopt.max_iter": 300, "ipopt.mu_init": 1e-2, "ipopt.honor_original_bounds": "yes"})
                 name = f"robust_{self.scenario_count}_{self.segment_slots}_{self.n_steps}"
             else:
                 options.update({
-                    "ipopt.max_iter": 200, "ipopt.honor_original_bounds": "yes", "ipopt.max_wall_time": 5.0,
+                    "ipopt.max_iter": 200, "ipopt.honor_original_bounds": "yes",
                     "ipopt.warm_start_init_point": "no",
                     # From an energy estimate a small initial barrier saves about a third of the
                     # iterations; from a point that solves the active constraints already, a barrier
@@ -322,6 +324,7 @@ class SizingNLP:
         ``free``: ``cord_length_m`` (b, the sizing's edge start) or ``roller_displacement_m`` (d, a built
         catapult's roller setting)."""
         ends, jac, peak = self._ends(x, np.concatenate([p_launch, p_extra]))
+        work.charge_nlp_evaluation(self.n_steps, self.scenario_count)
         column = {"cord_length_m": 1, "roller_displacement_m": 2}[free]
         return np.asarray(ends).ravel(), np.asarray(jac)[:, [0, column]], float(peak)
 
@@ -339,6 +342,7 @@ class SizingNLP:
         """
         lbg, ubg = self._constraint_bounds(window, speed_required, rated_known)
         g, jac, grad, f, figures = (np.asarray(v) for v in self._kkt_parts(x, np.concatenate([p_launch, p_extra])))
+        work.charge_nlp_evaluation(self.n_steps, self.scenario_count)
         g, grad, f = g.ravel(), grad.ravel(), float(f.ravel()[0])
         # The epigraph variable's best value is the peak itself; g and f are linear in it.
         x = np.array(x, dtype=float)
@@ -392,6 +396,7 @@ class SizingNLP:
         solver = self._solver_for(near_optimum)
         sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
         stats = solver.stats()
+        work.charge_ipopt_solve(int(stats.get("iter_count", 0)), self.n_steps, self.scenario_count)
         status = stats.get("return_status", "unknown")
         x = np.asarray(sol["x"]).ravel()
         v_end, stored, peak = (float(v) for v in np.asarray(self._outputs(x, p)).ravel())
@@ -414,6 +419,7 @@ class SizingNLP:
         solver = self._solver_for(False)
         sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=p)
         stats = solver.stats()
+        work.charge_ipopt_solve(int(stats.get("iter_count", 0)), self.n_steps, self.scenario_count)
         status = stats.get("return_status", "unknown")
         x = np.asarray(sol["x"]).ravel()
         return WorstCaseSolution(

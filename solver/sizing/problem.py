@@ -57,8 +57,10 @@ class DesignProblem:
     ``cord_length_m`` fixes the un-stretched cord length; ``None`` lets the
     optimiser choose it. ``temperature_c`` and ``derating`` scale every cord's
     force (:meth:`catalog.cord.Cord.force_scale`). ``time_limit_s`` is the
-    search's budget in CPU seconds of the thread that runs it (the same case
-    stops at the same point under any load); ``deadline_monotonic_s`` is a
+    search's budget of work, in seconds of the reference machine's CPU time
+    (:mod:`solver.work`: IPOPT iterations, integration steps and bounds, each
+    at a fixed cost), so the same case stops at exactly the same point of its
+    work under any load; ``deadline_monotonic_s`` is a
     :func:`time.monotonic` instant, the request's hard stop in wall time
     (:mod:`solver.sizing.budget`).
     """

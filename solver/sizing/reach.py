@@ -69,7 +69,7 @@ def exit_speed_upper_bound_m_s(strongest: Launch, length_range_m: tuple[float, f
     heaviest = vehicle.mass_kg + moving_per_m * length_range_m[1]
     slots = segment_slot(cords.curve.segment_count)
     p = np.concatenate([pack_parameters(strongest, slots), [lightest, heaviest]])
-    fn = LastCall(_bound_function(slots, n_steps))
+    fn = LastCall(_bound_function(slots, n_steps), n_steps)
     stroke = rail.stroke_m
     # The cords' pull alone gives a time to start bracketing from.
     pull = cords.count * cords.force_scale * float(cords.curve.force_n(strongest.start_strain))

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from solver import work
 from solver.domain import CordSet, G, Launch, LaunchError
 from solver.forces import CORD_MASS_FRACTION, pack_parameters
 from solver.limits import MAX_ALTERNATIVES, MAX_CORD_COUNT
@@ -293,7 +294,7 @@ class ScenarioSearch:
     def __init__(self, problem, budget: SearchBudget | None = None):
         self.problem = problem
         self.started = time.perf_counter()
-        #: The CPU-time limit and the request's deadline; shared with the searches this one starts.
+        #: The work limit and the request's deadline; shared with the searches this one starts.
         self.budget = budget if budget is not None else SearchBudget(
             problem.time_limit_s, getattr(problem, "deadline_monotonic_s", None))
         self.stats = SolverStats()
@@ -315,7 +316,7 @@ class ScenarioSearch:
         return "time_limit" if self.stats.timed_out else "infeasible"
 
     def out_of_time(self) -> bool:
-        """True (and noted in the stats) once the search's CPU-time limit or its request's deadline is past."""
+        """True (and noted in the stats) once the search's work limit is used up or its request's deadline is past."""
         if self.budget.expired():
             self.stats.timed_out = True
             return True
@@ -336,6 +337,7 @@ class ScenarioSearch:
     def bounded_cases(self, cases: list[Case], objective: Objective) -> list[Candidate]:
         """Every count of one cord, with its lower bound on the objective or the reason (and case) it is pruned."""
         counts = np.arange(1, self.problem.max_cords + 1)
+        work.charge_candidate_bounds(len(counts) * len(cases))
         return bounded_over_cases(cases, counts, [self.case_bounds(case, counts, objective) for case in cases])
 
     def case_bounds(self, case: Case, counts: np.ndarray, objective: Objective) -> tuple[list, np.ndarray]:
