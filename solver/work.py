@@ -24,6 +24,10 @@ that takes changes.
 
 The counts are integers, kept per thread (a search runs on one thread; the
 CasADi objects are per thread too), so a budget's used work is exact.
+Building an NLP or a launch function (once per thread and curve structure,
+before the worker's first job when it warms up) is not charged: it depends
+on what the thread built before, not on the case. The request's wall-clock
+deadline bounds it like everything else.
 """
 
 from __future__ import annotations

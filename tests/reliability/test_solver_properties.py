@@ -17,10 +17,11 @@ and sometimes a per-request time limit. For each:
   inside the roller travel and the rated load;
 * every infeasible answer carries a diagnosis with a non-empty ``binding``
   and ``message``;
-* the time limit holds: the CPU time the search's thread spent (the clock
-  the limit counts, so the check does not depend on the machine's load) is
-  at most the limit plus the overrun allowance below (the search checks its
-  budget before every NLP solve, and the solve in flight finishes).
+* the time limit holds: the work the search did (what the limit counts,
+  ``solver.work``: exact, so the check does not depend on the machine's
+  load) is at most the limit plus the overrun allowance below (the search
+  checks its budget before every NLP solve, and the piece of work in
+  flight finishes). The CPU time past the limit is recorded beside it.
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ from scipy.interpolate import PchipInterpolator
 from catalog.cord import Cord
 from catalog.curves import ForceCurve
 from catalog.loader import builtin_catalog
+from solver import work
 from solver.domain import Rail, Thrust, Vehicle
 from solver.sizing import VERIFY_RTOL, VERIFY_STRAIN_TOL, DesignProblem, Objective, Requirements, size_catapult
 from tests.reliability.conftest import record
@@ -48,9 +50,11 @@ CI_EXAMPLES = 400
 FULL_EXAMPLES = 2000
 #: Integration slack of the reference itself (DOP853 at rtol 1e-10; the peak is sampled on 4001 points).
 REFERENCE_RTOL = 2e-6
-#: How far past ``time_limit_s`` (CPU seconds of the search's thread) an answer may come [s]: the NLP solve in
-#: flight when the budget runs out, and the re-simulation of what was found.
-OVERRUN_ALLOWANCE_S = 2.5
+#: How far past ``time_limit_s`` (seconds of the search's work, ``solver.work``) an answer may come [s]: the NLP
+#: solve in flight when the budget runs out (at most 200 iterations of the 12-step NLP: 85 ms of work at the
+#: unit costs of solver.work), and the re-simulations of what was found (about 4 ms of work each). Exact now, so
+#: tighter than the 2.5 s of CPU time it was: 400 requests overran by at most 13 ms of work.
+OVERRUN_ALLOWANCE_S = 0.5
 
 BUILTIN = builtin_catalog()
 BUILTIN_IDS = sorted(BUILTIN.ids)
@@ -132,7 +136,7 @@ def problems(draw) -> DesignProblem:
         requirements=requirements, objective=draw(st.sampled_from(list(Objective))),
         max_cords=draw(st.integers(1, 16)), cord_length_m=fixed, alternatives=draw(st.integers(0, 2)),
         include_cord_mass=draw(st.booleans()), derating=draw(st.sampled_from([1.0, 1.0, 0.85, 1.1])),
-        time_limit_s=draw(st.sampled_from([None, None, 0.05, 0.3, 1.0])))
+        time_limit_s=draw(st.sampled_from([None, None, 0.005, 0.02, 0.05, 0.3, 1.0])))
 
 
 # -- the independent reference ---------------------------------------------------------------------
@@ -205,15 +209,19 @@ def window(problem: DesignProblem, cord: Cord) -> tuple[float, float]:
 
 
 def check_answer(problem: DesignProblem) -> str:
-    started = time.thread_time()
+    started, work_started_us = time.thread_time(), work.done_us()
     outcome = size_catapult(problem)                        # nothing may escape
     cpu_s = time.thread_time() - started
+    work_s = (work.done_us() - work_started_us) * 1e-6
     record("solver properties: requests sized", 1)
     if problem.time_limit_s is not None:
         record("solver properties: requests with a time limit", 1)
+        record("solver properties: requests stopped by their time limit", int(outcome.stats.timed_out))
+        record("solver properties: worst work past the time limit [s of reference work]",
+               round(work_s - problem.time_limit_s, 3), "max")
         record("solver properties: worst CPU time past the time limit [s]",
                round(cpu_s - problem.time_limit_s, 3), "max")
-        assert cpu_s <= problem.time_limit_s + OVERRUN_ALLOWANCE_S, (cpu_s, outcome.stats)
+        assert work_s <= problem.time_limit_s + OVERRUN_ALLOWANCE_S, (work_s, cpu_s, outcome.stats)
     if not outcome.success:
         record("solver properties: infeasible answers", 1)
         assert outcome.best is None and outcome.status in ("infeasible", "time_limit")
