@@ -48,10 +48,9 @@ def description(settings: Settings) -> str:
   launch is a 422 with the solver's `reason` and `details`. JSON must be strict: `NaN` and `Infinity` are refused.
 * **Limits of this server**: request bodies up to **{settings.max_body_bytes} bytes** (larger: 413); batches of
   up to **{settings.max_batch_cases} cases** (more: 422); the sizing search stops after
-  **{settings.solver_time_limit_s:g} s** of work (counted in IPOPT iterations and integration steps at the
-  CPU cost each takes on a reference machine, so the same case gives the same status under any load) with the
-  best design found, and a request is answered
-  504 {settings.solver_deadline_s:g} s after its arrival (queue time included); a full queue is a 503 with
+  **{settings.solver_time_limit_s:g} s** of work (IPOPT iterations and integration steps counted at the CPU
+  cost each takes on a reference machine, so the same case gives the same status under any load) with the best
+  design found, and a request is answered 504 {settings.solver_deadline_s:g} s after its arrival (queue time included); a full queue is a 503 with
   `Retry-After`.
 * **Infeasible is an answer**: a design request no design can meet is stored and answered 201 with
   `status: infeasible` and a diagnosis.

@@ -44,10 +44,10 @@ class Settings(BaseSettings):
         description="Solver processes; 0 solves in-process on one thread (tests, debugging)")
     warm_up_solver: bool = Field(True, description="Build the solver's CasADi functions in each worker at start")
     solver_time_limit_s: float = Field(
-        30.0, gt=0, le=3600, description="Work the sizing search may do per design [s], counted in seconds of the reference "
-                            "machine's CPU time (IPOPT iterations, integration steps, bounds at fixed costs), "
-                            "so a case gives the same status under any load; the wall-clock wait is bounded "
-                            "by this plus solver_grace_s")
+        30.0, gt=0, le=3600,
+        description="Work the sizing search may do per design [s], in seconds of a reference machine's CPU time "
+                    "(IPOPT iterations, integration steps and bounds at fixed costs), so a case gives the same "
+                    "status under any load; the wall-clock wait is bounded by this plus solver_grace_s")
     solver_grace_s: float = Field(
         30.0, ge=0, le=3600,
         description="Extra time past the limit before a request is answered 504 [s]")

@@ -135,9 +135,8 @@ class SolverStats(ResponseModel):
     nlp_certified: int = Field(0, description="Candidates whose NLP optimum was certified at a predicted vertex "
                                               "(first-order KKT conditions with strict multipliers), without IPOPT")
     wall_time_ms: float = quantity(description="Solver wall time", unit="ms")
-    timed_out: bool = Field(description="The search stopped at its time limit (a budget of work, "
-                                                  "the same under any load) or at the request's deadline; "
-                                                  "the answer is the best found")
+    timed_out: bool = Field(description="The search stopped at its time limit (a budget of work, the same under "
+                                        "any load) or at the request's deadline; the answer is the best found")
 
 
 class Assumption(ResponseModel):
