@@ -328,3 +328,28 @@ def test_a_pareto_front_stops_at_a_past_deadline():
                                       deadline_monotonic_s=time.monotonic() - 1.0)
     front = pareto_front(problem)
     assert front.status == "time_limit" and front.stats.timed_out and front.stats.nlp_solves == 0
+
+
+def test_a_robust_sizing_stops_after_the_same_work_quiet_or_under_a_cpu_hog():
+    from solver.field import RobustProblem, size_robust
+
+    problem = slow_infeasible_problem(stall_speed_m_s=18.7, cord_length_m=None)
+
+    def robust(limit_s):
+        return RobustProblem(problem.vehicle, problem.rail, problem.stall_speed_m_s, problem.cords,
+                             uav_masses_kg=(55.0, 70.0), temperatures_c=(-10.0, 30.0), max_cords=16,
+                             check_grid=None, time_limit_s=limit_s)
+
+    def run(p):
+        before = work.done_us()
+        outcome = size_robust(p)
+        return outcome.status, outcome.stats.timed_out, outcome.stats.nlp_solves, outcome.message, \
+            work.done_us() - before
+
+    whole = run(robust(None))
+    limited = robust(0.3 * whole[4] * 1e-6)
+    quiet = run(limited)
+    with CpuHog():
+        loaded = run(limited)
+    assert quiet == loaded
+    assert quiet[1] and quiet[0] in ("feasible", "time_limit") and quiet[2] <= whole[2]
