@@ -98,3 +98,12 @@ class Settings(BaseSettings):
     def solver_deadline_s(self) -> float:
         """How long a request waits for the solver before it is answered 504 [s]."""
         return self.solver_time_limit_s + self.solver_grace_s
+
+    @property
+    def solver_wall_stop_s(self) -> float:
+        """When (from arrival; a batch item: from its start) the solver stops in wall time with its best answer [s].
+
+        Half the grace past the limit: the limit counts work, about 0.8 of a search's CPU time, so a search that
+        uses its whole allowance needs more than the limit in wall time; the other half is left to answer.
+        """
+        return self.solver_time_limit_s + self.solver_grace_s / 2

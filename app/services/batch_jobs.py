@@ -15,12 +15,13 @@ from app.services.solver_pool import with_deadline
 
 
 def run_group(entries: Sequence[tuple[Callable[..., Any], tuple[Any, ...]]],
-              time_limit_s: float) -> list[tuple[bool, Any]]:
-    """``(True, answer)`` or ``(False, exception)`` per ``(job, args)`` entry, in order; ``time_limit_s`` [s]."""
+              wall_stop_s: float) -> list[tuple[bool, Any]]:
+    """``(True, answer)`` or ``(False, exception)`` per ``(job, args)`` entry, in order; each entry stops in wall
+    time ``wall_stop_s`` [s] after its own start (its work limit is in its problem)."""
     answers: list[tuple[bool, Any]] = []
     for job, args in entries:
         try:
-            answers.append((True, job(*with_deadline(args, time.monotonic() + time_limit_s))))
+            answers.append((True, job(*with_deadline(args, time.monotonic() + wall_stop_s))))
         except Exception as exc:                  # noqa: BLE001 - the item's own failure, recorded on it
             answers.append((False, exc))
     return answers

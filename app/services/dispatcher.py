@@ -202,7 +202,7 @@ class BatchDispatcher:
                 ids, started = [item.id for item, _ in ready], []
                 try:
                     answers = await self.pool.run(
-                        batch_jobs.run_group, entries, settings.solver_time_limit_s,
+                        batch_jobs.run_group, entries, settings.solver_wall_stop_s,
                         timeout_s=len(entries) * settings.solver_deadline_s, kind=BATCH,
                         caller=f"batch:{owner}", on_start=lambda: started.append(self._charge_run(ids)))
                 except Problem as problem:

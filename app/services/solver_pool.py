@@ -670,7 +670,9 @@ class SolverPool:
                 job.timers.append(self._loop.call_later(job.timeout_s, self._expire, job))
             args = job.args
             if job.deadline_s is not None:
-                args = with_deadline(args, job.deadline_s - self.solver_grace_s)
+                # Half the grace: the work limit's search may take longer than the limit in wall time; see
+                # Settings.solver_wall_stop_s.
+                args = with_deadline(args, job.deadline_s - self.solver_grace_s / 2)
             worker.submit(job, args)
             if job.on_start is not None:
                 try:

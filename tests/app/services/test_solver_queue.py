@@ -180,13 +180,13 @@ def deadline_of(problem: Deadlined) -> float | None:
     return problem.deadline_monotonic_s
 
 
-def test_the_solver_is_handed_the_deadline_less_the_grace():
+def test_the_solver_is_handed_the_deadline_less_half_the_grace():
     async def scenario():
         pool = await thread_pool(solver_grace_s=2.0)
         try:
             arrived = time.monotonic() - 1.0
             handed = await pool.run(deadline_of, Deadlined("p"), timeout_s=10.0, arrived_s=arrived)
-            assert handed == pytest.approx(arrived + 10.0 - 2.0)
+            assert handed == pytest.approx(arrived + 10.0 - 2.0 / 2)
             earlier = await pool.run(deadline_of, Deadlined("p", arrived + 3.0), timeout_s=10.0, arrived_s=arrived)
             assert earlier == arrived + 3.0                       # a problem's own, earlier deadline stays
         finally:
