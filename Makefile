@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed-stamp
 HOST   ?= 127.0.0.1
 PORT   ?= 8000
 
-.PHONY: install run test test-full test-postgres bench bench-memory load clean
+.PHONY: install run test test-full test-postgres bench bench-memory bench-work-units load clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -44,6 +44,10 @@ bench: install
 	$(BIN)/python bench/sweep_throughput.py
 	$(BIN)/python bench/load.py --starvation --samples 30
 	$(BIN)/python bench/load.py
+
+# The CPU cost of each unit of work the search's time limit counts (solver/work.py), refitted on this machine.
+bench-work-units: install
+	$(BIN)/python bench/work_unit_costs.py
 
 # A worker's memory over 1 000 designs and 100 user cords of up to 1 000 points (several minutes).
 bench-memory: install
