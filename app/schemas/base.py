@@ -116,6 +116,19 @@ class _WrongJsonType:
         return repr(self.value)
 
 
+#: Per request model, each field's admitted JSON scalar types and whether it is omissible: worked out once, not on
+#: every validation (walking the annotations took most of a large batch's validation time).
+_JSON_TYPE_PLANS: dict[type, dict[str, tuple[set[Any], bool]]] = {}
+
+
+def _json_type_plan(model: type[BaseModel]) -> dict[str, tuple[set[Any], bool]]:
+    plan = _JSON_TYPE_PLANS.get(model)
+    if plan is None:
+        plan = {name: (_scalar_types(field.annotation), _omissible(field)) for name, field in model.model_fields.items()}
+        _JSON_TYPE_PLANS[model] = plan
+    return plan
+
+
 class RequestModel(OmittedWhenAbsent):
     """Input: unknown fields are errors (a typo must not silently fall back to a default).
 
@@ -134,12 +147,12 @@ class RequestModel(OmittedWhenAbsent):
         if not isinstance(data, dict):
             return data
         checked = dict(data)
+        plan = _json_type_plan(cls)
         for name, value in data.items():
-            field = cls.model_fields.get(name)
-            if field is None:
+            if name not in plan:
                 continue
-            admitted = _scalar_types(field.annotation)
-            if value is None and _omissible(field):
+            admitted, omissible = plan[name]
+            if value is None and omissible:
                 checked[name] = _ExplicitNull()
             elif _wrong_json_type(value, admitted):
                 checked[name] = _WrongJsonType(value)
