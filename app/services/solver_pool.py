@@ -47,6 +47,7 @@ import threading
 import time
 from collections import OrderedDict, deque
 from concurrent.futures import ThreadPoolExecutor
+from multiprocessing.reduction import ForkingPickler
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -71,6 +72,9 @@ RETRY_AFTER_MAX_S = 60
 RESERVE_MAX_WAITING = 1
 #: A caller whose recent requests found another of its own in the pool more often than this does not use it.
 RESERVE_MAX_OVERLAP = 0.5
+#: A job message up to this size is written to the idle worker's pipe from the event loop (the pipe's buffer,
+#: 64 KiB on Linux, takes it without blocking); a larger one from a thread of its own, as the worker reads it.
+INLINE_SEND_MAX_BYTES = 32_768
 INTERACTIVE, BATCH = "interactive", "batch"
 KINDS = (INTERACTIVE, BATCH)
 
@@ -287,15 +291,22 @@ class _Worker:
             self._executor.submit(run).add_done_callback(done)
             return
 
+        try:
+            message = ForkingPickler.dumps(("run", job.fn, args))
+        except Exception as exc:                       # noqa: BLE001 - arguments that do not pickle
+            pool._call_soon(pool._job_done, self, False, exc, None, None)
+            return
+
         def send() -> None:
             try:
-                self._conn.send(("run", job.fn, args))
+                self._conn.send_bytes(message)
             except (OSError, ValueError):
                 pass                                   # the reader thread reports the dead worker
-            except Exception as exc:                   # noqa: BLE001 - arguments that do not pickle
-                pool._call_soon(pool._job_done, self, False, exc, None, None)
 
-        threading.Thread(target=send, name=f"solver-{self.number}-send", daemon=True).start()
+        if len(message) <= INLINE_SEND_MAX_BYTES:
+            send()         # an idle worker's pipe is empty, so this fits its buffer at once: no thread to start
+        else:
+            threading.Thread(target=send, name=f"solver-{self.number}-send", daemon=True).start()
 
 
 class SolverPool:
