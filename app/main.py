@@ -8,6 +8,7 @@ queue, then the pool and the database close.
 
 from __future__ import annotations
 
+import gc
 import logging
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
@@ -76,6 +77,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         dispatcher = BatchDispatcher(app.state.sessions, pool, app.state.base_catalog, settings)
         await dispatcher.start()
         app.state.pool, app.state.dispatcher = pool, dispatcher
+        # What start-up built (routes, schemas, the catalogue) lives as long as the process: out of the collector's
+        # sight, so that its full collections, which pause the event loop, walk only what requests leave behind.
+        gc.freeze()
         log.info("serving with %s solver (%d workers), database %s", pool.mode, settings.worker_processes,
                  engine.url.render_as_string(hide_password=True))
         try:
