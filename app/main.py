@@ -22,6 +22,7 @@ from app.api.routes import health
 from app.core import auth, migrate, openapi
 from app.core.arrival import StampArrival
 from app.core.body_limit import BodySizeLimit
+from app.core.caller_limit import CallerInFlightLimit
 from app.core.config import Settings
 from app.core.db import create_db_engine, session_factory
 from app.core.errors import install_problem_handlers
@@ -51,7 +52,8 @@ def description(settings: Settings) -> str:
   up to **{settings.max_batch_cases} cases** (more: 422); the sizing search stops after
   **{settings.solver_time_limit_s:g} s** of its CPU time with the best design found, and a request is answered
   504 {settings.solver_deadline_s:g} s after its arrival (queue time included); a full queue is a 503 with
-  `Retry-After`.
+  `Retry-After`; more than **{settings.requests_in_flight_per_caller}** requests of one caller (API key, or address)
+  in flight at once: 429 with `Retry-After`.
 * **Infeasible is an answer**: a design request no design can meet is stored and answered 201 with
   `status: infeasible` and a diagnosis.
 """
@@ -94,6 +96,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                   generate_unique_id_function=openapi.operation_id, docs_url=None, redoc_url=None)
     app.add_middleware(BodySizeLimit, max_body_bytes=settings.max_body_bytes)
     app.add_middleware(HeadAsGet)
+    app.add_middleware(CallerInFlightLimit, limit=settings.requests_in_flight_per_caller)   # before any body is read
     app.add_middleware(StampArrival)           # outermost: the deadline counts from here
     app.state.settings = settings
     app.state.engine = engine

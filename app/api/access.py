@@ -29,7 +29,7 @@ from app.services import keys
 
 log = logging.getLogger(__name__)
 
-KEY_COOKIE = "catapult_key"
+KEY_COOKIE = auth.KEY_COOKIE
 
 #: The role each method needs, unless :data:`EXCEPTIONS` says otherwise.
 METHOD_ROLES = {"GET": Role.VIEWER, "HEAD": Role.VIEWER, "OPTIONS": Role.VIEWER, "POST": Role.ENGINEER,

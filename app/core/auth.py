@@ -24,6 +24,8 @@ from dataclasses import dataclass
 from enum import Enum
 
 KEY_PREFIX = "cpk"
+#: Cookie a browser keeps its key in (the login page sets it).
+KEY_COOKIE = "catapult_key"
 ANONYMOUS = "anonymous"
 #: Bytes of randomness in a key's secret (256 bits).
 SECRET_BYTES = 32

@@ -62,6 +62,11 @@ class Settings(BaseSettings):
         0.5, gt=0, le=3600,
         description="A caller whose recent requests took on average more CPU time than this in the solver does not "
                     "use the reserve [s]")
+    requests_in_flight_per_caller: int = Field(
+        16, ge=1, le=100_000,
+        description="Most requests of one caller (API key, or address without one) the server holds at once, counted "
+                    "from arrival, before the body is read; more are 429 with Retry-After (/health and static assets "
+                    "are not counted)")
     worker_nice: int = Field(
         10, ge=0, le=19, description="Nice value of the general solver processes (the reserve and the server run at "
                                      "0): the reserve's small requests and the server win the CPU from the heavy "
