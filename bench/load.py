@@ -26,7 +26,12 @@ alternatives, least energy, several at once; two post the largest batches of
 such cases). Each client connects from its own loopback address
 (127.0.0.2 …), so an open server tells them apart as it would tell apart
 API keys. It prints the small design's p50/p99 idle and attacked, and the
-p99 ratio beside the target (≤ 3).
+p99 ratio beside the target (≤ 3). With ``--rounds N`` (default 3) it
+alternates N idle and N attacked phases on one server (after each attack
+the attackers' batches are cancelled and the server drains before the next
+idle phase), so that a change in the host's load from other work falls on
+both sides; it prints each round and the pooled figures, whose ratio is the
+one compared with the target.
 """
 
 from __future__ import annotations
@@ -248,12 +253,13 @@ def attacker_client(address: str, base: str) -> httpx.Client:
 class Attacker(threading.Thread):
     """Sends its worst requests until stopped: ``design`` (several in flight) or ``batch`` attackers."""
 
-    def __init__(self, index: int, kind: str, base: str, stop: threading.Event, max_cases: int):
+    def __init__(self, index: int, kind: str, base: str, stop: threading.Event, max_cases: int, seed: int = 0):
         super().__init__(name=f"attacker-{index}-{kind}", daemon=True)
         self.address, self.kind, self.base, self.stop, self.max_cases = f"127.0.0.{2 + index}", kind, base, stop, \
             max_cases
         self.statuses: Counter = Counter()
-        self.rng = random.Random(index)
+        self.rng = random.Random(seed * 100 + index)
+        self.batch_ids: list[str] = []
 
     def run(self) -> None:
         if self.kind == "design":
@@ -271,7 +277,7 @@ class Attacker(threading.Thread):
                 try:
                     response = http.post("/api/v1/designs", json=worst_design(self.rng))
                     self.statuses[f"design {response.status_code}"] += 1
-                    if response.status_code == 503:
+                    if response.status_code in (429, 503):
                         self.stop.wait(float(response.headers.get("retry-after", 1)))
                 except httpx.HTTPError as exc:
                     self.statuses[type(exc).__name__] += 1
@@ -283,6 +289,8 @@ class Attacker(threading.Thread):
                 try:
                     response = http.post("/api/v1/batches", json={"name": "worst batch", "cases": cases})
                     self.statuses[f"batch {response.status_code}"] += 1
+                    if response.status_code == 202:
+                        self.batch_ids.append(response.json()["id"])
                 except httpx.HTTPError as exc:
                     self.statuses[type(exc).__name__] += 1
                 self.stop.wait(5.0)                # a new big batch every few seconds keeps the queue deep
@@ -320,49 +328,111 @@ def breakdown(timings: list[dict[str, float]]) -> dict[str, dict[str, float]]:
     return out
 
 
-def starvation(base: str, samples: int, warm_up_s: float, max_cases: int = 200) -> dict:
-    """The fifth client's small design, idle and under attack (see the module docstring)."""
-    victim = "127.0.0.9"
+def wait_until_warm(base: str) -> None:
     deadline = time.monotonic() + 600
     with httpx.Client(base_url=base, timeout=10) as http:          # every worker warm, the reserve too
         while any(w.get("state") == "starting" for w in http.get("/health").json()["solver"].get("worker_memory", [])):
             if time.monotonic() > deadline:
                 raise SystemExit("the solver workers did not warm up within 600 s")
             time.sleep(1.0)
+
+
+def drain(base: str, attackers: list[Attacker], timeout_s: float = 600.0) -> float:
+    """Cancel the attackers' batches and wait until the server has nothing queued or running [s waited]."""
+    started = time.monotonic()
+    with httpx.Client(base_url=base, timeout=30) as http:
+        for attacker in attackers:
+            for batch_id in attacker.batch_ids:
+                http.post(f"/api/v1/batches/{batch_id}/cancel")
+        quiet = 0
+        while quiet < 2:                                            # twice in a row: nothing left to come back
+            solver = http.get("/health").json()["solver"]
+            idle = sum(solver.get("queued", {}).values()) == 0 and all(
+                w.get("state") != "busy" for w in solver.get("worker_memory", []))
+            quiet = quiet + 1 if idle else 0
+            if time.monotonic() - started > timeout_s:
+                raise SystemExit(f"the server did not drain within {timeout_s:.0f} s of the attack's end")
+            time.sleep(0.5)
+    return time.monotonic() - started
+
+
+def load_average() -> float:
+    return round(os.getloadavg()[0], 2)
+
+
+def phase_figures(latencies: list[float]) -> dict[str, float]:
+    return {"p50_ms": round(1e3 * percentile(latencies, 50), 1), "p99_ms": round(1e3 * percentile(latencies, 99), 1),
+            "max_ms": round(1e3 * max(latencies), 1)}
+
+
+def starvation(base: str, samples: int, warm_up_s: float, max_cases: int = 200, rounds: int = 1) -> dict:
+    """The fifth client's small design, idle and under attack, ``rounds`` times (see the module docstring)."""
+    victim = "127.0.0.9"
+    wait_until_warm(base)
     small_designs(base, 3, victim)                                  # warm: the first designs build functions
-    idle, idle_statuses, idle_timings = small_designs(base, samples, victim)
-    stop = threading.Event()
-    attackers = [Attacker(i, kind, base, stop, max_cases) for i, kind in enumerate(("design", "design", "batch",
-                                                                                      "batch"))]
-    for attacker in attackers:
-        attacker.start()
-    time.sleep(warm_up_s)                                           # let the attack fill the workers and queues
-    loaded, loaded_statuses, loaded_timings = small_designs(base, samples, victim)
-    with httpx.Client(base_url=base, timeout=10) as http:
-        health = http.get("/health").json()
-    stop.set()
-    for attacker in attackers:
-        attacker.join(600)
+    idle, loaded, idle_timings, loaded_timings = [], [], [], []
+    idle_statuses, loaded_statuses, per_round, attackers_seen = Counter(), Counter(), [], {}
+    health: dict = {}
+    for round_number in range(rounds):
+        load_idle = load_average()
+        round_idle, statuses, timings = small_designs(base, samples, victim)
+        idle += round_idle
+        idle_statuses.update(statuses)
+        idle_timings += timings
+        stop = threading.Event()
+        attackers = [Attacker(i, kind, base, stop, max_cases, round_number)
+                     for i, kind in enumerate(("design", "design", "batch", "batch"))]
+        for attacker in attackers:
+            attacker.start()
+        time.sleep(warm_up_s)                                       # let the attack fill the workers and queues
+        load_attacked = load_average()
+        round_loaded, statuses, timings = small_designs(base, samples, victim)
+        loaded += round_loaded
+        loaded_statuses.update(statuses)
+        loaded_timings += timings
+        with httpx.Client(base_url=base, timeout=10) as http:
+            health = http.get("/health").json()
+        stop.set()
+        for attacker in attackers:
+            attacker.join(600)
+            for status, count in attacker.statuses.items():
+                attackers_seen.setdefault(attacker.name, Counter())[status] += count
+        drained_s = drain(base, attackers) if round_number < rounds - 1 else 0.0
+        idle_round, loaded_round = phase_figures(round_idle), phase_figures(round_loaded)
+        per_round.append({"load_average_idle": load_idle, "load_average_attacked": load_attacked,
+                          "idle": idle_round, "attacked": loaded_round,
+                          "p99_ratio": round(loaded_round["p99_ms"] / idle_round["p99_ms"], 2),
+                          "loaded_breakdown": breakdown(timings), "drained_s": round(drained_s, 1),
+                          "attacked_samples": timings})             # each request's phases, in order [ms]
     idle_p99, loaded_p99 = percentile(idle, 99), percentile(loaded, 99)
-    return {"samples": samples, "idle_p50_ms": round(1e3 * percentile(idle, 50), 1),
+    return {"samples": samples, "rounds": rounds, "idle_p50_ms": round(1e3 * percentile(idle, 50), 1),
             "idle_p99_ms": round(1e3 * idle_p99, 1), "loaded_p50_ms": round(1e3 * percentile(loaded, 50), 1),
             "loaded_p99_ms": round(1e3 * loaded_p99, 1), "p99_ratio": round(loaded_p99 / idle_p99, 2),
             "target_ratio": STARVATION_TARGET_RATIO, "idle_statuses": dict(idle_statuses),
             "loaded_statuses": dict(loaded_statuses), "solver": health.get("solver"),
             "idle_breakdown": breakdown(idle_timings), "loaded_breakdown": breakdown(loaded_timings),
-            "attackers": {a.name: dict(a.statuses) for a in attackers}}
+            "per_round": per_round, "attackers": {name: dict(c) for name, c in attackers_seen.items()}}
 
 
 def main_starvation(args) -> int:
     with tempfile.TemporaryDirectory(prefix="catapult-starve-") as scratch:
         if args.url:
-            summary = starvation(loopback_only(args.url), args.samples, args.attack_warm_up_s)
+            summary = starvation(loopback_only(args.url), args.samples, args.attack_warm_up_s, rounds=args.rounds)
         else:
             with own_server(args.workers, Path(scratch) / "server.log", Path(scratch) / "load.sqlite3") as base:
-                summary = starvation(base, args.samples, args.attack_warm_up_s)
+                summary = starvation(base, args.samples, args.attack_warm_up_s, rounds=args.rounds)
     ok = summary["p99_ratio"] <= STARVATION_TARGET_RATIO
-    print(f"starvation: small design, {summary['samples']} samples each, 4 attackers (2 × worst designs "
-          f"× {ATTACKER_CONCURRENCY} in flight, 2 × worst batches)")
+    print(f"starvation: small design, {summary['rounds']} rounds × {summary['samples']} samples each, 4 attackers "
+          f"(2 × worst designs × {ATTACKER_CONCURRENCY} in flight, 2 × worst batches)")
+    for number, figures in enumerate(summary["per_round"], 1):
+        phases = figures["loaded_breakdown"]
+        print(f"  round {number}: idle p50/p99 {figures['idle']['p50_ms']}/{figures['idle']['p99_ms']} ms (load "
+              f"{figures['load_average_idle']}), attacked {figures['attacked']['p50_ms']}/"
+              f"{figures['attacked']['p99_ms']} ms (load {figures['load_average_attacked']}), p99 ratio "
+              f"{figures['p99_ratio']}; attacked before-queue p99 {phases.get('before-queue', {}).get('p99_ms')} ms, "
+              f"queue p99 {phases.get('queue', {}).get('p99_ms')} ms, worker p99 "
+              f"{phases.get('worker', {}).get('p99_ms')} ms")
+    print("  pooled over the rounds:")
     print(f"  idle     p50 {summary['idle_p50_ms']:>8} ms  p99 {summary['idle_p99_ms']:>8} ms  {summary['idle_statuses']}")
     print(f"  attacked p50 {summary['loaded_p50_ms']:>8} ms  p99 {summary['loaded_p99_ms']:>8} ms  "
           f"{summary['loaded_statuses']}")
@@ -395,7 +465,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", type=Path, help="also write the summary here")
     parser.add_argument("--starvation", action="store_true",
                         help="measure the fifth client's small design idle and under four attackers")
-    parser.add_argument("--samples", type=int, default=40, help="small designs per phase (--starvation)")
+    parser.add_argument("--samples", type=int, default=60, help="small designs per phase (--starvation)")
+    parser.add_argument("--rounds", type=int, default=3,
+                        help="idle and attacked phases, alternated on one server (--starvation)")
     parser.add_argument("--attack-warm-up-s", type=float, default=5.0,
                         help="how long the attack runs before the small designs are timed (--starvation)")
     args = parser.parse_args(argv)
