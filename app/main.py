@@ -8,6 +8,7 @@ queue, then the pool and the database close.
 
 from __future__ import annotations
 
+import gc
 import logging
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
@@ -21,6 +22,7 @@ from app.api.routes import health
 from app.core import auth, migrate, openapi
 from app.core.arrival import StampArrival
 from app.core.body_limit import BodySizeLimit
+from app.core.caller_limit import CallerInFlightLimit
 from app.core.config import Settings
 from app.core.db import create_db_engine, session_factory
 from app.core.errors import install_problem_handlers
@@ -50,8 +52,9 @@ def description(settings: Settings) -> str:
   up to **{settings.max_batch_cases} cases** (more: 422); the sizing search stops after
   **{settings.solver_time_limit_s:g} s** of work (IPOPT iterations and integration steps counted at the CPU
   cost each takes on a reference machine, so the same case gives the same status under any load) with the best
-  design found, and a request is answered 504 {settings.solver_deadline_s:g} s after its arrival (queue time included); a full queue is a 503 with
-  `Retry-After`.
+  design found, and a request is answered 504 {settings.solver_deadline_s:g} s after its arrival (queue time
+  included); a full queue is a 503 with `Retry-After`; more than **{settings.requests_in_flight_per_caller}**
+  requests of one caller (API key, or address) in flight at once: 429 with `Retry-After`.
 * **Infeasible is an answer**: a design request no design can meet is stored and answered 201 with
   `status: infeasible` and a diagnosis.
 """
@@ -77,6 +80,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         dispatcher = BatchDispatcher(app.state.sessions, pool, app.state.base_catalog, settings)
         await dispatcher.start()
         app.state.pool, app.state.dispatcher = pool, dispatcher
+        # What start-up built (routes, schemas, the catalogue) lives as long as the process: out of the collector's
+        # sight, so that its full collections, which pause the event loop, walk only what requests leave behind.
+        gc.freeze()
         log.info("serving with %s solver (%d workers), database %s", pool.mode, settings.worker_processes,
                  engine.url.render_as_string(hide_password=True))
         try:
@@ -91,6 +97,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                   generate_unique_id_function=openapi.operation_id, docs_url=None, redoc_url=None)
     app.add_middleware(BodySizeLimit, max_body_bytes=settings.max_body_bytes)
     app.add_middleware(HeadAsGet)
+    app.add_middleware(CallerInFlightLimit, limit=settings.requests_in_flight_per_caller)   # before any body is read
     app.add_middleware(StampArrival)           # outermost: the deadline counts from here
     app.state.settings = settings
     app.state.engine = engine
