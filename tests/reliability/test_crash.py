@@ -129,6 +129,7 @@ def crash_runs(tmp_path, kills: int, cases: int, **env: str) -> dict:
     return {"finished": finished, "interrupted": interrupted, "acknowledged": acknowledged}
 
 
+@pytest.mark.slow            # make test keeps one kill (tests/app/test_server.py) and the no-retry case
 def test_killed_twice_mid_batch_then_finished(tmp_path):
     outcome = crash_runs(tmp_path, kills=2, cases=CASES_PER_KILL * 2)
     finished, interrupted = outcome["finished"], outcome["interrupted"]
