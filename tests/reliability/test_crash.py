@@ -154,5 +154,8 @@ def test_without_retries_interrupted_items_are_failed(tmp_path):
 
 @pytest.mark.slow
 def test_killed_five_times_mid_batch(tmp_path):
-    finished = crash_runs(tmp_path, kills=5, cases=CASES_PER_KILL * 5)["finished"]
+    # More runs allowed than kills: this is about losing nothing and doing nothing twice. Which item a kill
+    # catches depends on the load (the first item on a slow worker can be caught again), and the attempt limit
+    # has its own case above.
+    finished = crash_runs(tmp_path, kills=5, cases=CASES_PER_KILL * 5, CATAPULT_BATCH_MAX_ATTEMPTS="6")["finished"]
     assert finished["status"] == "succeeded" and finished["succeeded"] == CASES_PER_KILL * 5
