@@ -101,6 +101,11 @@ def progress(session: Session, batch: Batch) -> dict[str, Any]:
     """
     rows = session.execute(select(BatchItem.status, func.count(), func.min(BatchItem.started_at))
                            .where(BatchItem.batch_id == batch.id).group_by(BatchItem.status)).all()
+    return _progress(batch, rows)
+
+
+def _progress(batch: Batch, rows) -> dict[str, Any]:
+    """:func:`progress` from ``(status, count, first started_at)`` rows."""
     counts = Counter({status: count for status, count, _ in rows})
     started = [first for _, _, first in rows if first is not None]
     ran = counts["succeeded"] + counts["failed"]
@@ -151,8 +156,20 @@ def get(session: Session, batch_id: str) -> dict[str, Any]:
             select(BatchItem, DesignCase.status, DesignCase.deleted_at.is_not(None))
             .outerjoin(DesignCase, DesignCase.id == BatchItem.design_id)
             .where(BatchItem.batch_id == batch_id).order_by(BatchItem.position)).all()
+        items = [item for item, _, _ in rows]
+        # Progress from the same rows, not a second query: on PostgreSQL (read committed) a second statement sees
+        # items finished since the first, and the batch read "succeeded" with items still listed running.
         return _document(batch, [(item, _design_status(item, status, bool(deleted))) for item, status, deleted in rows],
-                         progress(session, batch))
+                         _progress(batch, _status_rows(items)))
+
+
+def _status_rows(items: list[BatchItem]) -> list[tuple[str, int, Any]]:
+    """``(status, count, first started_at)`` per status of ``items``, as :func:`progress`'s query gives them."""
+    by_status: dict[str, list[BatchItem]] = {}
+    for item in items:
+        by_status.setdefault(item.status, []).append(item)
+    return [(status, len(group), min((i.started_at for i in group if i.started_at is not None), default=None))
+            for status, group in by_status.items()]
 
 
 def _batch(session: Session, batch_id: str) -> Batch:

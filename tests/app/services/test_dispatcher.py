@@ -5,26 +5,15 @@ from __future__ import annotations
 import socket
 from datetime import timedelta
 
-import pytest
 from sqlalchemy import select
 
-from app.core import migrate
-from app.core.db import create_db_engine, read_transaction, session_factory, write_transaction
+from app.core.db import read_transaction, write_transaction
 from app.core.errors import Problem
 from app.models import Batch, BatchItem, utc_now
 from app.services.cords import base_catalog
 from app.services.dispatcher import BatchDispatcher
 from app.services.solver_pool import SolverPool
-from tests.app.helpers import make_settings, sqlite_url
-
-
-@pytest.fixture
-def sessions(tmp_path):
-    url = sqlite_url(tmp_path / "dispatch.sqlite3")
-    migrate.upgrade(url)
-    engine = create_db_engine(url)
-    yield session_factory(engine)
-    engine.dispose()
+from tests.app.helpers import make_settings
 
 
 def dispatcher(sessions, **settings) -> BatchDispatcher:
