@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import gc
 import logging
+import sys
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 
@@ -36,6 +37,8 @@ from app.web.trade_studies import router as trade_study_pages
 from solver.domain import G
 
 log = logging.getLogger("app")
+#: The GIL switch interval while the server runs [s] (see the lifespan).
+GIL_SWITCH_INTERVAL_S = 0.001
 
 API_VERSION = "1.0.0"
 
@@ -83,11 +86,17 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         # What start-up built (routes, schemas, the catalogue) lives as long as the process: out of the collector's
         # sight, so that its full collections, which pause the event loop, walk only what requests leave behind.
         gc.freeze()
+        # A thread that wants the GIL waits up to the switch interval (5 ms by default) for the one holding it; a
+        # request's path hops between the event loop, the route's threads and the workers' reader threads, and a
+        # busy server (batches parsed, groups written) would make a small design wait that long at each hop.
+        switch_interval_s = sys.getswitchinterval()
+        sys.setswitchinterval(GIL_SWITCH_INTERVAL_S)
         log.info("serving with %s solver (%d workers), database %s", pool.mode, settings.worker_processes,
                  engine.url.render_as_string(hide_password=True))
         try:
             yield
         finally:
+            sys.setswitchinterval(switch_interval_s)
             await dispatcher.stop()
             await pool.close()
             engine.dispose()

@@ -1,8 +1,13 @@
-"""What routes get injected: a database session (``yield`` dependency), the settings, the solver pool, the catalogue."""
+"""What routes get injected: a database session (``yield`` dependency), the settings, the solver pool, the catalogue.
+
+Each is an ``async def``: none of them blocks (a session connects on its first statement, which the route runs in a
+thread), and FastAPI would run a plain ``def`` dependency in a worker thread, a hand-over per dependency that a
+busy server pays for in waits for a thread and for the GIL.
+"""
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import AsyncIterator
 from typing import Annotated
 
 from catalog.loader import Catalog
@@ -14,24 +19,24 @@ from app.services.dispatcher import BatchDispatcher
 from app.services.solver_pool import SolverPool
 
 
-def get_session(request: Request) -> Iterator[Session]:
+async def get_session(request: Request) -> AsyncIterator[Session]:
     with request.app.state.sessions() as session:
         yield session
 
 
-def get_settings(request: Request) -> Settings:
+async def get_settings(request: Request) -> Settings:
     return request.app.state.settings
 
 
-def get_pool(request: Request) -> SolverPool:
+async def get_pool(request: Request) -> SolverPool:
     return request.app.state.pool
 
 
-def get_base_catalog(request: Request) -> Catalog:
+async def get_base_catalog(request: Request) -> Catalog:
     return request.app.state.base_catalog
 
 
-def get_dispatcher(request: Request) -> BatchDispatcher:
+async def get_dispatcher(request: Request) -> BatchDispatcher:
     return request.app.state.dispatcher
 
 

@@ -34,7 +34,7 @@ from starlette.concurrency import run_in_threadpool
 
 from app.core import auth
 from app.core.config import Settings
-from app.core.db import write_transaction
+from app.core.db import read_transaction, write_transaction
 from app.core.errors import Problem, launch_problem, validation_problem
 from app.models import Batch, BatchItem, utc_now
 from app.schemas.designs import DesignRequest
@@ -246,15 +246,18 @@ class BatchDispatcher:
         """Claim up to a group of queued items of one owner (owners take turns; oldest items first); [] when none."""
         with self.sessions() as session:
             for _ in range(10):
-                with write_transaction(session):
+                # Whose turn it is, read before the write lock is taken (a scan of every queued item); the claim
+                # below takes only what is still queued, and tries again if another server took it all.
+                with read_transaction(session):
                     owners = session.execute(
                         select(Batch.created_by, func.count(), func.min(BatchItem.created_at))
                         .join(BatchItem, BatchItem.batch_id == Batch.id).where(BatchItem.status == "queued")
                         .group_by(Batch.created_by)).all()
-                    if not owners:
-                        return []
-                    owner = min(owners, key=lambda row: (self._owner_turns.get(row[0], -1), row[2]))[0]
-                    size = limit or self.group_size(sum(row[1] for row in owners))
+                if not owners:
+                    return []
+                owner = min(owners, key=lambda row: (self._owner_turns.get(row[0], -1), row[2]))[0]
+                size = limit or self.group_size(sum(row[1] for row in owners))
+                with write_transaction(session):
                     rows = session.execute(
                         select(BatchItem.id, BatchItem.request, BatchItem.attempts)
                         .join(Batch, BatchItem.batch_id == Batch.id)
@@ -280,12 +283,11 @@ class BatchDispatcher:
                                 for row in rows if row.id in ours]
             return []                             # lost every race: try again on the next tick
 
-    def _owned(self, session: Session, item_id: str) -> BatchItem | None:
-        item = session.get(BatchItem, item_id)
+    def _still_owned(self, item: BatchItem | None, item_id: str) -> bool:
         if item is None or item.status != "running" or item.claimed_by != self.server_id:
             log.warning("batch item %s is no longer ours (re-queued after a lapsed lease?); result dropped", item_id)
-            return None
-        return item
+            return False
+        return True
 
     def succeed(self, claimed: ClaimedItem, case) -> None:
         self.record([(claimed, case)])
@@ -296,24 +298,25 @@ class BatchDispatcher:
 
     def record(self, outcomes: list[tuple[ClaimedItem, Any]]) -> None:
         """Write a group's outcomes in one transaction: each a design case (succeeded) or (problem, retry)."""
+        # Every row is built before the write lock is taken, and the group is written in one flush: the lock, which
+        # a small design's store waits for, is held for a few statements, not for the ORM's work on each item.
+        errors = {claimed.id: outcome[0].document() for claimed, outcome in outcomes if isinstance(outcome, tuple)}
         with self.sessions() as session, write_transaction(session):
-            for claimed, outcome in outcomes:
-                item = self._owned(session, claimed.id)
-                if item is None:
-                    continue
+            found = {item.id: item for item in session.scalars(
+                select(BatchItem).where(BatchItem.id.in_([claimed.id for claimed, _ in outcomes])))}
+            owned = [(found[claimed.id], outcome) for claimed, outcome in outcomes
+                     if self._still_owned(found.get(claimed.id), claimed.id)]
+            session.add_all([outcome for _, outcome in owned if not isinstance(outcome, tuple)])
+            session.flush()                       # the design rows before the items that refer to them
+            now = utc_now()
+            for item, outcome in owned:
                 item.claimed_by, item.lease_expires_at = None, None
-                if isinstance(outcome, tuple):
-                    problem, retry = outcome
-                    item.error = problem.document()
-                    if retry:
-                        item.status = "queued"
-                    else:
-                        item.status, item.finished_at = "failed", utc_now()
-                    continue
-                session.add(outcome)
-                session.flush()                   # the design row before the item that refers to it
-                item.status, item.design_id, item.error = "succeeded", outcome.id, None
-                item.finished_at = utc_now()
+                if not isinstance(outcome, tuple):
+                    item.status, item.design_id, item.error, item.finished_at = "succeeded", outcome.id, None, now
+                elif outcome[1]:                  # retry
+                    item.status, item.error = "queued", errors[item.id]
+                else:
+                    item.status, item.error, item.finished_at = "failed", errors[item.id], now
         self._charged.difference_update(claimed.id for claimed, _ in outcomes)
 
     def mark_started(self, ids: list[str]) -> None:

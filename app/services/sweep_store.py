@@ -16,7 +16,7 @@ from sqlalchemy.orm import Session
 
 from app.core.db import read_transaction, write_transaction
 from app.core.errors import Problem, launch_problem, not_found, validation_errors
-from app.models import Batch, BatchItem, Sweep, new_id
+from app.models import Batch, Sweep
 from app.schemas.designs import DesignRequest
 from app.schemas.sweeps import SweepRequest
 from app.services import batches, designs, sweeps
@@ -88,19 +88,14 @@ def create(session: Session, catalog: Catalog, request: SweepRequest, max_points
            time_limit_s: float) -> dict[str, Any]:
     """Validate every point, then store the sweep, its batch and the batch's items in one transaction."""
     axes, prepared = prepare_points(request, catalog, time_limit_s, max_points)
-    sweep_id = new_id()
-    batch = Batch(id=sweep_id, name=request.name, total=len(prepared))
-    batch.items = [BatchItem(position=i, status="queued", request=case.request, attempts=0)
-                   for i, case in enumerate(prepared)]
-    sweep = Sweep(id=sweep_id, base=request.base.model_dump(mode="json"), axes=axes)
+    batch, items = batches.new_batch(request.name, [case.request for case in prepared])
+    sweep = Sweep(id=batch.id, base=request.base.model_dump(mode="json"), axes=axes)
     with write_transaction(session):
-        session.add(batch)
-        session.flush()                   # the batch row before the sweep row that refers to it
+        batches.store_batch(session, batch, items)   # the batch row before the sweep row that refers to it
         session.add(sweep)
         session.flush()
-        # As accepted: the dispatcher may claim a point the moment this commits, but the answer is the state stored.
-        document = _document(sweep, batch, batches.accepted(batch.total))
-    return document
+    # As accepted: the dispatcher may claim a point the moment this commits, but the answer is the state stored.
+    return _document(sweep, batch, batches.accepted(batch.total))
 
 
 def links(sweep_id: str, axes: list[dict[str, Any]]) -> dict[str, str]:

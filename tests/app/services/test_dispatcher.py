@@ -5,11 +5,11 @@ from __future__ import annotations
 import socket
 from datetime import timedelta
 
-from sqlalchemy import select
+from sqlalchemy import event, select
 
 from app.core.db import read_transaction, write_transaction
 from app.core.errors import Problem
-from app.models import Batch, BatchItem, utc_now
+from app.models import Batch, BatchItem, DesignCase, utc_now
 from app.services.cords import base_catalog
 from app.services.dispatcher import BatchDispatcher
 from app.services.solver_pool import SolverPool
@@ -134,3 +134,70 @@ def test_a_run_counts_when_a_worker_takes_it_and_a_shutdown_refunds_it(sessions)
     state = items(sessions)
     assert [(state[i].status, state[i].attempts) for i in (solving.id, waiting.id)] == [("queued", 0)] * 2
     assert state[elsewhere.id].status == "running"
+
+
+def statements_during(sessions, action) -> int:
+    """How many statements the database is sent while ``action()`` runs (an executemany counts once)."""
+    engine = sessions.kw["bind"]
+    sent = []
+    listener = lambda *args: sent.append(args[2])             # noqa: E731 - (conn, cursor, statement, ...)
+    event.listen(engine, "before_cursor_execute", listener)
+    try:
+        action()
+    finally:
+        event.remove(engine, "before_cursor_execute", listener)
+    return len(sent)
+
+
+def test_a_groups_outcomes_are_written_whatever_their_mix(sessions):
+    add_owned_batch(sessions, "owner", 7)
+    own = dispatcher(sessions, batch_group_size=7)
+    group = own.claim_group(7)
+    outcomes = []
+    for k, claimed in enumerate(group):
+        if k % 3 == 0:
+            outcomes.append((claimed, DesignCase(status="succeeded", request={}, response={"k": k})))
+        else:
+            outcomes.append((claimed, (Problem(422, f"item {k}"), k % 3 == 2)))    # failed; re-queued
+    own.record(outcomes)
+    state = items(sessions)
+    for k, claimed in enumerate(group):
+        item = state[claimed.id]
+        assert item.claimed_by is None and item.lease_expires_at is None
+        if k % 3 == 0:
+            assert item.status == "succeeded" and item.error is None and item.finished_at is not None
+            with sessions() as session, read_transaction(session):
+                assert session.get(DesignCase, item.design_id).response == {"k": k}
+        elif k % 3 == 1:
+            assert item.status == "failed" and item.error["detail"] == f"item {k}" and item.finished_at
+        else:
+            assert item.status == "queued" and item.error["detail"] == f"item {k}" and item.finished_at is None
+
+
+def test_a_group_of_results_takes_as_many_statements_whatever_its_size(sessions):
+    """The write lock every other writer waits for is held for a few statements, not one or two per item."""
+    own = dispatcher(sessions, batch_group_size=12)      # owners take turns: each group is the new owner's
+
+    def record_group(size: int) -> int:
+        add_owned_batch(sessions, f"owner-{size}", size)
+        group = own.claim_group(size)
+        assert len(group) == size
+        outcomes = [(claimed, DesignCase(status="succeeded", request={}, response={})) for claimed in group]
+        return statements_during(sessions, lambda: own.record(outcomes))
+
+    assert record_group(2) == record_group(12)
+
+
+def test_a_group_with_an_item_no_longer_ours_writes_the_others(sessions):
+    add_owned_batch(sessions, "owner", 2)
+    own = dispatcher(sessions, batch_group_size=2)
+    lost, kept = own.claim_group(2)
+    with sessions() as session, write_transaction(session):        # another server re-queued one meanwhile
+        session.get(BatchItem, lost.id).claimed_by = "someone-else/1/x"
+    own.record([(lost, DesignCase(status="succeeded", request={}, response={})),
+                (kept, DesignCase(status="succeeded", request={}, response={}))])
+    state = items(sessions)
+    assert state[lost.id].status == "running" and state[lost.id].design_id is None
+    assert state[kept.id].status == "succeeded" and state[kept.id].design_id is not None
+    with sessions() as session, read_transaction(session):
+        assert len(session.scalars(select(DesignCase)).all()) == 1, "the lost item's design is not stored"

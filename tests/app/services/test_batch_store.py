@@ -1,0 +1,34 @@
+"""Storing a batch: every item in one statement, so the write lock is held briefly whatever the batch's size."""
+
+from __future__ import annotations
+
+from sqlalchemy import select
+
+from app.core.db import read_transaction, write_transaction
+from app.models import Batch, BatchItem
+from app.services.batches import new_batch, store_batch
+from tests.app.services.test_dispatcher import statements_during
+
+
+def stored(sessions, size: int) -> tuple[int, str]:
+    batch, items = new_batch(f"{size} cases", [{"case": k} for k in range(size)])
+
+    def store() -> None:
+        with sessions() as session, write_transaction(session):
+            store_batch(session, batch, items)
+
+    return statements_during(sessions, store), batch.id
+
+
+def test_a_batch_is_stored_in_as_many_statements_whatever_its_size(sessions):
+    small, _ = stored(sessions, 2)
+    large, large_id = stored(sessions, 300)
+    assert small == large
+    with sessions() as session, read_transaction(session):
+        batch = session.get(Batch, large_id)
+        rows = session.scalars(select(BatchItem).where(BatchItem.batch_id == large_id)
+                               .order_by(BatchItem.position)).all()
+        assert batch.total == 300 and batch.created_by == "anonymous"
+        assert [row.request for row in rows] == [{"case": k} for k in range(300)]
+        assert {(row.status, row.attempts, row.created_at == batch.created_at) for row in rows} == {("queued", 0, True)}
+        assert len({row.id for row in rows}) == 300
