@@ -23,9 +23,9 @@ designs (the paper's rail with one cord) one after another, first on an idle
 server, then while four attackers send the worst requests they can craft
 (two send slow infeasible whole-catalogue designs, 64 cords, 20
 alternatives, least energy, several at once; two post the largest batches of
-such cases). Each client connects from its own loopback address
-(127.0.0.2 …), so an open server tells them apart as it would tell apart
-API keys. It prints the small design's p50/p99 idle and attacked, and the
+such cases), from a process of their own, as other machines would. Each
+client connects from its own loopback address (127.0.0.2 …), so an open
+server tells them apart as it would tell apart API keys. It prints the small design's p50/p99 idle and attacked, and the
 p99 ratio beside the target (≤ 3). With ``--rounds N`` (default 3) it
 alternates N idle and N attacked phases on one server (after each attack
 the attackers' batches are cancelled and the server drains before the next
@@ -40,6 +40,7 @@ import argparse
 import copy
 import ipaddress
 import json
+import multiprocessing
 import os
 import random
 import signal
@@ -337,13 +338,31 @@ def wait_until_warm(base: str) -> None:
             time.sleep(1.0)
 
 
-def drain(base: str, attackers: list[Attacker], timeout_s: float = 600.0) -> float:
+def attack(base: str, stop, max_cases: int, seed: int, results) -> None:
+    """The four attackers until ``stop`` is set; then ``{attacker: (statuses, batch ids)}`` on ``results``.
+
+    Run in a process of its own: in the victim's process the attackers' threads (encoding 100 KB bodies,
+    reading answers) held its interpreter lock, and its measured latency grew by up to 90 ms that no server
+    spent (the gap between its own time and the server's ``total``).
+    """
+    halt = threading.Event()
+    attackers = [Attacker(i, kind, base, halt, max_cases, seed)
+                 for i, kind in enumerate(("design", "design", "batch", "batch"))]
+    for attacker in attackers:
+        attacker.start()
+    stop.wait()
+    halt.set()
+    for attacker in attackers:
+        attacker.join(600)
+    results.put({attacker.name: (dict(attacker.statuses), attacker.batch_ids) for attacker in attackers})
+
+
+def drain(base: str, batch_ids: list[str], timeout_s: float = 600.0) -> float:
     """Cancel the attackers' batches and wait until the server has nothing queued or running [s waited]."""
     started = time.monotonic()
     with httpx.Client(base_url=base, timeout=30) as http:
-        for attacker in attackers:
-            for batch_id in attacker.batch_ids:
-                http.post(f"/api/v1/batches/{batch_id}/cancel")
+        for batch_id in batch_ids:
+            http.post(f"/api/v1/batches/{batch_id}/cancel")
         quiet = 0
         while quiet < 2:                                            # twice in a row: nothing left to come back
             solver = http.get("/health").json()["solver"]
@@ -379,11 +398,11 @@ def starvation(base: str, samples: int, warm_up_s: float, max_cases: int = 200, 
         idle += round_idle
         idle_statuses.update(statuses)
         idle_timings += timings
-        stop = threading.Event()
-        attackers = [Attacker(i, kind, base, stop, max_cases, round_number)
-                     for i, kind in enumerate(("design", "design", "batch", "batch"))]
-        for attacker in attackers:
-            attacker.start()
+        processes = multiprocessing.get_context("fork")          # nothing but this thread runs here yet
+        stop, results = processes.Event(), processes.Queue()
+        attackers = processes.Process(target=attack, args=(base, stop, max_cases, round_number, results),
+                                      name="attackers", daemon=True)
+        attackers.start()
         time.sleep(warm_up_s)                                       # let the attack fill the workers and queues
         load_attacked = load_average()
         round_loaded, statuses, timings = small_designs(base, samples, victim)
@@ -393,11 +412,13 @@ def starvation(base: str, samples: int, warm_up_s: float, max_cases: int = 200, 
         with httpx.Client(base_url=base, timeout=10) as http:
             health = http.get("/health").json()
         stop.set()
-        for attacker in attackers:
-            attacker.join(600)
-            for status, count in attacker.statuses.items():
-                attackers_seen.setdefault(attacker.name, Counter())[status] += count
-        drained_s = drain(base, attackers) if round_number < rounds - 1 else 0.0
+        outcome = results.get(timeout=660)
+        attackers.join(60)
+        batch_ids = []
+        for name, (statuses, ids) in outcome.items():
+            attackers_seen.setdefault(name, Counter()).update(statuses)
+            batch_ids += ids
+        drained_s = drain(base, batch_ids) if round_number < rounds - 1 else 0.0
         idle_round, loaded_round = phase_figures(round_idle), phase_figures(round_loaded)
         per_round.append({"load_average_idle": load_idle, "load_average_attacked": load_attacked,
                           "idle": idle_round, "attacked": loaded_round,
