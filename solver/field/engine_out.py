@@ -99,12 +99,6 @@ class EngineOutCheck:
     performance: LaunchResult | None = None
     nominal_performance: LaunchResult | None = None
 
-    def to_dict(self) -> dict:
-        out = {k: v for k, v in self.__dict__.items()
-               if k not in ("performance", "nominal_performance", "setting_for_required_speed")}
-        out["setting_for_required_speed"] = self.setting_for_required_speed.to_dict()
-        return out
-
 
 def engine_out(design: FieldDesign, uav_mass_kg: float | None = None,
                temperature_c: float | None = None, nominal_performance: LaunchResult | None = None) -> EngineOutCheck:

@@ -113,9 +113,6 @@ class Sensitivity:
     exit_speed_elasticity: float | None
     peak_acceleration_elasticity: float | None
 
-    def to_dict(self) -> dict:
-        return dict(self.__dict__)
-
 
 @dataclass(frozen=True)
 class SensitivityReport:
@@ -154,11 +151,6 @@ class SensitivityReport:
     def gravity_m_s2(self) -> float:
         """The g the accelerations are in [m/s²]."""
         return G
-
-    def to_dict(self) -> dict:
-        return {"exit_speed_m_s": self.exit_speed_m_s, "peak_acceleration_g": self.peak_acceleration_g,
-                "launch_time_s": self.launch_time_s, "peak_time_s": self.peak_time_s, "n_steps": self.n_steps,
-                "gravity_m_s2": self.gravity_m_s2, "inputs": [s.to_dict() for s in self.inputs], "warnings": list(self.warnings)}
 
 
 @per_thread

@@ -165,12 +165,6 @@ class RollerSetting:
                     f"{self.peak_acceleration_g:.2f} g peak")
         return "; ".join(v.message for v in self.violations)
 
-    def to_dict(self) -> dict:
-        out = dataclasses.asdict(self)
-        out["limit"] = self.limit
-        out["message"] = self.message
-        return out
-
 
 #: Newton steps on ``s(t_F) = L`` of a trial setting's exit speed before a full simulation takes over.
 END_NEWTON_STEPS = 8

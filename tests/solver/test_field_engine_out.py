@@ -8,7 +8,6 @@ about +3.4 % per +10 °C; the catalogue publishes no coefficient).
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 
 import pytest
@@ -107,7 +106,7 @@ def test_cords_that_cannot_start_without_thrust():
     assert not check.setting_for_required_speed.feasible
 
 
-def test_from_a_sizing_answer_and_json_ready():
+def test_from_a_sizing_answer():
     from solver.sizing import DesignProblem, size_catapult
 
     problem = DesignProblem(Vehicle(65.0, 5.0, 0.1, Thrust(250.0)), RAIL, STALL_M_S, (cord(),), alternatives=0,
@@ -119,7 +118,6 @@ def test_from_a_sizing_answer_and_json_ready():
     assert check.exit_speed_m_s == pytest.approx(ref.exit_speed_m_s, rel=1e-12)
     # The design meets the required speed with 250 N of thrust; 1250 J less without it.
     assert check.below_required
-    json.dumps(check.to_dict(), allow_nan=False)
 
 
 def test_setting_needed_beyond_the_travel_against_independent_simulations():

@@ -11,7 +11,6 @@ closed form (brief section 4), fully independent of the integrator.
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 
 import pytest
@@ -201,8 +200,3 @@ def test_no_temperature_sensitivity_without_a_coefficient():
     assert "temperature_c" not in report.names()
     assert any("no temperature coefficient" in w for w in report.warnings)
 
-
-def test_json_ready():
-    report = sensitivities(RELEASE_PEAK.design())
-    back = json.loads(json.dumps(report.to_dict(), allow_nan=False))
-    assert {i["name"] for i in back["inputs"]} == set(report.names())
