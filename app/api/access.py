@@ -14,8 +14,6 @@ every request needs one, whatever the address.
 from __future__ import annotations
 
 import logging
-import math
-import time
 from typing import Annotated, Any
 
 from fastapi import Depends, FastAPI, Request
@@ -54,11 +52,6 @@ bearer = HTTPBearer(auto_error=False, scheme_name="ApiKey",
                                 "127.0.0.1 with no key in its database): see /health.")
 
 
-#: How long an open server trusts its last look at the key table [s]. A key made over HTTP closes it at once; one made
-#: with the CLI (another process) within this time. Without it every request would look, from a thread of its own.
-OPEN_RECHECK_S = 1.0
-
-
 class AccessGate:
     """Whether this server runs open, and the principal of a presented key."""
 
@@ -66,7 +59,6 @@ class AccessGate:
         self.sessions = sessions
         self.host = host
         self._keys_seen = False          # sticky: once keys exist, they always will (revoked ones count)
-        self._looked_s = -math.inf       # when the key table was last read (time.monotonic)
 
     def _keys_exist_now(self) -> bool:
         with self.sessions() as session:
@@ -75,19 +67,7 @@ class AccessGate:
     def keys_exist(self) -> bool:
         if not self._keys_seen:
             self._keys_seen = self._keys_exist_now()
-            self._looked_s = time.monotonic()
         return self._keys_seen
-
-    def key_made(self) -> None:
-        """A key was just made here: the server is closed from the next request on."""
-        self._keys_seen = True
-
-    def open_known(self) -> bool | None:
-        """:meth:`is_open` if it is known without reading the database (keys seen, a network address, or a look at
-        the key table less than :data:`OPEN_RECHECK_S` ago); None if it must be read."""
-        if self._keys_seen or not auth.is_loopback(self.host):
-            return False
-        return True if time.monotonic() - self._looked_s < OPEN_RECHECK_S else None
 
     def is_open(self) -> bool:
         """No key exists and only this machine can connect."""
@@ -138,12 +118,8 @@ async def authorize(request: Request,
         principal = await run_in_threadpool(gate.principal_of, presented)
         if principal is None and needed is not None:
             raise unauthorized("the API key is not valid (unknown, revoked or mistyped)", "invalid_token")
-    else:
-        is_open = gate.open_known()
-        if is_open is None:
-            is_open = await run_in_threadpool(gate.is_open)
-        if is_open:
-            principal = auth.OPEN_PRINCIPAL
+    elif await run_in_threadpool(gate.is_open):
+        principal = auth.OPEN_PRINCIPAL
     if needed is None:
         if principal is not None:
             auth.set_principal(principal)

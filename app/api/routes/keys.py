@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from fastapi import APIRouter, Query, Request, Response
+from fastapi import APIRouter, Query, Response
 from starlette.concurrency import run_in_threadpool
 
 from app.api.deps import SessionDep
@@ -19,9 +19,8 @@ ADMIN_ONLY = problem_responses(401, 403)
 
 @router.post("/keys", status_code=201, response_model=NewKey, responses={**ADMIN_ONLY, **problem_responses(422)},
              summary="Make an API key (admin); the key is in this answer only")
-async def create_key(body: KeyCreate, request: Request, response: Response, session: SessionDep) -> dict[str, Any]:
+async def create_key(body: KeyCreate, response: Response, session: SessionDep) -> dict[str, Any]:
     made = await run_in_threadpool(keys.create, session, body.role, body.name)
-    request.app.state.access.key_made()
     response.headers["Location"] = f"{keys.API_PREFIX}/{made['id']}"
     response.headers["Cache-Control"] = "no-store"
     return made
