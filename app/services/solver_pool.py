@@ -2,10 +2,15 @@
 
 IPOPT is not thread-safe and the solver caches CasADi functions per thread,
 so solver objects are never shared: in process mode each worker is a
-separate ``spawn``-ed process, talking to the server over its own pipe, that
-warms its own solver first; in thread mode (``worker_processes=0``)
-everything runs on a single solver thread. Requests ``await`` their job, so
-a long solve blocks nobody.
+separate process, talking to the server over its own pipe; in thread mode
+(``worker_processes=0``) everything runs on a single solver thread. Requests
+``await`` their job, so a long solve blocks nobody.
+
+- **Warm once.** On Linux the workers are forked by multiprocessing's fork
+  server, a clean single-threaded process that imports the solver and builds
+  its functions once (:mod:`app.services.zygote`); every worker, a replaced
+  one too, starts as a copy of that warm state. Elsewhere (or if the fork
+  server cannot start) each worker is ``spawn``-ed and warms itself.
 
 The pool is its own scheduler, so that it can keep its promises:
 
@@ -43,6 +48,7 @@ import math
 import multiprocessing
 import os
 import signal
+import sys
 import threading
 import time
 from collections import OrderedDict, deque
@@ -72,6 +78,21 @@ RESERVE_MAX_WAITING = 1
 #: A caller whose recent requests found another of its own in the pool more often than this does not use it.
 RESERVE_MAX_OVERLAP = 0.5
 INTERACTIVE, BATCH = "interactive", "batch"
+#: Workers forked from the warm fork server; where not available, spawned (each warms itself).
+FORKSERVER, SPAWN = "forkserver", "spawn"
+#: What the fork server preloads: the solver's imports, and (when the pool warms up) the warm-up itself.
+ZYGOTE_MODULES = ("app.services.zygote",)
+ZYGOTE_WARM_MODULES = ZYGOTE_MODULES + ("app.services.zygote_warm",)
+#: How a worker came by its warm solver: forked from the warm fork server, or built itself.
+INHERITED, SELF = "inherited", "self"
+
+
+def default_start_method() -> str:
+    """The fork server on Linux (``PR_SET_PDEATHSIG`` ties a forked worker to it); ``spawn`` elsewhere: forking a
+    process that loaded CasADi and the math libraries is only known to be safe there."""
+    if sys.platform.startswith("linux") and FORKSERVER in multiprocessing.get_all_start_methods():
+        return FORKSERVER
+    return SPAWN
 KINDS = (INTERACTIVE, BATCH)
 
 
@@ -85,20 +106,57 @@ def resident_bytes() -> int | None:
         return None
 
 
-def _exit_when_orphaned(parent_pid: int) -> None:
-    """A worker whose server died (SIGKILL, OOM) must not live on: exit once the parent is gone."""
+def _exit_when_orphaned(parent_pid: int, server_pid: int) -> None:
+    """A worker whose server died (SIGKILL, OOM) must not live on: exit once its parent (the server, or the fork
+    server, which exits with it) is gone, or the server is."""
     while True:
         time.sleep(ORPHAN_CHECK_INTERVAL_S)
-        if os.getppid() != parent_pid:
+        if os.getppid() != parent_pid or not _alive(server_pid):
             os._exit(0)
 
 
-def _warm_up() -> None:
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:                          # exists, but not ours to signal
+        pass
+    return True
+
+
+def _warm_up() -> str:
     try:
         report = jobs.warm_up()
         log.info("solver worker warm in %.2f s", report["seconds"])
     except Exception:                       # a failed warm-up must not break the pool: jobs build lazily
         log.exception("solver warm-up failed; functions will be built on first use")
+    return SELF
+
+
+def _forked_parent() -> int:
+    """In a worker forked by the fork server: let go of the server's "alive" pipe and return the fork server's pid.
+
+    Every forked child inherits the write end of the pipe whose end-of-file tells the fork server its client (our
+    server) is gone; a worker holding it would keep the fork server, and so itself, alive after a killed server."""
+    from multiprocessing import forkserver
+
+    server = getattr(forkserver, "_forkserver", None)
+    alive_fd = getattr(server, "_forkserver_alive_fd", None)
+    if alive_fd is not None:
+        try:
+            os.close(alive_fd)
+        except OSError:
+            pass
+        server._forkserver_alive_fd = None
+    zygote = sys.modules.get(ZYGOTE_MODULES[0])
+    return zygote.PID if zygote is not None else os.getppid()
+
+
+def _inherited_warm_up() -> bool:
+    """Whether this process was forked from a fork server that warmed up successfully."""
+    zygote = sys.modules.get(ZYGOTE_MODULES[0])
+    return zygote is not None and zygote.warm_report() is not None
 
 
 #: prctl(2) option: the signal the kernel sends this process when the thread that started it exits.
@@ -114,24 +172,29 @@ def _die_with_server() -> None:
         pass
 
 
-def _worker_main(conn, warm: bool, nice: int, server_pid: int) -> None:
-    """A worker process: warm up, say so, then run ``("run", fn, args)`` messages until ``("stop",)``.
+def _worker_main(conn, warm: bool, nice: int, server_pid: int, forked: bool = False) -> None:
+    """A worker process: warm up (or inherit the fork server's warm state), say so with how it came by it, then
+    run ``("run", fn, args)`` messages until ``("stop",)``.
 
-    ``server_pid``: the process that started it, passed along because a server killed while this one was still
-    importing leaves it a child of init before it could ask for its parent.
+    ``server_pid``: the server, passed along because a server killed while this one was still importing leaves it
+    a child of init before it could ask for its parent. ``forked``: started by the fork server, its parent, which
+    exits with the server.
     """
     _die_with_server()
-    if os.getppid() != server_pid:
+    parent_pid = _forked_parent() if forked else server_pid
+    if os.getppid() != parent_pid or not _alive(server_pid):
         os._exit(0)
-    threading.Thread(target=_exit_when_orphaned, args=(server_pid,), name="orphan-watch", daemon=True).start()
+    threading.Thread(target=_exit_when_orphaned, args=(parent_pid, server_pid), name="orphan-watch",
+                     daemon=True).start()
+    warmed = None
     if warm:
-        _warm_up()
+        warmed = INHERITED if forked and _inherited_warm_up() else _warm_up()
     if nice:                                  # after the warm-up: a busy machine must not slow the start
         try:
             os.nice(nice)
         except OSError:
             pass
-    conn.send(("ready", os.getpid(), resident_bytes()))
+    conn.send(("ready", os.getpid(), resident_bytes(), warmed))
     while True:
         try:
             message = conn.recv()
@@ -200,9 +263,13 @@ class _Worker:
         self.pid: int | None = None
         self.rss_bytes: int | None = None
         self.jobs_done = 0
+        #: How it came by its warm solver (:data:`INHERITED`, :data:`SELF`; None: no warm-up asked), once in.
+        self.warmed: str | None = None
         self._process = None
         self._conn = None
         self._executor: ThreadPoolExecutor | None = None
+        #: Set once the process exists (a fork server's first fork waits for its warm-up: in its own thread).
+        self._launched = threading.Event()
 
     # -- start / stop ---------------------------------------------------------------------------------------
     def start(self) -> None:
@@ -213,20 +280,50 @@ class _Worker:
             if pool.warm_up:
                 self.state = "busy"
                 future = self._executor.submit(_warm_up)
-                future.add_done_callback(lambda _: pool._call_soon(pool._checked_in, self, os.getpid(), None))
+                future.add_done_callback(lambda f: pool._call_soon(pool._checked_in, self, os.getpid(), None,
+                                                                   f.result()))
             else:
                 self.state = "idle"
             return
-        context = multiprocessing.get_context("spawn")
+        forked = pool.start_method == FORKSERVER
+        context = multiprocessing.get_context(pool.start_method)
+        if forked:       # read when the fork server starts (one per server process): a running one keeps its own
+            context.set_forkserver_preload(list(ZYGOTE_WARM_MODULES if pool.warm_up else ZYGOTE_MODULES))
         parent_end, child_end = context.Pipe()
         nice = 0 if self.reserve else pool.worker_nice
-        self._process = context.Process(target=_worker_main, args=(child_end, pool.warm_up, nice, os.getpid()),
+        self._process = context.Process(target=_worker_main,
+                                        args=(child_end, pool.warm_up, nice, os.getpid(), forked),
                                         name=f"solver-{self.number}", daemon=True)
+        if forked:
+            # Off the event loop: the first fork waits for the fork server's warm-up. (A spawned worker is started
+            # here, on the loop's thread, which lives as long as the server: its PR_SET_PDEATHSIG fires when the
+            # thread that started it ends. A forked worker's fires when the fork server goes.)
+            threading.Thread(target=self._launch_and_read, args=(parent_end, child_end),
+                             name=f"solver-{self.number}-reader", daemon=True).start()
+        else:
+            self._launch(parent_end, child_end)
+            threading.Thread(target=self._read, name=f"solver-{self.number}-reader", daemon=True).start()
+
+    def _launch(self, parent_end, child_end) -> None:
         self._process.start()
         self.pid = self._process.pid
         child_end.close()
         self._conn = parent_end
-        threading.Thread(target=self._read, name=f"solver-{self.number}-reader", daemon=True).start()
+        self._launched.set()
+        if self.state == "stopped":           # killed while it was being started
+            self._process.kill()
+            self._process.join(10)
+
+    def _launch_and_read(self, parent_end, child_end) -> None:
+        pool = self.pool
+        try:
+            self._launch(parent_end, child_end)
+        except Exception:                      # noqa: BLE001 - e.g. the fork server did not start
+            log.exception("the fork server could not start a solver worker; spawning workers from now on")
+            pool.start_method = SPAWN
+            pool._call_soon(pool._worker_died, self)     # replaced by a spawned one; nothing to kill
+            return
+        self._read()
 
     def _read(self) -> None:
         """Reader thread: hand every message of the worker to the event loop; say when the pipe closes."""
@@ -240,14 +337,14 @@ class _Worker:
             except Exception as exc:         # noqa: BLE001 - an answer that does not unpickle here
                 message = ("done", False, RuntimeError(f"the job's answer could not be read: {exc}"), None, None)
             if message[0] == "ready":
-                pool._call_soon(pool._checked_in, self, message[1], message[2])
+                pool._call_soon(pool._checked_in, self, message[1], message[2], message[3])
             else:
                 pool._call_soon(pool._job_done, self, message[1], message[2], message[3], message[4])
 
     def kill(self) -> None:
         """Stop at once (a job past its deadline): SIGKILL the process; in thread mode, abandon the thread."""
         self.state = "stopped"
-        if self._process is not None:
+        if self._process is not None and self._launched.is_set():   # not yet: its launch kills it when it exists
             self._process.kill()
             threading.Thread(target=self._process.join, args=(10,), daemon=True).start()   # reap it
         if self._executor is not None:
@@ -309,10 +406,14 @@ class SolverPool:
     def __init__(self, worker_processes: int, warm_up: bool = True, *, reserve_workers: int = 1,
                  queue_limit: int = 64, queue_limit_per_caller: int = 16, solver_grace_s: float = 0.0,
                  kill_grace_s: float = 5.0, max_rss_bytes: int | None = None, reserve_max_job_s: float = 0.5,
-                 worker_nice: int = 0):
+                 worker_nice: int = 0, start_method: str | None = None):
         self.worker_processes = worker_processes
         self.warm_up = warm_up
         self.mode = "process" if worker_processes > 0 else "thread"
+        #: How worker processes start: :data:`FORKSERVER` (warm once, fork each) or :data:`SPAWN` (each warms).
+        self.start_method = start_method or default_start_method()
+        if self.start_method not in (FORKSERVER, SPAWN):
+            raise ValueError(f"start_method must be {FORKSERVER!r} or {SPAWN!r}, got {self.start_method!r}")
         #: General workers: how many jobs (batch groups included) run at once besides the reserve.
         self.slots = max(worker_processes, 1)
         self.reserve_workers = reserve_workers if self.mode == "process" else 0
@@ -379,10 +480,10 @@ class SolverPool:
         except RuntimeError:
             pass
 
-    def _checked_in(self, worker: _Worker, pid: int, rss_bytes: int | None) -> None:
+    def _checked_in(self, worker: _Worker, pid: int, rss_bytes: int | None, warmed: str | None = None) -> None:
         if worker.state == "stopped":
             return
-        worker.pid, worker.rss_bytes, worker.state = pid, rss_bytes, "idle"
+        worker.pid, worker.rss_bytes, worker.state, worker.warmed = pid, rss_bytes, "idle", warmed
         self._check_all_in()
         self._schedule()
 
@@ -680,10 +781,11 @@ class SolverPool:
 
     def describe(self) -> dict[str, Any]:
         """The pool for /health: mode, workers (with their resident memory, no process ids), queue and counters."""
-        workers = [{"reserve": w.reserve, "state": w.state, "jobs": w.jobs_done,
+        workers = [{"reserve": w.reserve, "state": w.state, "jobs": w.jobs_done, "warmed": w.warmed,
                     "rss_mb": None if w.rss_bytes is None else round(w.rss_bytes / 2**20, 1)}
                    for w in self._workers]
         return {"mode": self.mode, "workers": self.worker_processes, "reserve_workers": self.reserve_workers,
+                **({"start_method": self.start_method} if self.mode == "process" else {}),
                 "ready": self.ready, "restarts": self.restarts, "killed": self.killed, "recycled": self.recycled,
                 "timed_out": self.timed_out, "refused": self.refused,
                 "queued": {kind: self.queued(kind) for kind in KINDS}, "worker_memory": workers,
