@@ -80,17 +80,17 @@ RESERVE_MAX_OVERLAP = 0.5
 INTERACTIVE, BATCH = "interactive", "batch"
 #: Workers forked from the warm fork server; where not available, spawned (each warms itself).
 FORKSERVER, SPAWN = "forkserver", "spawn"
-#: What the fork server preloads: the solver's imports, and (when the pool warms up) the warm-up itself.
-ZYGOTE_MODULES = ("app.services.zygote",)
-ZYGOTE_WARM_MODULES = ZYGOTE_MODULES + ("app.services.zygote_warm",)
+#: What the fork server preloads: the solver's imports and its warm-up.
+ZYGOTE_MODULE = "app.services.zygote"
 #: How a worker came by its warm solver: forked from the warm fork server, or built itself.
 INHERITED, SELF = "inherited", "self"
 
 
-def default_start_method() -> str:
-    """The fork server on Linux (``PR_SET_PDEATHSIG`` ties a forked worker to it); ``spawn`` elsewhere: forking a
-    process that loaded CasADi and the math libraries is only known to be safe there."""
-    if sys.platform.startswith("linux") and FORKSERVER in multiprocessing.get_all_start_methods():
+def default_start_method(warm_up: bool = True) -> str:
+    """The fork server on Linux when the workers are to be warm (``PR_SET_PDEATHSIG`` ties a forked worker to it;
+    forking a process that loaded CasADi and the math libraries is only known to be safe there); ``spawn`` elsewhere,
+    and for cold workers (their start costs only the imports, and the one fork server of a process is a warm one)."""
+    if warm_up and sys.platform.startswith("linux") and FORKSERVER in multiprocessing.get_all_start_methods():
         return FORKSERVER
     return SPAWN
 KINDS = (INTERACTIVE, BATCH)
@@ -149,13 +149,13 @@ def _forked_parent() -> int:
         except OSError:
             pass
         server._forkserver_alive_fd = None
-    zygote = sys.modules.get(ZYGOTE_MODULES[0])
+    zygote = sys.modules.get(ZYGOTE_MODULE)
     return zygote.PID if zygote is not None else os.getppid()
 
 
 def _inherited_warm_up() -> bool:
     """Whether this process was forked from a fork server that warmed up successfully."""
-    zygote = sys.modules.get(ZYGOTE_MODULES[0])
+    zygote = sys.modules.get(ZYGOTE_MODULE)
     return zygote is not None and zygote.warm_report() is not None
 
 
@@ -187,8 +187,10 @@ def _worker_main(conn, warm: bool, nice: int, server_pid: int, forked: bool = Fa
     threading.Thread(target=_exit_when_orphaned, args=(parent_pid, server_pid), name="orphan-watch",
                      daemon=True).start()
     warmed = None
-    if warm:
-        warmed = INHERITED if forked and _inherited_warm_up() else _warm_up()
+    if forked and _inherited_warm_up():
+        warmed = INHERITED
+    elif warm:
+        warmed = _warm_up()
     if nice:                                  # after the warm-up: a busy machine must not slow the start
         try:
             os.nice(nice)
@@ -287,8 +289,8 @@ class _Worker:
             return
         forked = pool.start_method == FORKSERVER
         context = multiprocessing.get_context(pool.start_method)
-        if forked:       # read when the fork server starts (one per server process): a running one keeps its own
-            context.set_forkserver_preload(list(ZYGOTE_WARM_MODULES if pool.warm_up else ZYGOTE_MODULES))
+        if forked:                             # read when the fork server starts (one per server process)
+            context.set_forkserver_preload([ZYGOTE_MODULE])
         parent_end, child_end = context.Pipe()
         nice = 0 if self.reserve else pool.worker_nice
         self._process = context.Process(target=_worker_main,
@@ -411,7 +413,7 @@ class SolverPool:
         self.warm_up = warm_up
         self.mode = "process" if worker_processes > 0 else "thread"
         #: How worker processes start: :data:`FORKSERVER` (warm once, fork each) or :data:`SPAWN` (each warms).
-        self.start_method = start_method or default_start_method()
+        self.start_method = start_method or default_start_method(warm_up)
         if self.start_method not in (FORKSERVER, SPAWN):
             raise ValueError(f"start_method must be {FORKSERVER!r} or {SPAWN!r}, got {self.start_method!r}")
         #: General workers: how many jobs (batch groups included) run at once besides the reserve.
@@ -465,7 +467,14 @@ class SolverPool:
         self._all_in = asyncio.Event()
         for _ in range(self.slots):
             self._add_worker(reserve=False)
+        if self._forking:                     # a forked worker costs nothing to warm: the reserve starts with them
+            for _ in range(self.reserve_workers):
+                self._add_worker(reserve=True)
         self._check_all_in()
+
+    @property
+    def _forking(self) -> bool:
+        return self.mode == "process" and self.start_method == FORKSERVER
 
     def _add_worker(self, reserve: bool) -> _Worker:
         worker = _Worker(self, next(self._numbers), reserve)
@@ -488,15 +497,18 @@ class SolverPool:
         self._schedule()
 
     def _check_all_in(self) -> None:
-        """Ready once every general worker is warm; then the reserve starts, and joins when it is warm."""
-        general = [w for w in self._workers if not w.reserve]
-        if not self.ready and general and all(w.state != "starting" and not (w.state == "busy" and w.job is None)
-                                              for w in general):
+        """Ready once every general worker is warm (forked: the reserve too, started with them); else the reserve
+        starts then, and joins when it is warm."""
+        waited = [w for w in self._workers if self._forking or not w.reserve]
+        if not self.ready and waited and all(w.state != "starting" and not (w.state == "busy" and w.job is None)
+                                             for w in waited):
             self.ready = True
-            log.info("solver pool ready: %d %s worker(s); %d reserve starting", self.slots, self.mode,
-                     self.reserve_workers)
+            log.info("solver pool ready: %d %s worker(s); %d reserve %s", self.slots, self.mode,
+                     self.reserve_workers, "ready" if self._forking else "starting")
             self._all_in.set()
-            for _ in range(self.reserve_workers):    # started now: warming beside the others would slow the start
+            # Spawned: started now, as warming beside the others would slow the start (none twice, should the pool
+            # have fallen back to spawning after starting its reserve with the fork server).
+            for _ in range(self.reserve_workers - sum(w.reserve for w in self._workers)):
                 self._add_worker(reserve=True)
 
     async def wait_ready(self, timeout_s: float | None = None) -> bool:

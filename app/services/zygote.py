@@ -3,8 +3,7 @@
 The fork server is a fresh interpreter (started with ``spawn``'s clean
 exec, never forked from the threaded web server) that imports the modules
 it is told to preload, then forks one child per worker it is asked for. Preloading
-this module (with :mod:`app.services.zygote_warm` when the pool warms up)
-imports the solver and builds its CasADi functions once; each worker then
+this module imports the solver and builds its CasADi functions once; each worker then
 starts as a copy-on-write copy of that state, its main thread holding the
 warm per-thread cache (:mod:`solver.per_thread`), instead of importing
 (~2 s) and building (~4–7 s) again. A worker replaced after a crash, a kill
@@ -58,3 +57,6 @@ def warm() -> None:
 def warm_report() -> dict | None:
     """The successful warm-up this process holds (None: none, or it failed)."""
     return _report
+
+
+warm()                                      # what the fork server preloads this module for

@@ -68,6 +68,20 @@ def wait_healthy(base_url: str, process: subprocess.Popen, log: Path, timeout_s:
     raise TimeoutError(f"server at {base_url} not healthy within {timeout_s} s")
 
 
+def parent_pid(pid: int) -> int | None:
+    """The parent of a live process (Linux ``/proc``); None once it is gone."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return None
+    return int(stat.rsplit(")", 1)[1].split()[1])      # the name in parentheses may hold spaces
+
+
+def child_pids(pid: int) -> list[int]:
+    """The live children of a process (Linux ``/proc``)."""
+    return sorted(int(p.name) for p in Path("/proc").iterdir() if p.name.isdigit() and parent_pid(int(p.name)) == pid)
+
+
 def stop_server(process: subprocess.Popen) -> None:
     """SIGINT (a graceful stop), SIGKILL after 30 s; nothing if it has exited already."""
     if process.poll() is None:

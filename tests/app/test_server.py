@@ -15,7 +15,8 @@ import httpx
 from numpy.testing import assert_allclose
 
 from app.schemas.examples import DESIGN_EXAMPLE, SIMULATION_EXAMPLE
-from tests.app.helpers import live_server, sqlite_url
+from app.services.solver_pool import FORKSERVER, INHERITED
+from tests.app.helpers import child_pids, live_server, parent_pid, sqlite_url
 
 
 def sweep(count: int, alternatives: int = 3) -> dict:
@@ -86,7 +87,15 @@ def test_batch_of_a_killed_server_is_finished_by_the_next(tmp_path):
             batch = http.post("/api/v1/batches", json=sweep(60, alternatives=5))
             assert batch.status_code == 202
             location = batch.headers["location"]
-            workers = http.get("/health").json()["solver"]["worker_pids"]
+            solver = http.get("/health").json()["solver"]
+            workers = solver["worker_pids"]
+            parents = {parent_pid(pid) for pid in workers}
+            if solver["start_method"] == FORKSERVER:        # forked from the warm fork server, the server's child
+                (fork_server,) = parents
+                assert fork_server != process.pid and fork_server in child_pids(process.pid)
+                assert [w["warmed"] for w in solver["worker_memory"] if not w["reserve"]] == [INHERITED]
+            else:
+                assert parents == {process.pid}
             deadline = time.monotonic() + 60
             while (state := http.get(location).json())["done"] == 0 and time.monotonic() < deadline:
                 time.sleep(0.05)
@@ -94,6 +103,7 @@ def test_batch_of_a_killed_server_is_finished_by_the_next(tmp_path):
             process.wait()
     assert 0 < state["done"] < state["total"]
     assert wait_gone(workers), "the killed server's solver workers must exit, not linger as orphans"
+    assert wait_gone(list(parents)), "the killed server's fork server must exit too"
     # What the kill interrupted, read from the database itself: an item the last poll listed as
     # running may have finished before the kill landed. A claimed item counts a run once a worker took it.
     with sqlite3.connect(tmp_path / "killed.sqlite3") as db:

@@ -11,7 +11,9 @@ from numpy.testing import assert_allclose
 
 from app.core.errors import Problem
 from app.services import jobs
-from app.services.solver_pool import SolverPool
+from app.services.solver_pool import FORKSERVER, INHERITED, SELF, SPAWN, SolverPool, default_start_method
+from catalog.curves import ForceCurve
+from solver import per_thread
 from solver.domain import CordSet, Launch, LaunchError
 
 
@@ -67,7 +69,7 @@ def test_a_job_past_its_deadline_is_a_504():
 def test_a_worker_still_warming_up_at_shutdown_is_stopped_not_waited_for():
     """A worker reads no message until its warm-up is done, so asking it to stop would wait out the warm-up."""
     async def scenario():
-        pool = SolverPool(worker_processes=1, warm_up=True, reserve_workers=0)
+        pool = SolverPool(worker_processes=1, warm_up=True, reserve_workers=0, start_method=SPAWN)
         await pool.start()
         (worker,) = pool._workers
         assert worker.state == "starting"
@@ -75,5 +77,96 @@ def test_a_worker_still_warming_up_at_shutdown_is_stopped_not_waited_for():
         return worker
 
     worker = run(scenario())
+    assert worker._launched.wait(60)
     worker._process.join(10)
     assert worker._process.exitcode == -9, "killed while warming up (SIGKILL), not left to finish and exit"
+
+
+# -- warm workers -----------------------------------------------------------------------------------------
+def simulation_builds(launch: Launch | None = None) -> dict:
+    """Run in a worker: what its thread cache held before a simulation, and how many functions the simulation
+    built (0: it found every one warm)."""
+    before = per_thread.cache_info()["builds"]
+    jobs.run_simulation(launch or jobs.paper_launch(), (0.2, 0.8))
+    return {"pid": os.getpid(), "parent": os.getppid(), "before": before,
+            "built": per_thread.cache_info()["builds"] - before}
+
+
+def five_point_launch() -> Launch:
+    """A launch whose curve (four segments) the warm-up never simulates: the simulation builds new functions."""
+    paper = jobs.paper_launch()
+    curve = ForceCurve.from_points([0.1, 0.4, 0.7, 1.0, 1.3], [428.0, 722.0, 1015.0, 1309.0, 1603.0])
+    return Launch(paper.vehicle, paper.rail, CordSet(curve, 4, 8.0))
+
+
+def warmed(pool: SolverPool) -> list:
+    return [w["warmed"] for w in pool.describe()["worker_memory"]]
+
+
+@pytest.mark.skipif(default_start_method() != FORKSERVER, reason="workers are forked from a warm parent on Linux")
+def test_forked_workers_and_their_replacements_start_warm_from_the_fork_server():
+    """Every worker, one replaced after a crash, a kill past its deadline or recycling too, is forked from the fork
+    server's warm state: its first simulation builds nothing, and a recycled worker's successor holds what the fork
+    server built, not what the used worker built since."""
+    async def scenario():
+        pool = SolverPool(worker_processes=1, warm_up=True, reserve_workers=0, kill_grace_s=0.2)
+        await pool.start()
+        try:
+            assert await pool.wait_ready(300) and warmed(pool) == [INHERITED]
+            first = await pool.run(simulation_builds, timeout_s=60)
+            assert first["before"] > 0 and first["built"] == 0         # the warm cache reached the main thread
+            fork_server = first["parent"]
+            assert fork_server != os.getpid()                           # forked by the fork server, not by us
+            seen = {first["pid"]}
+
+            async def fresh_worker_is_warm():
+                answer = await pool.run(simulation_builds, timeout_s=60)
+                assert answer["pid"] not in seen and answer["parent"] == fork_server
+                assert (answer["before"], answer["built"]) == (first["before"], 0)
+                assert warmed(pool) == [INHERITED]
+                seen.add(answer["pid"])
+                return answer
+
+            with pytest.raises(Problem) as crashed:
+                await pool.run(os._exit, 3, timeout_s=60)
+            assert crashed.value.status == 503 and pool.restarts == 1
+            await fresh_worker_is_warm()
+
+            with pytest.raises(Problem) as late:
+                await pool.run(time.sleep, 60.0, timeout_s=0.3)
+            assert late.value.status == 504
+            while pool.killed == 0:                                    # killed after the grace, then replaced
+                await asyncio.sleep(0.05)
+            await fresh_worker_is_warm()
+
+            used = await pool.run(simulation_builds, five_point_launch(), timeout_s=60)
+            assert used["built"] > 0                                   # this worker now holds more than it inherited
+            pool.max_rss_bytes = 1                                     # its next job's answer retires it
+            await pool.run(jobs.process_id, timeout_s=60)
+            pool.max_rss_bytes = None
+            assert pool.recycled == 1
+            await fresh_worker_is_warm()                               # from the fork server, not from the used one
+        finally:
+            await pool.close()
+
+    run(scenario())
+
+
+def test_a_spawned_worker_warms_itself():
+    """The fallback where fork is not used: each worker builds its own functions, and says so."""
+    async def scenario():
+        pool = SolverPool(worker_processes=1, warm_up=True, reserve_workers=0, start_method=SPAWN)
+        await pool.start()
+        try:
+            assert await pool.wait_ready(300) and warmed(pool) == [SELF]
+            answer = await pool.run(simulation_builds, timeout_s=60)
+            assert answer["parent"] == os.getpid() and answer["before"] > 0 and answer["built"] == 0
+        finally:
+            await pool.close()
+
+    run(scenario())
+
+
+def test_the_start_method_is_checked():
+    with pytest.raises(ValueError, match="start_method"):
+        SolverPool(1, start_method="fork")

@@ -240,7 +240,7 @@ def test_a_worker_past_the_memory_limit_is_recycled_between_jobs():
             second = await pool.run(jobs.process_id, timeout_s=120)
             assert second != first and first != os.getpid()
             memory = pool.describe()["worker_memory"]
-            assert memory and all(set(worker) == {"reserve", "state", "jobs", "rss_mb"} for worker in memory)
+            assert memory and all(set(worker) == {"reserve", "state", "jobs", "warmed", "rss_mb"} for worker in memory)
         finally:
             await pool.close()
 
