@@ -30,6 +30,25 @@ sys.path.insert(0, str(ROOT))
 from app.schemas.examples import DESIGN_EXAMPLE  # noqa: E402
 
 
+def seconds(runs: list[dict], key: str, digits: int = 2) -> str:
+    """``key`` of the runs: median, then each run, in seconds."""
+    values = [r[key] for r in runs]
+    return f"{statistics.median(values):.{digits}f} s median ({', '.join(f'{x:.{digits}f}' for x in values)})"
+
+
+def alternate(subjects: list, runs: int, run_one) -> dict:
+    """``run_one(subject)`` ``runs`` times for each subject, the subjects in turn (so all see the same load)."""
+    results: dict = {subject: [] for subject in subjects}
+    for _ in range(runs):
+        for subject in subjects:
+            results[subject].append(run_one(subject))
+    return results
+
+
+def load_average() -> str:
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
 def free_port() -> int:
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))
@@ -81,19 +100,13 @@ def main() -> None:
     parser.add_argument("--tree", type=Path, action="append", help="a checkout with a .venv (repeatable)")
     arguments = parser.parse_args()
     trees = [t.resolve() for t in (arguments.tree or [ROOT])]
-    print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    print(f"load average before: {load_average()}")
     for workers in arguments.workers:
-        results: dict[Path, list[dict]] = {t: [] for t in trees}
-        for _ in range(arguments.runs):
-            for tree in trees:
-                results[tree].append(one_start(tree, workers))
+        results = alternate(trees, arguments.runs, lambda tree: one_start(tree, workers))
         for tree, runs in results.items():
-            healthy = [r["healthy_s"] for r in runs]
-            design = [r["first_design_s"] for r in runs]
-            print(f"--workers {workers} {tree}: /health 200 after {statistics.median(healthy):.1f} s median "
-                  f"({', '.join(f'{x:.1f}' for x in healthy)}); first design {statistics.median(design):.2f} s "
-                  f"median ({', '.join(f'{x:.2f}' for x in design)}); warmed {runs[-1]['warmed']}")
-    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+            print(f"--workers {workers} {tree}: /health 200 after {seconds(runs, 'healthy_s', 1)}; first design "
+                  f"{seconds(runs, 'first_design_s')}; warmed {runs[-1]['warmed']}")
+    print(f"load average after: {load_average()}")
 
 
 if __name__ == "__main__":
