@@ -212,6 +212,8 @@ def _worker_main(conn, warm: bool, nice: int, server_pid: int, forked: bool = Fa
             reply = ("done", False, exc, resident_bytes(), time.process_time() - started_s)
         try:
             conn.send(reply)
+        except OSError:                       # the server is gone (its fork server is going too): nothing to tell
+            return
         except Exception as exc:              # noqa: BLE001 - an answer that does not pickle
             conn.send(("done", False, RuntimeError(f"the job's answer could not be sent: {exc}"), resident_bytes(),
                        reply[4]))
