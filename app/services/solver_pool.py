@@ -82,6 +82,7 @@ RESERVE_MAX_OVERLAP = 0.5
 #: 64 KiB on Linux, takes it without blocking); a larger one from a thread of its own, as the worker reads it.
 INLINE_SEND_MAX_BYTES = 32_768
 INTERACTIVE, BATCH = "interactive", "batch"
+KINDS = (INTERACTIVE, BATCH)
 #: Workers forked from the warm fork server; where not available, spawned (each warms itself).
 FORKSERVER, SPAWN = "forkserver", "spawn"
 #: What the fork server preloads: the solver's imports and its warm-up.
@@ -90,14 +91,21 @@ ZYGOTE_MODULE = "app.services.zygote"
 INHERITED, SELF = "inherited", "self"
 
 
+def forkserver_usable() -> bool:
+    """Whether workers may be forked from the fork server: Linux (``PR_SET_PDEATHSIG`` ties a forked worker to it;
+    forking a process that loaded CasADi and the math libraries is only known to be safe there), and a
+    multiprocessing that keeps the fork server's "alive" pipe where :func:`_forked_parent` lets go of it (a private
+    attribute: a forked worker that could not close it would keep the fork server alive after a killed server)."""
+    from multiprocessing import forkserver
+
+    return (sys.platform.startswith("linux") and FORKSERVER in multiprocessing.get_all_start_methods()
+            and hasattr(getattr(forkserver, "_forkserver", None), "_forkserver_alive_fd"))
+
+
 def default_start_method(warm_up: bool = True) -> str:
-    """The fork server on Linux when the workers are to be warm (``PR_SET_PDEATHSIG`` ties a forked worker to it;
-    forking a process that loaded CasADi and the math libraries is only known to be safe there); ``spawn`` elsewhere,
-    and for cold workers (their start costs only the imports, and the one fork server of a process is a warm one)."""
-    if warm_up and sys.platform.startswith("linux") and FORKSERVER in multiprocessing.get_all_start_methods():
-        return FORKSERVER
-    return SPAWN
-KINDS = (INTERACTIVE, BATCH)
+    """The fork server where :func:`forkserver_usable` and the workers are to be warm; ``spawn`` elsewhere, and for
+    cold workers (their start costs only the imports, and the one fork server of a process is a warm one)."""
+    return FORKSERVER if warm_up and forkserver_usable() else SPAWN
 
 
 # -- inside a worker process ---------------------------------------------------------------------------------------
@@ -429,6 +437,10 @@ class SolverPool:
         self.start_method = start_method or default_start_method(warm_up)
         if self.start_method not in (FORKSERVER, SPAWN):
             raise ValueError(f"start_method must be {FORKSERVER!r} or {SPAWN!r}, got {self.start_method!r}")
+        if self.start_method == FORKSERVER and not forkserver_usable():
+            log.warning("the fork server cannot be used here (not Linux, or this Python's multiprocessing has no "
+                        "fork server alive pipe to let go of); spawning the solver workers instead")
+            self.start_method = SPAWN
         #: General workers: how many jobs (batch groups included) run at once besides the reserve.
         self.slots = max(worker_processes, 1)
         self.reserve_workers = reserve_workers if self.mode == "process" else 0

@@ -170,3 +170,28 @@ def test_a_spawned_worker_warms_itself():
 def test_the_start_method_is_checked():
     with pytest.raises(ValueError, match="start_method"):
         SolverPool(1, start_method="fork")
+
+
+def test_without_the_fork_servers_alive_pipe_the_workers_are_spawned(monkeypatch):
+    """The forked worker closes the fork server's "alive" pipe through a private attribute of multiprocessing; a
+    Python without it gets spawned workers (each warms itself), asked for or not, rather than forked ones that would
+    keep the fork server alive after a killed server."""
+    from multiprocessing import forkserver
+
+    class ForkServerWithoutAlivePipe:
+        pass
+
+    monkeypatch.setattr(forkserver, "_forkserver", ForkServerWithoutAlivePipe())
+    assert default_start_method(warm_up=True) == SPAWN
+    assert SolverPool(1, warm_up=True).start_method == SPAWN
+
+    async def scenario():
+        pool = SolverPool(worker_processes=1, warm_up=False, reserve_workers=0, start_method=FORKSERVER)
+        await pool.start()
+        try:
+            assert await pool.wait_ready(120) and pool.describe()["start_method"] == SPAWN
+            assert await pool.run(os.getppid, timeout_s=60) == os.getpid()     # spawned by us, no fork server
+        finally:
+            await pool.close()
+
+    run(scenario())
