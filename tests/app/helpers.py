@@ -82,6 +82,27 @@ def child_pids(pid: int) -> list[int]:
     return sorted(int(p.name) for p in Path("/proc").iterdir() if p.name.isdigit() and parent_pid(int(p.name)) == pid)
 
 
+#: A server whose solver is built on first use, not at start: for tests about something else, on a shared machine.
+COLD = {"CATAPULT_WARM_UP_SOLVER": "false"}
+
+
+def run_app(args: list[str], database_url: str, timeout_s: float = 120.0, **env: str) -> subprocess.CompletedProcess:
+    """``python -m app ARGS`` (the CLI, or a server that is expected to exit) on ``database_url``."""
+    environment = {**os.environ, "DATABASE_URL": database_url, **env}
+    return subprocess.run([sys.executable, "-m", "app", *args], cwd=ROOT, env=environment, capture_output=True,
+                          text=True, timeout=timeout_s)
+
+
+def make_key(database_url: str, role: str, name: str) -> str:
+    """An API key made with the CLI, which prints it alone on stdout, once."""
+    made = run_app(["keys", "create", "--role", role, "--name", name], database_url)
+    assert made.returncode == 0, made.stderr
+    lines = made.stdout.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("cpk_")           # the key, alone on stdout, once
+    assert "shown only this once" in made.stderr
+    return lines[0]
+
+
 def stop_server(process: subprocess.Popen) -> None:
     """SIGINT (a graceful stop), SIGKILL after 30 s; nothing if it has exited already."""
     if process.poll() is None:

@@ -11,25 +11,7 @@ import sys
 import httpx
 
 from app.schemas.examples import SIMULATION_EXAMPLE
-from tests.app.helpers import ROOT, assert_problem, free_port, live_server, sqlite_url, wait_healthy
-
-#: The solver is built on first use, not at start: these tests are about access, and the machine is shared.
-COLD = {"CATAPULT_WARM_UP_SOLVER": "false"}
-
-
-def run_app(args: list[str], database_url: str, timeout_s: float = 120.0, **env: str) -> subprocess.CompletedProcess:
-    environment = {**os.environ, "DATABASE_URL": database_url, **env}
-    return subprocess.run([sys.executable, "-m", "app", *args], cwd=ROOT, env=environment, capture_output=True,
-                          text=True, timeout=timeout_s)
-
-
-def make_key(database_url: str, role: str, name: str) -> str:
-    made = run_app(["keys", "create", "--role", role, "--name", name], database_url)
-    assert made.returncode == 0, made.stderr
-    lines = made.stdout.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("cpk_")           # the key, alone on stdout, once
-    assert "shown only this once" in made.stderr
-    return lines[0]
+from tests.app.helpers import COLD, ROOT, assert_problem, free_port, make_key, run_app, sqlite_url, wait_healthy
 
 
 def test_binding_a_network_address_without_keys_refuses_to_start_and_says_how(tmp_path):
@@ -60,55 +42,54 @@ def test_a_network_address_with_a_key_serves_and_every_request_needs_one(tmp_pat
             process.wait(timeout=30)
 
 
-def test_open_on_loopback_without_keys_and_the_log_and_health_say_so(tmp_path):
-    url, log = sqlite_url(tmp_path / "open.sqlite3"), tmp_path / "server.log"
-    with live_server(url, log, workers=0, **COLD) as (base, _):
-        with httpx.Client(base_url=base, timeout=60) as http:
-            assert http.get("/health").json()["access"]["mode"] == "open"
-            assert http.get("/api/v1/cords").status_code == 200
-            assert http.head("/health").status_code == 200
+def test_open_on_loopback_without_keys_and_the_log_and_health_say_so(open_server):
+    base, log = open_server
+    with httpx.Client(base_url=base, timeout=60) as http:
+        assert http.get("/health").json()["access"]["mode"] == "open"
+        assert http.get("/api/v1/cords").status_code == 200
+        assert http.head("/health").status_code == 200
     assert "running OPEN on 127.0.0.1" in log.read_text()
 
 
-def test_roles_over_http(tmp_path):
-    url, log = sqlite_url(tmp_path / "roles.sqlite3"), tmp_path / "server.log"
-    keys = {role: make_key(url, role, f"a {role}") for role in ("viewer", "engineer", "admin")}
+def test_roles_over_http(keyed_server):
+    url, keys = keyed_server.database_url, keyed_server.keys
     listed = run_app(["keys", "list"], url)
     assert listed.returncode == 0 and all(key not in listed.stdout for key in keys.values())
     as_role = {role: {"Authorization": f"Bearer {key}"} for role, key in keys.items()}
-    with live_server(url, log, workers=0, **COLD) as (base, _):
-        with httpx.Client(base_url=base, timeout=60) as http:
-            health = http.get("/health")
-            assert health.status_code == 200 and health.json()["access"]["mode"] == "keys"
-            assert "worker_pids" not in health.json()["solver"]
-            assert "worker_pids" in http.get("/health", headers=as_role["admin"]).json()["solver"]
-            assert http.head("/health").status_code == 200
+    with httpx.Client(base_url=keyed_server.base_url, timeout=60) as http:
+        health = http.get("/health")
+        assert health.status_code == 200 and health.json()["access"]["mode"] == "keys"
+        assert "worker_pids" not in health.json()["solver"]
+        assert "worker_pids" in http.get("/health", headers=as_role["admin"]).json()["solver"]
+        assert http.head("/health").status_code == 200
 
-            missing = http.post("/api/v1/simulations", json=SIMULATION_EXAMPLE)
-            assert_problem(missing, 401)
-            assert missing.headers["www-authenticate"].startswith("Bearer")
-            document = assert_problem(http.post("/api/v1/simulations", json=SIMULATION_EXAMPLE,
-                                                headers=as_role["viewer"]), 403)
-            assert document["required_role"] == "engineer"
-            made = http.post("/api/v1/simulations", json=SIMULATION_EXAMPLE, headers=as_role["engineer"])
-            assert made.status_code == 201, made.text
-            engineer_id = keys["engineer"].split("_")[1]
-            assert made.json()["created_by"] == engineer_id
-            assert http.get(made.headers["location"], headers=as_role["viewer"]).json() == made.json()
+        missing = http.post("/api/v1/simulations", json=SIMULATION_EXAMPLE)
+        assert_problem(missing, 401)
+        assert missing.headers["www-authenticate"].startswith("Bearer")
+        document = assert_problem(http.post("/api/v1/simulations", json=SIMULATION_EXAMPLE,
+                                            headers=as_role["viewer"]), 403)
+        assert document["required_role"] == "engineer"
+        made = http.post("/api/v1/simulations", json=SIMULATION_EXAMPLE, headers=as_role["engineer"])
+        assert made.status_code == 201, made.text
+        engineer_id = keys["engineer"].split("_")[1]
+        assert made.json()["created_by"] == engineer_id
+        assert http.get(made.headers["location"], headers=as_role["viewer"]).json() == made.json()
 
-            new_key = http.post("/api/v1/keys", json={"role": "viewer", "name": "over http"},
-                                headers=as_role["admin"])
-            assert new_key.status_code == 201 and new_key.headers["cache-control"] == "no-store"
-            assert http.get("/api/v1/cords", headers={"Authorization": f"Bearer {new_key.json()['key']}"}) \
-                .status_code == 200
-            assert_problem(http.post("/api/v1/keys", json={"role": "admin", "name": "escalate"},
-                                     headers=as_role["engineer"]), 403)
+        new_key = http.post("/api/v1/keys", json={"role": "viewer", "name": "over http"},
+                            headers=as_role["admin"])
+        assert new_key.status_code == 201 and new_key.headers["cache-control"] == "no-store"
+        assert http.get("/api/v1/cords", headers={"Authorization": f"Bearer {new_key.json()['key']}"}) \
+            .status_code == 200
+        assert_problem(http.post("/api/v1/keys", json={"role": "admin", "name": "escalate"},
+                                 headers=as_role["engineer"]), 403)
 
-            forged = http.post("/designs/new", data={"uav.mass_kg": "65"},
-                               headers={**as_role["engineer"], "Origin": "http://evil.example"})
-            assert_problem(forged, 403)
-            assert http.get("/api/v1/designs", headers=as_role["viewer"]).json()["total"] == 0
-            assert http.get("/static/report.css").status_code == 200                # public
+        # The shared server holds the designs of other tests: the forged post must add none to them.
+        designs_before = http.get("/api/v1/designs", headers=as_role["viewer"]).json()["total"]
+        forged = http.post("/designs/new", data={"uav.mass_kg": "65"},
+                           headers={**as_role["engineer"], "Origin": "http://evil.example"})
+        assert_problem(forged, 403)
+        assert http.get("/api/v1/designs", headers=as_role["viewer"]).json()["total"] == designs_before
+        assert http.get("/static/report.css").status_code == 200                # public
 
 
 def test_keys_cli_refuses_a_bad_name(tmp_path):

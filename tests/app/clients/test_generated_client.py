@@ -1,6 +1,6 @@
 """A client generated from the live OpenAPI document works the first time, and type-checks.
 
-``python -m app`` on a free port, with an engineer's key made first; openapi-python-client
+``python -m app`` on a free port, with an engineer's key made first (the session's ``keyed_server``); openapi-python-client
 generates ``catapult_client`` from its ``/openapi.json`` (with docs/openapi-python-client.yaml); ``typed_client_script.py`` then runs the
 paper case, a re-post of its stored request, a CSV and an SVG download, a batch and two error cases
 through it against the server, and ``mypy --strict`` checks the script with the generated package.
@@ -17,7 +17,7 @@ from pathlib import Path
 import httpx
 import pytest
 
-from tests.app.helpers import ROOT, live_server, sqlite_url
+from tests.app.helpers import ROOT
 
 HERE = Path(__file__).resolve().parent
 SCRIPT = HERE / "typed_client_script.py"
@@ -35,26 +35,19 @@ def _tool(name: str) -> str:
 
 
 @pytest.fixture(scope="module")
-def generated(tmp_path_factory):
+def generated(tmp_path_factory, keyed_server):
     generator, _ = _tool("openapi-python-client"), _tool("mypy")
     folder = tmp_path_factory.mktemp("client")
-    database_url = sqlite_url(folder / "client.sqlite3")
     # A server with keys, as a shared one runs: the generated client authenticates with an engineer's key.
-    made = subprocess.run([sys.executable, "-m", "app", "keys", "create", "--role", "engineer", "--name", "client"],
-                          capture_output=True, text=True, env={**os.environ, "DATABASE_URL": database_url},
-                          cwd=ROOT, timeout=300)
-    assert made.returncode == 0, made.stdout + made.stderr
-    key = made.stdout.split()[0]
-    with live_server(database_url, folder / "server.log", workers=1,
-                     CATAPULT_WARM_UP_SOLVER="false") as (base_url, _):
-        document = folder / "openapi.json"
-        document.write_bytes(httpx.get(f"{base_url}/openapi.json", timeout=30).content)
-        package = folder / "gen" / "catapult_client"
-        result = subprocess.run([generator, "generate", "--path", str(document), "--config", str(CONFIG),
-                                 "--meta", "none", "--output-path", str(package)],
-                                capture_output=True, text=True, timeout=300)
-        assert result.returncode == 0, result.stdout + result.stderr
-        yield base_url, key, package.parent
+    base_url, key = keyed_server.base_url, keyed_server.keys["engineer"]
+    document = folder / "openapi.json"
+    document.write_bytes(httpx.get(f"{base_url}/openapi.json", timeout=30).content)
+    package = folder / "gen" / "catapult_client"
+    result = subprocess.run([generator, "generate", "--path", str(document), "--config", str(CONFIG),
+                             "--meta", "none", "--output-path", str(package)],
+                            capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stdout + result.stderr
+    return base_url, key, package.parent
 
 
 def test_generated_client_has_named_operations_and_text_bodies(generated):

@@ -1,6 +1,7 @@
 """End to end in headless Chromium (Debian's ``chromium``, driven by Playwright) against the real server.
 
-``python -m app`` runs on a free port with a temporary SQLite database; the
+``python -m app`` runs on a free port with a temporary SQLite database (the
+session's open server, ``open_server``); the
 browser opens the list, submits the form with the paper's case (once with a
 bad value, to see the message next to its field), follows the redirect to
 the report and checks the figures it shows against the JSON of the same case
@@ -15,13 +16,12 @@ from __future__ import annotations
 
 import os
 import re
-from collections.abc import Iterator
 from pathlib import Path
 
 import httpx
 import pytest
 
-from tests.app.helpers import ROOT, live_server, sqlite_url
+from tests.app.helpers import ROOT
 
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -48,12 +48,11 @@ def _require_browser() -> None:
 
 
 @pytest.fixture(scope="module")
-def server(tmp_path_factory) -> Iterator[str]:
-    folder = tmp_path_factory.mktemp("e2e")
-    # one solver process, built on first use rather than warmed at start (the warm-up builds every NLP: ~15 s)
-    with live_server(sqlite_url(folder / "e2e.sqlite3"), folder / "server.log", workers=1,
-                     CATAPULT_WARM_UP_SOLVER="false") as (base_url, _):
-        yield base_url
+def server(open_server) -> str:
+    # the session's open server: one solver process, built on first use rather than warmed at start (the warm-up
+    # builds every NLP: ~15 s)
+    base_url, _ = open_server
+    return base_url
 
 
 @pytest.fixture(scope="module")
