@@ -12,12 +12,9 @@ import argparse
 import logging
 import sys
 
-import uvicorn
-
 from app import keys_cli
 from app.core import auth, migrate
 from app.core.config import Settings
-from app.main import create_app
 
 
 def parse_args(settings: Settings, argv: list[str] | None = None) -> argparse.Namespace:
@@ -48,6 +45,12 @@ def main(argv: list[str] | None = None) -> None:
     except auth.StartRefused as exc:
         print(f"python -m app: {exc}", file=sys.stderr)
         sys.exit(2)
+    # Imported only to serve: the web app's modules take seconds to import, which a keys command or a refused
+    # start need not wait for.
+    import uvicorn
+
+    from app.main import create_app
+
     uvicorn.run(create_app(settings), host=settings.host, port=settings.port, log_level=args.log_level.lower(),
                 timeout_graceful_shutdown=10)
 
