@@ -68,6 +68,41 @@ def wait_healthy(base_url: str, process: subprocess.Popen, log: Path, timeout_s:
     raise TimeoutError(f"server at {base_url} not healthy within {timeout_s} s")
 
 
+def parent_pid(pid: int) -> int | None:
+    """The parent of a live process (Linux ``/proc``); None once it is gone."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return None
+    return int(stat.rsplit(")", 1)[1].split()[1])      # the name in parentheses may hold spaces
+
+
+def child_pids(pid: int) -> list[int]:
+    """The live children of a process (Linux ``/proc``)."""
+    return sorted(int(p.name) for p in Path("/proc").iterdir() if p.name.isdigit() and parent_pid(int(p.name)) == pid)
+
+
+#: A server whose solver is built on first use, not at start: for tests about something else, on a shared machine.
+COLD = {"CATAPULT_WARM_UP_SOLVER": "false"}
+
+
+def run_app(args: list[str], database_url: str, timeout_s: float = 120.0, **env: str) -> subprocess.CompletedProcess:
+    """``python -m app ARGS`` (the CLI, or a server that is expected to exit) on ``database_url``."""
+    environment = {**os.environ, "DATABASE_URL": database_url, **env}
+    return subprocess.run([sys.executable, "-m", "app", *args], cwd=ROOT, env=environment, capture_output=True,
+                          text=True, timeout=timeout_s)
+
+
+def make_key(database_url: str, role: str, name: str) -> str:
+    """An API key made with the CLI, which prints it alone on stdout, once."""
+    made = run_app(["keys", "create", "--role", role, "--name", name], database_url)
+    assert made.returncode == 0, made.stderr
+    lines = made.stdout.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("cpk_")           # the key, alone on stdout, once
+    assert "shown only this once" in made.stderr
+    return lines[0]
+
+
 def stop_server(process: subprocess.Popen) -> None:
     """SIGINT (a graceful stop), SIGKILL after 30 s; nothing if it has exited already."""
     if process.poll() is None:
