@@ -78,6 +78,10 @@ RETRY_AFTER_MAX_S = 60
 RESERVE_MAX_WAITING = 1
 #: A caller whose recent requests found another of its own in the pool more often than this does not use it.
 RESERVE_MAX_OVERLAP = 0.5
+#: Where a new caller's running mean of overlaps starts: as if its requests overlapped, so that one request alone
+#: makes it light (1 → 0.5) and a second sent before the first is done keeps it off (0.75). Started at 0, a caller
+#: opening with several requests at once had 0.5 after its second and took the reserve once its first was done.
+NEW_CALLER_OVERLAP = 1.0
 #: A job message up to this size is written to the idle worker's pipe from the event loop (the pipe's buffer,
 #: 64 KiB on Linux, takes it without blocking); a larger one from a thread of its own, as the worker reads it.
 INLINE_SEND_MAX_BYTES = 32_768
@@ -639,7 +643,7 @@ class SolverPool:
         mean: a caller keeping several requests in flight is not a small one, however short each request is."""
         busy = bool(self._queues[INTERACTIVE].get(caller)) or any(
             w.job is not None and w.job.caller == caller for w in self._workers)
-        mean = self._mean_overlap.get(caller, 0.0)
+        mean = self._mean_overlap.get(caller, NEW_CALLER_OVERLAP)
         self._mean_overlap[caller] = mean + JOB_TIME_WEIGHT * (float(busy) - mean)
 
     @staticmethod

@@ -316,6 +316,39 @@ def test_a_caller_with_several_requests_in_flight_is_not_light_however_short_eac
         loop.close()
 
 
+def test_a_new_caller_opening_with_requests_at_once_does_not_take_the_reserve_when_its_first_is_done():
+    """An attack's first seconds: a new caller sends several requests at once and its first one is short. Once it
+    is done the caller has a short mean job and nothing running, but its requests overlapped from the start."""
+    from collections import deque
+
+    from app.services.solver_pool import INTERACTIVE, _Job, _Worker
+
+    loop = asyncio.new_event_loop()
+    try:
+        pool = SolverPool(1, warm_up=False, reserve_workers=1, reserve_max_job_s=1.0)   # not started: no processes
+        general, reserve = _Worker(pool, 0, reserve=False), _Worker(pool, 1, reserve=True)
+        pool._workers = [general, reserve]
+        sequence = iter(range(100))
+
+        def enqueue(caller: str) -> None:          # what run() does on a job's arrival
+            pool._note_overlap(caller)
+            job = _Job(len, ((),), INTERACTIVE, caller, None, None, loop.create_future(), next(sequence))
+            pool._queues[INTERACTIVE].setdefault(caller, deque()).append(job)
+
+        enqueue("opener")
+        enqueue("opener")                          # the second comes while the first waits
+        general.job = pool._next_for(general)      # the first runs ...
+        general.job = None                         # ... and is done, short
+        pool._mean_job_s["opener"] = 0.015
+        assert len(pool._queues[INTERACTIVE]["opener"]) == 1
+        assert not pool._light("opener") and pool._next_for(reserve) is None
+        pool._mean_job_s["newcomer"] = 0.015
+        enqueue("newcomer")                        # one request alone: light
+        assert pool._light("newcomer") and pool._next_for(reserve).caller == "newcomer"
+    finally:
+        loop.close()
+
+
 def test_a_light_caller_is_judged_by_its_jobs_cpu_time_not_by_its_wait():
     """A job's cost, for the reserve, is the CPU time it took in the worker: time spent waiting for a busy host
     (the hand-over, a loaded CPU) must not push a small caller off the reserve."""
