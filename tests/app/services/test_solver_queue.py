@@ -15,7 +15,7 @@ import pytest
 from app.core import arrival
 from app.core.errors import Problem
 from app.services import jobs
-from app.services.solver_pool import BATCH, SolverPool
+from app.services.solver_pool import BATCH, INTERACTIVE, SolverPool
 
 
 def run(coroutine):
@@ -275,25 +275,32 @@ def test_the_reserve_takes_only_light_callers_interactive_work():
         loop.close()
 
 
-def test_a_caller_with_several_requests_in_flight_is_not_light_however_short_each():
-    """Short requests kept several at a time in flight (a flood of cheap designs) do not take the reserve from a
-    caller who sends one at a time: the reserve looks at whether a caller's requests overlap, and how many wait."""
+def pool_with_reserve(loop):
+    """A pool that is not started (no processes) with one general worker and the reserve, and ``enqueue(caller)``:
+    what ``run()`` does when an interactive job arrives."""
     from collections import deque
 
     from app.services.solver_pool import INTERACTIVE, _Job, _Worker
 
+    pool = SolverPool(1, warm_up=False, reserve_workers=1, reserve_max_job_s=1.0)
+    general, reserve = _Worker(pool, 0, reserve=False), _Worker(pool, 1, reserve=True)
+    pool._workers = [general, reserve]
+    sequence = iter(range(100))
+
+    def enqueue(caller: str) -> None:
+        pool._note_overlap(caller)
+        job = _Job(len, ((),), INTERACTIVE, caller, None, None, loop.create_future(), next(sequence))
+        pool._queues[INTERACTIVE].setdefault(caller, deque()).append(job)
+
+    return pool, general, reserve, enqueue
+
+
+def test_a_caller_with_several_requests_in_flight_is_not_light_however_short_each():
+    """Short requests kept several at a time in flight (a flood of cheap designs) do not take the reserve from a
+    caller who sends one at a time: the reserve looks at whether a caller's requests overlap, and how many wait."""
     loop = asyncio.new_event_loop()
     try:
-        pool = SolverPool(1, warm_up=False, reserve_workers=1, reserve_max_job_s=1.0)   # not started: no processes
-        general, reserve = _Worker(pool, 0, reserve=False), _Worker(pool, 1, reserve=True)
-        pool._workers = [general, reserve]
-        sequence = iter(range(100))
-
-        def enqueue(caller: str) -> None:          # what run() does on a job's arrival
-            pool._note_overlap(caller)
-            job = _Job(len, ((),), INTERACTIVE, caller, None, None, loop.create_future(), next(sequence))
-            pool._queues[INTERACTIVE].setdefault(caller, deque()).append(job)
-
+        pool, general, reserve, enqueue = pool_with_reserve(loop)
         pool._mean_job_s.update({"flooder": 0.01, "one-at-a-time": 0.05})   # the flooder's requests are shorter
         for _ in range(3):
             enqueue("flooder")                     # three in flight at once
@@ -319,22 +326,9 @@ def test_a_caller_with_several_requests_in_flight_is_not_light_however_short_eac
 def test_a_new_caller_opening_with_requests_at_once_does_not_take_the_reserve_when_its_first_is_done():
     """An attack's first seconds: a new caller sends several requests at once and its first one is short. Once it
     is done the caller has a short mean job and nothing running, but its requests overlapped from the start."""
-    from collections import deque
-
-    from app.services.solver_pool import INTERACTIVE, _Job, _Worker
-
     loop = asyncio.new_event_loop()
     try:
-        pool = SolverPool(1, warm_up=False, reserve_workers=1, reserve_max_job_s=1.0)   # not started: no processes
-        general, reserve = _Worker(pool, 0, reserve=False), _Worker(pool, 1, reserve=True)
-        pool._workers = [general, reserve]
-        sequence = iter(range(100))
-
-        def enqueue(caller: str) -> None:          # what run() does on a job's arrival
-            pool._note_overlap(caller)
-            job = _Job(len, ((),), INTERACTIVE, caller, None, None, loop.create_future(), next(sequence))
-            pool._queues[INTERACTIVE].setdefault(caller, deque()).append(job)
-
+        pool, general, reserve, enqueue = pool_with_reserve(loop)
         enqueue("opener")
         enqueue("opener")                          # the second comes while the first waits
         general.job = pool._next_for(general)      # the first runs ...
