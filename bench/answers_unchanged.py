@@ -124,8 +124,8 @@ def requests() -> list[tuple[str, str, dict]]:
     return out
 
 
-def answer(kind: str, p: dict, lib: dict):
-    """The solver's answer to one request."""
+def inputs(p: dict, lib: dict):
+    """The request's cords, vehicle, rail and requirements as solver objects."""
     import catalog  # noqa: F401
     cat = lib["builtin_catalog"]()
     cords = tuple(dataclasses.replace(cat.get(c), temperature_coefficient_per_k=RUBBER_COEFFICIENT_PER_K)
@@ -135,7 +135,12 @@ def answer(kind: str, p: dict, lib: dict):
     vehicle = Vehicle(p["uav_mass_kg"], p["cradle_mass_kg"], p["friction"], thrust)
     rail = Rail(stroke_m=p["stroke_m"], elevation_rad=math.radians(p["elevation_deg"]),
                 cord_path_length_m=p["cord_path_m"], roller_travel_m=p["roller_travel_m"])
-    req = lib["Requirements"](max_acceleration_g=p["max_g"])
+    return cords, vehicle, rail, lib["Requirements"](max_acceleration_g=p["max_g"])
+
+
+def answer(kind: str, p: dict, lib: dict):
+    """The solver's answer to one request."""
+    cords, vehicle, rail, req = inputs(p, lib)
     if kind == "nominal":
         problem = lib["DesignProblem"](
             vehicle, rail, p["stall_m_s"], cords, req, lib["Objective"](p["objective"]), p["max_cords"],

@@ -15,8 +15,6 @@ answers of whichever side gives its rule up, by as much as this prints.
 
 from __future__ import annotations
 
-import dataclasses
-import math
 import sys
 from pathlib import Path
 
@@ -31,17 +29,11 @@ TOLERANCE_M = 1e-9
 
 def robust_twin(p: dict, lib: dict):
     from solver.field import RobustProblem
-    cat = lib["builtin_catalog"]()
-    cords = tuple(dataclasses.replace(cat.get(c), temperature_coefficient_per_k=seeded.RUBBER_COEFFICIENT_PER_K)
-                  for c in p["cords"])
-    thrust = lib["Thrust"](p["thrust_n"], p["thrust_zero_speed_m_s"] or None) if p["thrust_n"] else lib["Thrust"]()
-    vehicle = lib["Vehicle"](p["uav_mass_kg"], p["cradle_mass_kg"], p["friction"], thrust)
-    rail = lib["Rail"](stroke_m=p["stroke_m"], elevation_rad=math.radians(p["elevation_deg"]),
-                       cord_path_length_m=p["cord_path_m"], roller_travel_m=p["roller_travel_m"])
+    cords, vehicle, rail, requirements = seeded.inputs(p, lib)
     temperature = DEFAULT_TEMPERATURE_C if p["temperature_c"] is None else p["temperature_c"]
     return RobustProblem(vehicle=vehicle, rail=rail, stall_speed_m_s=p["stall_m_s"], cords=cords,
                          uav_masses_kg=(p["uav_mass_kg"],), temperatures_c=(temperature,),
-                         requirements=lib["Requirements"](max_acceleration_g=p["max_g"]),
+                         requirements=requirements,
                          objective=lib["Objective"](p["objective"]), max_cords=p["max_cords"],
                          cord_length_m=p["cord_length_m"], alternatives=p["alternatives"],
                          include_cord_mass=p["include_cord_mass"], check_grid=None)
