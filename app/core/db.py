@@ -7,12 +7,22 @@ writers), ``BEGIN`` for reads. PostgreSQL needs none of this.
 
 Sessions never begin by themselves (``autobegin=False``): code says whether
 it reads or writes with :func:`read_transaction` / :func:`write_transaction`.
+
+The writers of one process take turns on a lock of the engine's before they
+ask SQLite for its write lock. SQLite makes a writer who finds the lock taken
+sleep and retry (1, 2, 5, 10, 15, 20, 25 ms ... apart), so under many small
+writes a short write could wait 30-50 ms for a lock free after 10; a
+thread waiting on the engine's lock is woken the moment it is released.
+Writers of other processes (a second server, the CLI) still meet SQLite's
+busy timeout.
 """
 
 from __future__ import annotations
 
+import threading
+import weakref
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 
 from sqlalchemy import Engine, create_engine, event
@@ -23,6 +33,8 @@ SQLITE_BUSY_TIMEOUT_MS = 10_000
 _BEGIN_MODE = "catapult_sqlite_begin"
 #: Execution options of a connection or session that is about to write.
 WRITE_OPTIONS = {_BEGIN_MODE: "IMMEDIATE"}
+#: Each SQLite engine's writers' turn (see the module docstring).
+_WRITER_TURNS: weakref.WeakKeyDictionary[Engine, threading.RLock] = weakref.WeakKeyDictionary()
 
 
 def is_sqlite(url: str) -> bool:
@@ -59,6 +71,7 @@ def create_db_engine(url: str) -> Engine:
         ensure_sqlite_directory(url)
         engine = create_engine(url, connect_args={"check_same_thread": False, "timeout": SQLITE_BUSY_TIMEOUT_MS / 1000})
         _configure_sqlite(engine)
+        _WRITER_TURNS[engine] = threading.RLock()
         return engine
     return create_engine(url, pool_pre_ping=True)
 
@@ -76,7 +89,9 @@ def read_transaction(session: Session) -> Iterator[Session]:
 
 @contextmanager
 def write_transaction(session: Session) -> Iterator[Session]:
-    """A unit of work that writes: all of it is committed, or none of it (``BEGIN IMMEDIATE`` on SQLite)."""
-    with session.begin():
+    """A unit of work that writes: all of it is committed, or none of it (``BEGIN IMMEDIATE`` on SQLite, after the
+    process's other writers: see the module docstring)."""
+    turn = _WRITER_TURNS.get(session.get_bind())
+    with turn if turn is not None else nullcontext(), session.begin():
         session.connection(execution_options=WRITE_OPTIONS)
         yield session

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -11,6 +12,7 @@ from sqlalchemy import delete, func, select
 from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
 
+from app.core import arrival
 from app.core.auth import current_actor
 from app.core.config import Settings
 from app.core.db import read_transaction, write_transaction
@@ -120,7 +122,11 @@ async def create_case(session: Session, request: DesignRequest, catalog: Catalog
         outcome["warnings"].append(note)
         outcome["calibration_check"] = await calibrations.check_design(
             pool, prepared.problem, outcome, calibration, base_derating, settings.solver_deadline_s)
-    return await run_in_threadpool(store, session, new_case(prepared.request, solved, catalog))
+    storing_s = time.monotonic()
+    try:
+        return await run_in_threadpool(store, session, new_case(prepared.request, solved, catalog))
+    finally:
+        arrival.note("store", time.monotonic() - storing_s)
 
 
 def new_case(request: dict[str, Any], solved: dict[str, Any], catalog: Catalog | None = None) -> DesignCase:

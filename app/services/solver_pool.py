@@ -639,9 +639,11 @@ class SolverPool:
             self._note_times(job)
 
     def _note_overlap(self, caller: str) -> None:
-        """Whether the caller already had a job here (waiting or running) when this one came, in its running
-        mean: a caller keeping several requests in flight is not a small one, however short each request is."""
-        busy = bool(self._queues[INTERACTIVE].get(caller)) or any(
+        """Whether the caller already had a request in flight (in the server, waiting here or running) when this
+        one came, in its running mean: a caller keeping several requests in flight is not a small one, however short
+        each request is. The server's count matters when the jobs are short: then another request of the caller is
+        mostly being read, checked or stored, not here."""
+        busy = arrival.others_in_flight() > 0 or bool(self._queues[INTERACTIVE].get(caller)) or any(
             w.job is not None and w.job.caller == caller for w in self._workers)
         mean = self._mean_overlap.get(caller, NEW_CALLER_OVERLAP)
         self._mean_overlap[caller] = mean + JOB_TIME_WEIGHT * (float(busy) - mean)

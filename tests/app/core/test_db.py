@@ -1,11 +1,13 @@
-"""Transactions: writers take the SQLite write lock up front; a unit of work is written whole or not at all."""
+"""Transactions: writers take the SQLite write lock up front, one process's writers in turn; a unit of work is
+written whole or not at all."""
 
 from __future__ import annotations
 
 import sqlite3
+import threading
 
 import pytest
-from sqlalchemy import func, select
+from sqlalchemy import event, func, select
 
 from app.core import migrate
 from app.core.db import create_db_engine, read_transaction, session_factory, write_transaction
@@ -71,3 +73,36 @@ def test_sessions_never_begin_by_themselves(database):
     _, sessions = database
     with sessions() as session, pytest.raises(Exception, match="[Aa]utobegin"):
         session.scalar(select(func.count()).select_from(Batch))
+
+
+def test_writers_of_one_process_wait_their_turn_before_asking_sqlite(database):
+    """A second writer of the same engine does not begin (and so does not meet SQLite's sleep-and-retry busy
+    handler) until the first has committed: it waits on the engine's lock, woken when the first is done."""
+    _, sessions = database
+    engine = sessions.kw["bind"]
+    events: list[str] = []
+    with engine.connect(), engine.connect():
+        pass                                       # two pooled connections, set up (setting WAL takes a lock)
+
+    @event.listens_for(engine, "before_cursor_execute")
+    def _asked(connection, cursor, statement, *_) -> None:
+        if statement.startswith("BEGIN"):
+            events.append(f"{statement} {threading.current_thread().name}")
+
+    def second_writer() -> None:
+        with sessions() as session, write_transaction(session):
+            session.add(Batch(total=2))
+
+    with sessions() as session, write_transaction(session):
+        session.add(Batch(total=1))
+        session.flush()
+        second = threading.Thread(target=second_writer, name="second")
+        second.start()
+        second.join(0.3)                           # time enough to begin, if it did not wait its turn
+        assert second.is_alive()
+        events.append("first done")
+    second.join(10)
+    assert not second.is_alive()
+    assert events == [f"BEGIN IMMEDIATE {threading.current_thread().name}", "first done", "BEGIN IMMEDIATE second"]
+    with sessions() as session, read_transaction(session):
+        assert sorted(session.scalars(select(Batch.total))) == [1, 2]
