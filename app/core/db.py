@@ -19,11 +19,13 @@ busy timeout.
 
 from __future__ import annotations
 
+import json
 import threading
 import weakref
 from collections.abc import Iterator
 from contextlib import contextmanager, nullcontext
 from pathlib import Path
+from typing import Any
 
 from sqlalchemy import Engine, create_engine, event
 from sqlalchemy.engine import make_url
@@ -35,6 +37,24 @@ _BEGIN_MODE = "catapult_sqlite_begin"
 WRITE_OPTIONS = {_BEGIN_MODE: "IMMEDIATE"}
 #: Each SQLite engine's writers' turn (see the module docstring).
 _WRITER_TURNS: weakref.WeakKeyDictionary[Engine, threading.RLock] = weakref.WeakKeyDictionary()
+
+
+class EncodedJSON:
+    """A JSON document encoded before its write transaction: a JSON column stores ``text`` as it is.
+
+    Encoding many documents (a batch's items) inside the transaction would hold the write lock meanwhile.
+    """
+
+    __slots__ = ("text",)
+
+    def __init__(self, document: Any) -> None:
+        self.text = json.dumps(document)
+
+
+def _json_serializer(value: Any) -> str:
+    """How JSON columns are encoded: as :func:`json.dumps` does (SQLAlchemy's default), an :class:`EncodedJSON`
+    as it already is."""
+    return value.text if isinstance(value, EncodedJSON) else json.dumps(value)
 
 
 def is_sqlite(url: str) -> bool:
@@ -69,11 +89,12 @@ def create_db_engine(url: str) -> Engine:
     """An engine for ``url``; SQLite files get their directory and the settings above."""
     if is_sqlite(url):
         ensure_sqlite_directory(url)
-        engine = create_engine(url, connect_args={"check_same_thread": False, "timeout": SQLITE_BUSY_TIMEOUT_MS / 1000})
+        engine = create_engine(url, connect_args={"check_same_thread": False, "timeout": SQLITE_BUSY_TIMEOUT_MS / 1000},
+                               json_serializer=_json_serializer)
         _configure_sqlite(engine)
         _WRITER_TURNS[engine] = threading.RLock()
         return engine
-    return create_engine(url, pool_pre_ping=True)
+    return create_engine(url, pool_pre_ping=True, json_serializer=_json_serializer)
 
 
 def session_factory(engine: Engine) -> sessionmaker[Session]:

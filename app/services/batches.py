@@ -9,13 +9,14 @@ from __future__ import annotations
 
 import math
 from collections import Counter
+from dataclasses import dataclass
 from typing import Any
 
 from catalog.loader import Catalog
 from sqlalchemy import func, insert, select, update
 from sqlalchemy.orm import Session
 
-from app.core.db import read_transaction, write_transaction
+from app.core.db import EncodedJSON, read_transaction, write_transaction
 from app.core.errors import Problem, launch_problem, not_found
 from app.models import Batch, BatchItem, DesignCase, new_id, utc_now
 from app.schemas.batches import BatchRequest
@@ -56,31 +57,42 @@ def create(session: Session, catalog: Catalog, request: BatchRequest, max_cases:
         raise Problem(422, f"{len(errors)} problem(s) in the batch's cases; nothing was queued: "
                            + "; ".join(f"{e['field']}: {e['reason']}" for e in errors[:5]),
                       slug="validation-error", title="The request is not valid", errors=errors)
-    batch, items = new_batch(request.name, [case.request for case in prepared])
+    new = new_batch(request.name, [case.request for case in prepared])
     with write_transaction(session):
-        store_batch(session, batch, items)
+        store_batch(session, new)
     # As accepted: the dispatcher may claim an item the moment this commits, but the answer is the state stored.
-    return _document(batch, [(item, None) for item in items], accepted(batch.total))
+    return _document(new.batch, [(item, None) for item in new.items], accepted(new.batch.total))
 
 
-def new_batch(name: str | None, requests: list[dict[str, Any]], batch_id: str | None = None
-              ) -> tuple[Batch, list[BatchItem]]:
-    """A batch row and its queued items, ids and timestamps filled in, not yet in any session."""
+@dataclass(frozen=True)
+class NewBatch:
+    """A batch and its queued items, ids and timestamps filled in, not yet stored (:func:`new_batch`)."""
+
+    batch: Batch
+    items: list[BatchItem]
+    #: The items' rows as inserted, requests already encoded.
+    rows: list[dict[str, Any]]
+
+
+def new_batch(name: str | None, requests: list[dict[str, Any]], batch_id: str | None = None) -> NewBatch:
+    """A batch row and its queued items, ids and timestamps filled in, not yet in any session; every item's row
+    is built, its request encoded, here: before the write transaction."""
     now = utc_now()
     batch = Batch(id=batch_id or new_id(), name=name, total=len(requests), created_at=now)
     items = [BatchItem(id=new_id(), batch_id=batch.id, position=i, status="queued", request=request, attempts=0,
                        created_at=now) for i, request in enumerate(requests)]
-    return batch, items
+    rows = [{"id": item.id, "batch_id": batch.id, "position": item.position, "status": "queued",
+             "request": EncodedJSON(item.request), "attempts": 0, "created_at": now} for item in items]
+    return NewBatch(batch, items, rows)
 
 
-def store_batch(session: Session, batch: Batch, items: list[BatchItem]) -> None:
-    """Insert ``batch`` and ``items`` (from :func:`new_batch`) in the caller's write transaction: the items in one
-    bulk statement. Every row is built before the transaction, so the write lock, which every other writer (a
-    small design's store too) waits for, is held for two statements, not for the ORM's work on each item."""
-    session.add(batch)
+def store_batch(session: Session, new: NewBatch) -> None:
+    """Insert a :func:`new_batch` in the caller's write transaction: the items in one bulk statement of rows built
+    beforehand, so the write lock, which every other writer (a small design's store too) waits for, is held for
+    two statements, not for the ORM's work or the JSON encoding of each item."""
+    session.add(new.batch)
     session.flush()
-    columns = ("id", "batch_id", "position", "status", "request", "attempts", "created_at")
-    session.execute(insert(BatchItem), [{column: getattr(item, column) for column in columns} for item in items])
+    session.execute(insert(BatchItem.__table__), new.rows)
 
 
 def status_of(counts: Counter, total: int) -> str:

@@ -88,14 +88,14 @@ def create(session: Session, catalog: Catalog, request: SweepRequest, max_points
            time_limit_s: float) -> dict[str, Any]:
     """Validate every point, then store the sweep, its batch and the batch's items in one transaction."""
     axes, prepared = prepare_points(request, catalog, time_limit_s, max_points)
-    batch, items = batches.new_batch(request.name, [case.request for case in prepared])
-    sweep = Sweep(id=batch.id, base=request.base.model_dump(mode="json"), axes=axes)
+    new = batches.new_batch(request.name, [case.request for case in prepared])
+    sweep = Sweep(id=new.batch.id, base=request.base.model_dump(mode="json"), axes=axes)
     with write_transaction(session):
-        batches.store_batch(session, batch, items)   # the batch row before the sweep row that refers to it
+        batches.store_batch(session, new)            # the batch row before the sweep row that refers to it
         session.add(sweep)
         session.flush()
     # As accepted: the dispatcher may claim a point the moment this commits, but the answer is the state stored.
-    return _document(sweep, batch, batches.accepted(batch.total))
+    return _document(sweep, new.batch, batches.accepted(new.batch.total))
 
 
 def links(sweep_id: str, axes: list[dict[str, Any]]) -> dict[str, str]:

@@ -11,13 +11,13 @@ from tests.app.services.test_dispatcher import statements_during
 
 
 def stored(sessions, size: int) -> tuple[int, str]:
-    batch, items = new_batch(f"{size} cases", [{"case": k} for k in range(size)])
+    new = new_batch(f"{size} cases", [{"case": k} for k in range(size)])
 
     def store() -> None:
         with sessions() as session, write_transaction(session):
-            store_batch(session, batch, items)
+            store_batch(session, new)
 
-    return statements_during(sessions, store), batch.id
+    return statements_during(sessions, store), new.batch.id
 
 
 def test_a_batch_is_stored_in_as_many_statements_whatever_its_size(sessions):
@@ -32,3 +32,22 @@ def test_a_batch_is_stored_in_as_many_statements_whatever_its_size(sessions):
         assert [row.request for row in rows] == [{"case": k} for k in range(300)]
         assert {(row.status, row.attempts, row.created_at == batch.created_at) for row in rows} == {("queued", 0, True)}
         assert len({row.id for row in rows}) == 300
+
+
+def test_the_items_requests_are_encoded_before_the_write_transaction(sessions, monkeypatch):
+    """No request is encoded while the write lock is held: the rows come encoded from new_batch."""
+    import json
+
+    from app.core import db
+
+    new = new_batch("encoded beforehand", [{"case": k, "name": "ü"} for k in range(50)])
+    encode, encoded = json.dumps, []
+    monkeypatch.setattr(db.json, "dumps", lambda document, **kw: encoded.append(document) or encode(document, **kw))
+    with sessions() as session, write_transaction(session):
+        store_batch(session, new)
+    assert not [document for document in encoded if isinstance(document, dict) and "case" in document]
+    monkeypatch.undo()
+    with sessions() as session, read_transaction(session):
+        rows = session.scalars(select(BatchItem.request).where(BatchItem.batch_id == new.batch.id)
+                               .order_by(BatchItem.position)).all()
+    assert rows == [{"case": k, "name": "ü"} for k in range(50)]
