@@ -15,12 +15,19 @@ client's address. The credential is not checked here (that needs the
 database): it is told apart by a digest of what was presented, so a forged
 key never counts against the real one, and is refused 401 before its body is
 validated. ``/health`` and the static assets are never capped.
+
+The count also tells the solver pool whether a caller keeps several requests
+going at once (:func:`others_in_flight`), however short each one: a request
+stops counting once the last byte of its answer is sent, since from then on
+the client may send its next one.
 """
 
 from __future__ import annotations
 
 import hashlib
 from collections import Counter
+from collections.abc import Callable
+from contextvars import ContextVar
 
 from starlette.datastructures import Headers
 from starlette.requests import Request, cookie_parser
@@ -33,6 +40,15 @@ from app.core.errors import Problem
 UNCAPPED_PREFIXES = ("/health", "/static/")
 #: What a refused caller is told to wait [s]: its own requests in flight finish in about this time or free a place.
 RETRY_AFTER_S = 1
+
+#: How many requests the caller of the request in hand has in flight now (set by the middleware).
+_callers_count: ContextVar[Callable[[], int] | None] = ContextVar("catapult_callers_in_flight", default=None)
+
+
+def others_in_flight() -> int:
+    """How many other requests of the caller of the request in hand are in flight now; 0 outside a request."""
+    count = _callers_count.get()
+    return max(0, count() - 1) if count is not None else 0
 
 
 def credential(headers: Headers) -> str | None:
@@ -76,10 +92,24 @@ class CallerInFlightLimit:
         if self.in_flight[caller] >= self.limit:
             await too_many_in_flight(self.limit).response(Request(scope))(scope, receive, send)
             return
+        counted = True
+
+        def answered() -> None:
+            nonlocal counted
+            if counted:
+                counted = False
+                self.in_flight[caller] -= 1
+                if self.in_flight[caller] <= 0:
+                    del self.in_flight[caller]
+
+        async def send_counted(message) -> None:
+            if message["type"] == "http.response.body" and not message.get("more_body", False):
+                answered()                # before the send: once it is out, the client's next request may come
+            await send(message)
+
         self.in_flight[caller] += 1
+        _callers_count.set(lambda: self.in_flight[caller])
         try:
-            await self.app(scope, receive, send)
+            await self.app(scope, receive, send_counted)
         finally:
-            self.in_flight[caller] -= 1
-            if self.in_flight[caller] <= 0:
-                del self.in_flight[caller]
+            answered()

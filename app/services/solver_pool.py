@@ -57,7 +57,7 @@ from multiprocessing.reduction import ForkingPickler
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
-from app.core import arrival, auth
+from app.core import arrival, auth, caller_limit
 from app.core.errors import Problem
 from app.services import jobs
 
@@ -643,7 +643,7 @@ class SolverPool:
         one came, in its running mean: a caller keeping several requests in flight is not a small one, however short
         each request is. The server's count matters when the jobs are short: then another request of the caller is
         mostly being read, checked or stored, not here."""
-        busy = arrival.others_in_flight() > 0 or bool(self._queues[INTERACTIVE].get(caller)) or any(
+        busy = caller_limit.others_in_flight() > 0 or bool(self._queues[INTERACTIVE].get(caller)) or any(
             w.job is not None and w.job.caller == caller for w in self._workers)
         mean = self._mean_overlap.get(caller, NEW_CALLER_OVERLAP)
         self._mean_overlap[caller] = mean + JOB_TIME_WEIGHT * (float(busy) - mean)

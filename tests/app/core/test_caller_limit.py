@@ -12,7 +12,7 @@ import httpx
 import pytest
 
 from app.core.auth import KEY_COOKIE
-from app.core.caller_limit import CallerInFlightLimit, caller_of_scope
+from app.core.caller_limit import CallerInFlightLimit, caller_of_scope, others_in_flight
 from app.core.config import Settings
 from app.main import create_app
 
@@ -114,6 +114,47 @@ def test_other_callers_are_not_affected_by_one_at_its_limit():
     own_again, blocking, other_address, with_key = run(scenario())
     assert own_again.status_code == 429
     assert (blocking.status_code, other_address.status_code, with_key.status_code) == (200, 200, 200)
+
+
+class CountingApp:
+    """Notes, for each request, how many others of its caller were in flight when it came; ``/held`` answers once
+    ``release`` is set, any other path at once."""
+
+    def __init__(self) -> None:
+        self.release = asyncio.Event()
+        self.seen: list[int] = []
+
+    async def __call__(self, scope, receive, send) -> None:
+        self.seen.append(others_in_flight())
+        await receive()
+        if scope["path"] == "/held":
+            await self.release.wait()
+        await send({"type": "http.response.start", "status": 200, "headers": [(b"content-type", b"text/plain")]})
+        await send({"type": "http.response.body", "body": b"ok"})
+
+
+def test_the_route_sees_how_many_other_requests_of_its_caller_are_in_flight():
+    """The solver pool's signal for a caller keeping several requests going at once: one after another never
+    overlap; one sent while another is held sees it; other callers and answered requests do not count."""
+    async def scenario():
+        counting = CountingApp()
+        app = CallerInFlightLimit(counting, limit=8)
+        async with client_for(app, "127.0.0.5") as http, client_for(app, "127.0.0.6") as stranger:
+            for _ in range(2):
+                await http.get("/api/v1/designs")
+            held = asyncio.create_task(http.get("/held"))
+            await until(lambda: len(counting.seen) == 3)
+            await stranger.get("/api/v1/designs")          # another address: another caller
+            await http.get("/api/v1/designs")              # sent while the held one is in flight
+            counting.release.set()
+            await held
+            await http.get("/api/v1/designs")
+        return counting.seen, app
+
+    seen, app = run(scenario())
+    assert seen == [0, 0, 0, 0, 1, 0]
+    assert app.in_flight == {}
+    assert others_in_flight() == 0                     # outside a request
 
 
 def test_a_failed_request_gives_its_place_back():

@@ -326,28 +326,25 @@ def test_a_caller_with_several_requests_in_flight_is_not_light_however_short_eac
 def test_a_caller_whose_short_requests_overlap_in_the_server_but_never_here_is_not_light():
     """A flood of cheap requests, four at a time: each one's job is done before the next reaches the pool (the others
     are being read, checked or stored), so the pool alone never sees two at once; the server's count of the
-    source's requests in flight does."""
+    caller's requests in flight does."""
     import contextvars
+
+    from app.core import caller_limit
 
     loop = asyncio.new_event_loop()
     try:
         pool, general, reserve, enqueue = pool_with_reserve(loop)
         pool._mean_job_s.update({"flooder": 0.005, "one-at-a-time": 0.012})
-        flood, single = b"address 192.0.2.8", b"address 192.0.2.9"
 
-        def arrives(source: bytes, caller: str) -> None:
-            arrival.stamp(time.monotonic(), None, source)
+        def arrives(caller: str, in_flight: int) -> None:
+            caller_limit._callers_count.set(lambda: in_flight)   # what the middleware counts for the request
             enqueue(caller)
             general.job = pool._next_for(general)      # it runs ...
             general.job = None                         # ... and is done before the next one comes
 
-        with arrival.in_flight(flood), arrival.in_flight(flood), arrival.in_flight(flood):
-            for _ in range(4):                         # three more of its requests are always in the server
-                with arrival.in_flight(flood):
-                    contextvars.copy_context().run(arrives, flood, "flooder")
-        for _ in range(4):                             # one request at a time
-            with arrival.in_flight(single):
-                contextvars.copy_context().run(arrives, single, "one-at-a-time")
+        for _ in range(4):
+            contextvars.copy_context().run(arrives, "flooder", 4)      # three more of its requests in the server
+            contextvars.copy_context().run(arrives, "one-at-a-time", 1)
         assert not pool._light("flooder") and pool._light("one-at-a-time")
     finally:
         loop.close()
