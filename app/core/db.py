@@ -22,7 +22,7 @@ from __future__ import annotations
 import json
 import threading
 import weakref
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager, nullcontext
 from pathlib import Path
 from typing import Any
@@ -39,22 +39,17 @@ WRITE_OPTIONS = {_BEGIN_MODE: "IMMEDIATE"}
 _WRITER_TURNS: weakref.WeakKeyDictionary[Engine, threading.RLock] = weakref.WeakKeyDictionary()
 
 
-class EncodedJSON:
-    """A JSON document encoded before its write transaction: a JSON column stores ``text`` as it is.
-
-    Encoding many documents (a batch's items) inside the transaction would hold the write lock meanwhile.
-    """
-
-    __slots__ = ("text",)
-
-    def __init__(self, document: Any) -> None:
-        self.text = json.dumps(document)
+#: This thread's JSON documents encoded ahead of its write transaction: id -> (document, text).
+_ENCODED_AHEAD = threading.local()
 
 
 def _json_serializer(value: Any) -> str:
-    """How JSON columns are encoded: as :func:`json.dumps` does (SQLAlchemy's default), an :class:`EncodedJSON`
-    as it already is."""
-    return value.text if isinstance(value, EncodedJSON) else json.dumps(value)
+    """How JSON columns are encoded: as :func:`json.dumps` does (SQLAlchemy's default); a document given to
+    :func:`write_transaction` as it was encoded before the transaction."""
+    entry = getattr(_ENCODED_AHEAD, "documents", {}).get(id(value))
+    if entry is not None and entry[0] is value:
+        return entry[1]
+    return json.dumps(value)
 
 
 def is_sqlite(url: str) -> bool:
@@ -109,10 +104,20 @@ def read_transaction(session: Session) -> Iterator[Session]:
 
 
 @contextmanager
-def write_transaction(session: Session) -> Iterator[Session]:
+def write_transaction(session: Session, documents: Iterable[Any] = ()) -> Iterator[Session]:
     """A unit of work that writes: all of it is committed, or none of it (``BEGIN IMMEDIATE`` on SQLite, after the
-    process's other writers: see the module docstring)."""
+    process's other writers: see the module docstring).
+
+    ``documents``: the JSON documents (dicts, lists) the unit writes to JSON columns, encoded here before the
+    write lock is taken (encoding a batch's items or a group's answers in it would hold every other writer up).
+    """
+    encoded = {id(document): (document, json.dumps(document)) for document in documents if document is not None}
     turn = _WRITER_TURNS.get(session.get_bind())
-    with turn if turn is not None else nullcontext(), session.begin():
-        session.connection(execution_options=WRITE_OPTIONS)
-        yield session
+    outer = getattr(_ENCODED_AHEAD, "documents", {})
+    _ENCODED_AHEAD.documents = {**outer, **encoded}
+    try:
+        with turn if turn is not None else nullcontext(), session.begin():
+            session.connection(execution_options=WRITE_OPTIONS)
+            yield session
+    finally:
+        _ENCODED_AHEAD.documents = outer

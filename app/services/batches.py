@@ -16,7 +16,7 @@ from catalog.loader import Catalog
 from sqlalchemy import func, insert, select, update
 from sqlalchemy.orm import Session
 
-from app.core.db import EncodedJSON, read_transaction, write_transaction
+from app.core.db import read_transaction, write_transaction
 from app.core.errors import Problem, launch_problem, not_found
 from app.models import Batch, BatchItem, DesignCase, new_id, utc_now
 from app.schemas.batches import BatchRequest
@@ -58,7 +58,7 @@ def create(session: Session, catalog: Catalog, request: BatchRequest, max_cases:
                            + "; ".join(f"{e['field']}: {e['reason']}" for e in errors[:5]),
                       slug="validation-error", title="The request is not valid", errors=errors)
     new = new_batch(request.name, [case.request for case in prepared])
-    with write_transaction(session):
+    with write_transaction(session, new.documents()):
         store_batch(session, new)
     # As accepted: the dispatcher may claim an item the moment this commits, but the answer is the state stored.
     return _document(new.batch, [(item, None) for item in new.items], accepted(new.batch.total))
@@ -70,26 +70,31 @@ class NewBatch:
 
     batch: Batch
     items: list[BatchItem]
-    #: The items' rows as inserted, requests already encoded.
+    #: The items' rows as inserted.
     rows: list[dict[str, Any]]
+
+    def documents(self) -> list[dict[str, Any]]:
+        """What it writes to JSON columns (for :func:`~app.core.db.write_transaction` to encode beforehand)."""
+        return [row["request"] for row in self.rows]
 
 
 def new_batch(name: str | None, requests: list[dict[str, Any]], batch_id: str | None = None) -> NewBatch:
     """A batch row and its queued items, ids and timestamps filled in, not yet in any session; every item's row
-    is built, its request encoded, here: before the write transaction."""
+    is built here, before the write transaction."""
     now = utc_now()
     batch = Batch(id=batch_id or new_id(), name=name, total=len(requests), created_at=now)
     items = [BatchItem(id=new_id(), batch_id=batch.id, position=i, status="queued", request=request, attempts=0,
                        created_at=now) for i, request in enumerate(requests)]
     rows = [{"id": item.id, "batch_id": batch.id, "position": item.position, "status": "queued",
-             "request": EncodedJSON(item.request), "attempts": 0, "created_at": now} for item in items]
+             "request": item.request, "attempts": 0, "created_at": now} for item in items]
     return NewBatch(batch, items, rows)
 
 
 def store_batch(session: Session, new: NewBatch) -> None:
-    """Insert a :func:`new_batch` in the caller's write transaction: the items in one bulk statement of rows built
-    beforehand, so the write lock, which every other writer (a small design's store too) waits for, is held for
-    two statements, not for the ORM's work or the JSON encoding of each item."""
+    """Insert a :func:`new_batch` in the caller's write transaction (given ``new.documents()`` to encode first):
+    the items in one bulk statement of rows built beforehand, so the write lock, which every other writer (a small
+    design's store too) waits for, is held for two statements, not for the ORM's work or the JSON encoding of each
+    item."""
     session.add(new.batch)
     session.flush()
     session.execute(insert(BatchItem.__table__), new.rows)

@@ -156,8 +156,13 @@ def cord_origins(outcome: dict[str, Any], catalog: Catalog) -> dict[str, str]:
     return {cord_id: cords.provenance(catalog, cord_id) for cord_id in sorted(used) if cord_id in catalog}
 
 
+def documents_of(case: DesignCase) -> tuple[Any, ...]:
+    """What a new case writes to JSON columns (for :func:`~app.core.db.write_transaction` to encode beforehand)."""
+    return case.request, case.response, case.trajectory
+
+
 def store(session: Session, case: DesignCase) -> dict[str, Any]:
-    with write_transaction(session):
+    with write_transaction(session, documents_of(case)):
         session.add(case)
     return case.response
 

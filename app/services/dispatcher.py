@@ -301,7 +301,9 @@ class BatchDispatcher:
         # Every row is built before the write lock is taken, and the group is written in one flush: the lock, which
         # a small design's store waits for, is held for a few statements, not for the ORM's work on each item.
         errors = {claimed.id: outcome[0].document() for claimed, outcome in outcomes if isinstance(outcome, tuple)}
-        with self.sessions() as session, write_transaction(session):
+        cases = [outcome for _, outcome in outcomes if not isinstance(outcome, tuple)]
+        documents = [*errors.values(), *(document for case in cases for document in designs.documents_of(case))]
+        with self.sessions() as session, write_transaction(session, documents):
             found = {item.id: item for item in session.scalars(
                 select(BatchItem).where(BatchItem.id.in_([claimed.id for claimed, _ in outcomes])))}
             owned = [(found[claimed.id], outcome) for claimed, outcome in outcomes

@@ -3,6 +3,7 @@ written whole or not at all."""
 
 from __future__ import annotations
 
+import json
 import sqlite3
 import threading
 
@@ -106,3 +107,36 @@ def test_writers_of_one_process_wait_their_turn_before_asking_sqlite(database):
     assert events == [f"BEGIN IMMEDIATE {threading.current_thread().name}", "first done", "BEGIN IMMEDIATE second"]
     with sessions() as session, read_transaction(session):
         assert sorted(session.scalars(select(Batch.total))) == [1, 2]
+
+
+def test_the_documents_a_write_transaction_is_given_are_encoded_before_it_begins(database, monkeypatch):
+    """The JSON a unit of work writes is encoded before the write lock is taken, and stored as json.dumps gives it;
+    a document not given (or an equal copy of one) is encoded as it is written."""
+    from app.core import db
+    from app.models import DesignCase, new_id, utc_now
+
+    _, sessions = database
+    engine = sessions.kw["bind"]
+    request, response = {"uav": {"mass_kg": 25.0}, "name": "ü"}, {"status": "feasible", "design": None}
+    events: list[str] = []
+    encode = db.json.dumps
+    monkeypatch.setattr(db.json, "dumps", lambda document, **kw: events.append(f"encode {sorted(document)}")
+                        or encode(document, **kw))
+
+    @event.listens_for(engine, "before_cursor_execute")
+    def _asked(connection, cursor, statement, *_) -> None:
+        events.append(statement.split()[0])
+
+    case = DesignCase(id=new_id(), created_at=utc_now(), name="encoded", status="feasible", request=request,
+                      response=response, trajectory=dict(request), created_by="anonymous")
+    with sessions() as session, write_transaction(session, [request, response]):
+        session.add(case)
+    # The two given, then BEGIN; only the trajectory (an equal copy, not the same document) is encoded in the lock.
+    assert events == ["encode ['name', 'uav']", "encode ['design', 'status']", "BEGIN", "encode ['name', 'uav']",
+                      "INSERT"]
+    monkeypatch.undo()
+    with sessions() as session, read_transaction(session):
+        stored = session.get(DesignCase, case.id)
+        raw = session.connection().exec_driver_sql("SELECT request FROM designs WHERE id = ?", (case.id,)).scalar()
+    assert (stored.request, stored.response, stored.trajectory) == (request, response, request)
+    assert raw == json.dumps(request)

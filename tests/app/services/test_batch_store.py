@@ -14,7 +14,7 @@ def stored(sessions, size: int) -> tuple[int, str]:
     new = new_batch(f"{size} cases", [{"case": k} for k in range(size)])
 
     def store() -> None:
-        with sessions() as session, write_transaction(session):
+        with sessions() as session, write_transaction(session, new.documents()):
             store_batch(session, new)
 
     return statements_during(sessions, store), new.batch.id
@@ -35,7 +35,7 @@ def test_a_batch_is_stored_in_as_many_statements_whatever_its_size(sessions):
 
 
 def test_the_items_requests_are_encoded_before_the_write_transaction(sessions, monkeypatch):
-    """No request is encoded while the write lock is held: the rows come encoded from new_batch."""
+    """No request is encoded while the write lock is held: write_transaction encodes them before it begins."""
     import json
 
     from app.core import db
@@ -43,9 +43,11 @@ def test_the_items_requests_are_encoded_before_the_write_transaction(sessions, m
     new = new_batch("encoded beforehand", [{"case": k, "name": "ü"} for k in range(50)])
     encode, encoded = json.dumps, []
     monkeypatch.setattr(db.json, "dumps", lambda document, **kw: encoded.append(document) or encode(document, **kw))
-    with sessions() as session, write_transaction(session):
+    with sessions() as session, write_transaction(session, new.documents()):
+        began = len(encoded)
         store_batch(session, new)
-    assert not [document for document in encoded if isinstance(document, dict) and "case" in document]
+    assert began == 50
+    assert not [document for document in encoded[began:] if isinstance(document, dict) and "case" in document]
     monkeypatch.undo()
     with sessions() as session, read_transaction(session):
         rows = session.scalars(select(BatchItem.request).where(BatchItem.batch_id == new.batch.id)
