@@ -7,13 +7,25 @@ writers), ``BEGIN`` for reads. PostgreSQL needs none of this.
 
 Sessions never begin by themselves (``autobegin=False``): code says whether
 it reads or writes with :func:`read_transaction` / :func:`write_transaction`.
+
+The writers of one process take turns on a lock of the engine's before they
+ask SQLite for its write lock. SQLite makes a writer who finds the lock taken
+sleep and retry (1, 2, 5, 10, 15, 20, 25 ms ... apart), so under many small
+writes a short write could wait 30-50 ms for a lock free after 10; a
+thread waiting on the engine's lock is woken the moment it is released.
+Writers of other processes (a second server, the CLI) still meet SQLite's
+busy timeout.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from contextlib import contextmanager
+import json
+import threading
+import weakref
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
+from typing import Any
 
 from sqlalchemy import Engine, create_engine, event
 from sqlalchemy.engine import make_url
@@ -23,6 +35,21 @@ SQLITE_BUSY_TIMEOUT_MS = 10_000
 _BEGIN_MODE = "catapult_sqlite_begin"
 #: Execution options of a connection or session that is about to write.
 WRITE_OPTIONS = {_BEGIN_MODE: "IMMEDIATE"}
+#: Each SQLite engine's writers' turn (see the module docstring).
+_WRITER_TURNS: weakref.WeakKeyDictionary[Engine, threading.RLock] = weakref.WeakKeyDictionary()
+
+
+#: This thread's JSON documents encoded ahead of its write transaction: id -> (document, text).
+_ENCODED_AHEAD = threading.local()
+
+
+def _json_serializer(value: Any) -> str:
+    """How JSON columns are encoded: as :func:`json.dumps` does (SQLAlchemy's default); a document given to
+    :func:`write_transaction` as it was encoded before the transaction."""
+    entry = getattr(_ENCODED_AHEAD, "documents", {}).get(id(value))
+    if entry is not None and entry[0] is value:
+        return entry[1]
+    return json.dumps(value)
 
 
 def is_sqlite(url: str) -> bool:
@@ -57,10 +84,12 @@ def create_db_engine(url: str) -> Engine:
     """An engine for ``url``; SQLite files get their directory and the settings above."""
     if is_sqlite(url):
         ensure_sqlite_directory(url)
-        engine = create_engine(url, connect_args={"check_same_thread": False, "timeout": SQLITE_BUSY_TIMEOUT_MS / 1000})
+        engine = create_engine(url, connect_args={"check_same_thread": False, "timeout": SQLITE_BUSY_TIMEOUT_MS / 1000},
+                               json_serializer=_json_serializer)
         _configure_sqlite(engine)
+        _WRITER_TURNS[engine] = threading.RLock()
         return engine
-    return create_engine(url, pool_pre_ping=True)
+    return create_engine(url, pool_pre_ping=True, json_serializer=_json_serializer)
 
 
 def session_factory(engine: Engine) -> sessionmaker[Session]:
@@ -75,8 +104,20 @@ def read_transaction(session: Session) -> Iterator[Session]:
 
 
 @contextmanager
-def write_transaction(session: Session) -> Iterator[Session]:
-    """A unit of work that writes: all of it is committed, or none of it (``BEGIN IMMEDIATE`` on SQLite)."""
-    with session.begin():
-        session.connection(execution_options=WRITE_OPTIONS)
-        yield session
+def write_transaction(session: Session, documents: Iterable[Any] = ()) -> Iterator[Session]:
+    """A unit of work that writes: all of it is committed, or none of it (``BEGIN IMMEDIATE`` on SQLite, after the
+    process's other writers: see the module docstring).
+
+    ``documents``: the JSON documents (dicts, lists) the unit writes to JSON columns, encoded here before the
+    write lock is taken (encoding a batch's items or a group's answers in it would hold every other writer up).
+    """
+    encoded = {id(document): (document, json.dumps(document)) for document in documents if document is not None}
+    turn = _WRITER_TURNS.get(session.get_bind())
+    outer = getattr(_ENCODED_AHEAD, "documents", {})
+    _ENCODED_AHEAD.documents = {**outer, **encoded}
+    try:
+        with turn if turn is not None else nullcontext(), session.begin():
+            session.connection(execution_options=WRITE_OPTIONS)
+            yield session
+    finally:
+        _ENCODED_AHEAD.documents = outer
