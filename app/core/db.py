@@ -27,7 +27,7 @@ from contextlib import contextmanager, nullcontext
 from pathlib import Path
 from typing import Any
 
-from sqlalchemy import Engine, create_engine, event
+from sqlalchemy import JSON, Engine, create_engine, event, inspect
 from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session, sessionmaker
 
@@ -50,6 +50,12 @@ def _json_serializer(value: Any) -> str:
     if entry is not None and entry[0] is value:
         return entry[1]
     return json.dumps(value)
+
+
+def json_documents(*rows: Any) -> list[Any]:
+    """The values of the JSON columns of ORM ``rows`` (for :func:`write_transaction` to encode beforehand)."""
+    return [getattr(row, attribute.key) for row in rows for attribute in inspect(row).mapper.column_attrs
+            if isinstance(attribute.columns[0].type, JSON)]
 
 
 def is_sqlite(url: str) -> bool:

@@ -15,7 +15,7 @@ from starlette.concurrency import run_in_threadpool
 from app.core import arrival
 from app.core.auth import current_actor
 from app.core.config import Settings
-from app.core.db import read_transaction, write_transaction
+from app.core.db import json_documents, read_transaction, write_transaction
 from app.core.errors import Problem, launch_problem, not_found
 from app.models import BatchItem, DesignCase, FieldResult, new_id, utc_now
 from app.schemas.designs import DesignRequest
@@ -156,13 +156,9 @@ def cord_origins(outcome: dict[str, Any], catalog: Catalog) -> dict[str, str]:
     return {cord_id: cords.provenance(catalog, cord_id) for cord_id in sorted(used) if cord_id in catalog}
 
 
-def documents_of(case: DesignCase) -> tuple[Any, ...]:
-    """What a new case writes to JSON columns (for :func:`~app.core.db.write_transaction` to encode beforehand)."""
-    return case.request, case.response, case.trajectory
-
-
 def store(session: Session, case: DesignCase) -> dict[str, Any]:
-    with write_transaction(session, documents_of(case)):
+    """Insert a new case (a design, a robust design...) and answer its response document."""
+    with write_transaction(session, json_documents(case)):
         session.add(case)
     return case.response
 

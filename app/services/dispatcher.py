@@ -34,7 +34,7 @@ from starlette.concurrency import run_in_threadpool
 
 from app.core import auth
 from app.core.config import Settings
-from app.core.db import read_transaction, write_transaction
+from app.core.db import json_documents, read_transaction, write_transaction
 from app.core.errors import Problem, launch_problem, validation_problem
 from app.models import Batch, BatchItem, utc_now
 from app.schemas.designs import DesignRequest
@@ -302,7 +302,7 @@ class BatchDispatcher:
         # a small design's store waits for, is held for a few statements, not for the ORM's work on each item.
         errors = {claimed.id: outcome[0].document() for claimed, outcome in outcomes if isinstance(outcome, tuple)}
         cases = [outcome for _, outcome in outcomes if not isinstance(outcome, tuple)]
-        documents = [*errors.values(), *(document for case in cases for document in designs.documents_of(case))]
+        documents = [*errors.values(), *json_documents(*cases)]
         with self.sessions() as session, write_transaction(session, documents):
             found = {item.id: item for item in session.scalars(
                 select(BatchItem).where(BatchItem.id.in_([claimed.id for claimed, _ in outcomes])))}

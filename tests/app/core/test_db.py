@@ -140,3 +140,14 @@ def test_the_documents_a_write_transaction_is_given_are_encoded_before_it_begins
         raw = session.connection().exec_driver_sql("SELECT request FROM designs WHERE id = ?", (case.id,)).scalar()
     assert (stored.request, stored.response, stored.trajectory) == (request, response, request)
     assert raw == json.dumps(request)
+
+
+def test_json_documents_are_a_rows_json_column_values(database):
+    from app.core.db import json_documents
+    from app.models import DesignCase, RobustDesignCase
+
+    request, response, trajectory = {"r": 1}, {"s": 2}, {"t": [0.0, 1.0]}
+    documents = json_documents(DesignCase(request=request, response=response, trajectory=trajectory),
+                               RobustDesignCase(request=request, response=response))
+    assert sorted(map(id, (d for d in documents if d is not None))) == sorted(
+        map(id, [request, response, trajectory, request, response]))
