@@ -318,11 +318,11 @@ class _Worker:
             # Off the event loop: the first fork waits for the fork server's warm-up. (A spawned worker is started
             # here, on the loop's thread, which lives as long as the server: its PR_SET_PDEATHSIG fires when the
             # thread that started it ends. A forked worker's fires when the fork server goes.)
-            threading.Thread(target=self._launch_and_read, args=(parent_end, child_end),
-                             name=f"solver-{self.number}-reader", daemon=True).start()
+            threading.Thread(target=self._launch_and_watch, args=(parent_end, child_end),
+                             name=f"solver-{self.number}-launch", daemon=True).start()
         else:
             self._launch(parent_end, child_end)
-            threading.Thread(target=self._read, name=f"solver-{self.number}-reader", daemon=True).start()
+            self._watch()
 
     def _launch(self, parent_end, child_end) -> None:
         self._process.start()
@@ -334,7 +334,7 @@ class _Worker:
             self._process.kill()
             self._process.join(10)
 
-    def _launch_and_read(self, parent_end, child_end) -> None:
+    def _launch_and_watch(self, parent_end, child_end) -> None:
         pool = self.pool
         try:
             self._launch(parent_end, child_end)
@@ -343,23 +343,39 @@ class _Worker:
             pool.start_method = SPAWN
             pool._call_soon(pool._worker_died, self)     # replaced by a spawned one; nothing to kill
             return
-        self._read()
+        pool._call_soon(self._watch)
 
-    def _read(self) -> None:
-        """Reader thread: hand every message of the worker to the event loop; say when the pipe closes."""
+    def _watch(self) -> None:
+        """On the event loop: read the worker's messages as they come. The loop reads the pipe itself (a reader
+        thread's every answer cost a hand-over of the interpreter lock and a wake-up of the loop)."""
+        if self.state == "stopped":            # killed while it was being started
+            return
+        self.pool._loop.add_reader(self._conn.fileno(), self._on_readable)
+
+    def _unwatch(self) -> None:
+        try:
+            self.pool._loop.remove_reader(self._conn.fileno())
+        except (OSError, ValueError, RuntimeError):      # closed pipe or loop: nothing is watched any more
+            pass
+
+    def _on_readable(self) -> None:
+        """Hand every message of the worker waiting in the pipe to the pool; say when the pipe closes."""
         pool = self.pool
-        while True:
-            try:
-                message = self._conn.recv()
-            except (EOFError, OSError):
-                pool._call_soon(pool._worker_died, self)
-                return
-            except Exception as exc:         # noqa: BLE001 - an answer that does not unpickle here
-                message = ("done", False, RuntimeError(f"the job's answer could not be read: {exc}"), None, None)
-            if message[0] == "ready":
-                pool._call_soon(pool._checked_in, self, message[1], message[2], message[3])
-            else:
-                pool._call_soon(pool._job_done, self, message[1], message[2], message[3], message[4])
+        try:
+            while self._conn.poll():
+                try:
+                    message = self._conn.recv()
+                except (EOFError, OSError):
+                    raise
+                except Exception as exc:     # noqa: BLE001 - an answer that does not unpickle here
+                    message = ("done", False, RuntimeError(f"the job's answer could not be read: {exc}"), None, None)
+                if message[0] == "ready":
+                    pool._checked_in(self, message[1], message[2], message[3])
+                else:
+                    pool._job_done(self, message[1], message[2], message[3], message[4])
+        except (EOFError, OSError):
+            self._unwatch()
+            pool._worker_died(self)
 
     def kill(self) -> None:
         """Stop at once (a job past its deadline): SIGKILL the process; in thread mode, abandon the thread."""
