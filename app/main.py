@@ -111,7 +111,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.settings = settings
     app.state.engine = engine
     app.state.sessions = session_factory(engine)
-    app.state.access = AccessGate(app.state.sessions, settings.host)
+    app.state.access = AccessGate(app.state.sessions, settings.host, settings.database_url)
     app.state.base_catalog = base_catalog(settings.user_cords)
     install_problem_handlers(app)
     document_access(app)

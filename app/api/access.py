@@ -55,14 +55,27 @@ bearer = HTTPBearer(auto_error=False, scheme_name="ApiKey",
 class AccessGate:
     """Whether this server runs open, and the principal of a presented key."""
 
-    def __init__(self, sessions: sessionmaker[Session], host: str):
+    def __init__(self, sessions: sessionmaker[Session], host: str, database_url: str | None = None):
         self.sessions = sessions
         self.host = host
         self._keys_seen = False          # sticky: once keys exist, they always will (revoked ones count)
+        #: Asked on the event loop (an SQLite file); else the session, in a thread.
+        self._probe = keys.KeyProbe.for_url(database_url) if database_url else None
 
     def _keys_exist_now(self) -> bool:
         with self.sessions() as session:
             return keys.any_key_exists(session)
+
+    async def is_open_now(self) -> bool:
+        """:meth:`is_open`, on the event loop when the answer needs no session (not loopback, keys seen, or the
+        probe can tell), else in a thread."""
+        if not auth.is_loopback(self.host) or self._keys_seen:
+            return False
+        seen = self._probe.keys_exist() if self._probe is not None else None
+        if seen is None:
+            return await run_in_threadpool(self.is_open)
+        self._keys_seen = seen
+        return not seen
 
     def keys_exist(self) -> bool:
         if not self._keys_seen:
@@ -118,7 +131,7 @@ async def authorize(request: Request,
         principal = await run_in_threadpool(gate.principal_of, presented)
         if principal is None and needed is not None:
             raise unauthorized("the API key is not valid (unknown, revoked or mistyped)", "invalid_token")
-    elif await run_in_threadpool(gate.is_open):
+    elif await gate.is_open_now():
         principal = auth.OPEN_PRINCIPAL
     if needed is None:
         if principal is not None:

@@ -8,13 +8,16 @@ running open because its keys were revoked.
 
 from __future__ import annotations
 
+import sqlite3
+import threading
 from typing import Any
 
 from sqlalchemy import select
+from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session
 
 from app.core import auth
-from app.core.db import read_transaction, write_transaction
+from app.core.db import is_sqlite, read_transaction, write_transaction
 from app.core.errors import not_found
 from app.models import ApiKey, AuditRecord, utc_now
 
@@ -25,6 +28,39 @@ MAX_AUDIT_PAGE = 200
 def any_key_exists(session: Session) -> bool:
     with read_transaction(session):
         return session.scalar(select(ApiKey.id).limit(1)) is not None
+
+
+class KeyProbe:
+    """Whether any key exists in an SQLite file, read through a read-only connection of its own.
+
+    The read takes tens of microseconds, less than handing it to a thread and back, so a server running open
+    asks on the event loop on every request (a key made meanwhile with the CLI closes it at once). ``None``
+    when it cannot tell (the file is busy or missing): ask :func:`any_key_exists` then.
+    """
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+        self._connection: sqlite3.Connection | None = None
+        self._lock = threading.Lock()
+
+    @classmethod
+    def for_url(cls, url: str) -> "KeyProbe | None":
+        """A probe of the database at ``url``; None unless it is an SQLite file."""
+        database = make_url(url).database if is_sqlite(url) else None
+        if not database or database == ":memory:" or database.startswith("file:"):
+            return None
+        return cls(database)
+
+    def keys_exist(self) -> bool | None:
+        with self._lock:
+            try:
+                if self._connection is None:
+                    self._connection = sqlite3.connect(f"file:{self.path}?mode=ro", uri=True, timeout=0,
+                                                       check_same_thread=False)
+                rows = self._connection.execute(f"SELECT 1 FROM {ApiKey.__tablename__} LIMIT 1").fetchall()
+            except sqlite3.Error:
+                return None
+        return bool(rows)          # every row read: no read transaction stays open
 
 
 def key_document(row: ApiKey) -> dict[str, Any]:

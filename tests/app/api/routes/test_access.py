@@ -239,3 +239,32 @@ def test_the_pages_need_a_key_and_the_login_keeps_it_in_a_cookie(app_client, key
         assert_problem(app_client.post("/designs/new", data={"csrf_token": token}), 403)
     finally:
         app_client.cookies.clear()
+
+
+def test_a_key_made_by_another_process_closes_an_open_server_for_the_very_next_request(tmp_path):
+    """The CLI writes the key through a connection of its own; the server, running open, asks on every request
+    (through its own read-only connection to the file), so the next request already needs a key."""
+    from app.core.auth import Role
+    from app.core.db import create_db_engine, session_factory
+    from app.services import keys as key_service
+
+    url = sqlite_url(tmp_path / "closing.sqlite3")
+    with TestClient(create_app(make_settings(url))) as client:
+        gate = client.app.state.access
+        assert gate._probe is not None and gate._probe.keys_exist() is False
+        assert client.get("/api/v1/designs").status_code == 200
+        assert client.get("/health").json()["access"]["mode"] == "open"
+        engine = create_db_engine(url)                   # what the CLI does, in its own process
+        with session_factory(engine)() as session:
+            made = key_service.create(session, Role.VIEWER, "made meanwhile")
+        engine.dispose()
+        assert_problem(client.get("/api/v1/designs"), 401)
+        assert client.get("/api/v1/designs", headers=bearer(made)).status_code == 200
+
+
+def test_the_key_probe_reads_only_sqlite_files_and_says_when_it_cannot_tell(tmp_path):
+    from app.services.keys import KeyProbe
+
+    assert KeyProbe.for_url("sqlite://") is None and KeyProbe.for_url("sqlite:///:memory:") is None
+    assert KeyProbe.for_url("postgresql+psycopg://u:p@127.0.0.1/db") is None
+    assert KeyProbe(str(tmp_path / "missing.sqlite3")).keys_exist() is None    # no file: ask the session
