@@ -54,6 +54,8 @@ def _require(condition: bool, field_name: str, message: str, value=None) -> None
 
 def _finite(value) -> bool:
     """A real, finite number (numpy scalars included, booleans not)."""
+    if type(value) in (float, int):          # the usual case, without the abstract class's slower check
+        return math.isfinite(value)
     return isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
 
 

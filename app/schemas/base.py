@@ -41,6 +41,20 @@ def _omissible(field: Any) -> bool:
     return optional and not field.is_required() and field.default is None
 
 
+#: Each model's omissible members, as serialized, worked out once: walking the annotations on every dump took
+#: half of a batch case's preparation (the filled request is dumped) and a share of every response.
+_OMISSIBLE_KEYS: dict[type, tuple[str, ...]] = {}
+
+
+def _omissible_keys(model: type[BaseModel]) -> tuple[str, ...]:
+    keys = _OMISSIBLE_KEYS.get(model)
+    if keys is None:
+        keys = tuple(field.serialization_alias or name for name, field in model.model_fields.items()
+                     if _omissible(field))
+        _OMISSIBLE_KEYS[model] = keys
+    return keys
+
+
 class OmittedWhenAbsent(BaseModel):
     """A document whose optional members are left out when they have no value, never sent as ``null``.
 
@@ -55,9 +69,8 @@ class OmittedWhenAbsent(BaseModel):
     def _leave_out_absent(self, handler: SerializerFunctionWrapHandler):  # no return type: the fields' schema
         data = handler(self)
         if isinstance(data, dict):
-            for name, field in type(self).model_fields.items():
-                key = field.serialization_alias or name
-                if key in data and data[key] is None and _omissible(field):
+            for key in _omissible_keys(type(self)):
+                if key in data and data[key] is None:
                     del data[key]
         return data
 
