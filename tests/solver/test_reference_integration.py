@@ -119,6 +119,11 @@ def reference_launch(case: Case, include_cord_mass: bool | None = None,
 
     def cord_force_per_cord(s):
         eps = strain(s)
+        if np.ndim(eps):             # the dense samples, at once: each inside the data, or one by one as below
+            inside = (strain_lo <= eps) & (eps <= strain_hi)
+            if np.all(inside):
+                return case.force_scale * pchip(eps)
+            return np.array([cord_force_per_cord(x) for x in s])
         if strain_lo <= eps <= strain_hi:
             return case.force_scale * float(pchip(eps))
         if s <= L:
@@ -134,7 +139,7 @@ def reference_launch(case: Case, include_cord_mass: bool | None = None,
         return case.thrust_static_n * (1.0 - v / case.thrust_zero_speed_m_s)
 
     def normal(v):
-        return max(weight * cos_a - half_rho_s * v * v * case.lift_coefficient, 0.0)
+        return np.maximum(weight * cos_a - half_rho_s * v * v * case.lift_coefficient, 0.0)
 
     def drag(v):
         return half_rho_s * v * v * case.drag_coefficient
@@ -170,8 +175,9 @@ def reference_launch(case: Case, include_cord_mass: bool | None = None,
     lift_off = float(sol.y_events[1][0][0]) if sol.t_events[1].size else None
     eps0, eps_end = strain(0.0), strain(L)
     # Peak: a dense sample of the solution, then Brent's method around the best sample.
+    # (The samples evaluated as arrays: the same operations on each as one by one, so the same numbers.)
     times = np.linspace(0.0, t_end, 20001)
-    samples = [acceleration(*sol.sol(t)[:2]) for t in times]
+    samples = acceleration(*sol.sol(times)[:2])
     i = int(np.argmax(samples))
     around = (times[max(i - 1, 0)], times[min(i + 1, len(times) - 1)])
     refined = minimize_scalar(lambda t: -acceleration(*sol.sol(t)[:2]), bounds=around, method="bounded",
