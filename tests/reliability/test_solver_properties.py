@@ -175,10 +175,10 @@ def replay(problem: DesignProblem, cord: Cord, count: int, length_m: float, roll
     def strain(s):
         return (start_path - s - length_m) / length_m
 
-    def accel(s, v):
+    def accel(s, v):                  # floats, or arrays of samples
         thrust_n = static if v_zero is None else static * (1.0 - v / v_zero)
-        normal = max(weight * math.cos(rail.elevation_rad) - half_rho_s * v * v * veh.lift_coefficient, 0.0)
-        net = (count * float(force(strain(s))) + thrust_n - weight * math.sin(rail.elevation_rad)
+        normal = np.maximum(weight * math.cos(rail.elevation_rad) - half_rho_s * v * v * veh.lift_coefficient, 0.0)
+        net = (count * force(strain(s)) + thrust_n - weight * math.sin(rail.elevation_rad)
                - veh.friction_coefficient * normal - half_rho_s * v * v * veh.drag_coefficient)
         return net / m_eff
 
@@ -193,7 +193,7 @@ def replay(problem: DesignProblem, cord: Cord, count: int, length_m: float, roll
     grid = np.linspace(0.0, t_end, 4001)
     states = sol.sol(grid)
     # At release the cords are at rest: the first acceleration is over the UAV + cradle alone.
-    peak = max(max(accel(s, v) for s, v in zip(states[0], states[1])), accel(0.0, 0.0) * m_eff / m) / G
+    peak = max(max(accel(states[0], states[1])), accel(0.0, 0.0) * m_eff / m) / G
     strains = strain(np.array([0.0, L]))
     return Replay(exit_speed_m_s=float(sol.y_events[0][0][1]), peak_acceleration_g=peak,
                   start_strain=float(strains[0]), end_strain=float(strains[1]),
