@@ -25,6 +25,7 @@ import solver.sizing.search as search
 from catalog import builtin_catalog
 from solver.domain import Rail, Thrust, Vehicle
 from solver.sizing import DesignProblem, Objective, size_catapult
+from solver.sizing.problem import DesignOutcome
 from solver import work
 from solver.simulate import DEFAULT_STEPS, simulate
 from solver.sizing.budget import SearchBudget
@@ -73,8 +74,18 @@ def phases(monkeypatch) -> list[str]:
     return current
 
 
-def test_the_slow_case_is_infeasible_with_an_alternative_when_given_time():
-    outcome = size_catapult(slow_infeasible_problem())
+@pytest.fixture(scope="module")
+def slow_case() -> tuple[DesignOutcome, int]:
+    """The slow case, its answer given time (the sizing that builds its NLPs), and the work [µs] a sizing of it
+    does once they are built: the same on every run (nothing counted depends on what ran before), so the tests
+    that compare with them share one pair of sizings."""
+    problem = slow_infeasible_problem()
+    full = size_catapult(problem)
+    return full, _work_of(problem)
+
+
+def test_the_slow_case_is_infeasible_with_an_alternative_when_given_time(slow_case):
+    outcome, _ = slow_case
     assert outcome.status == "infeasible" and not outcome.stats.timed_out
     assert "time_limit" not in outcome.diagnosis.binding
     assert outcome.stats.nlp_solves > 0
@@ -192,25 +203,21 @@ def _work_of(problem: DesignProblem) -> int:
     return work.done_us() - before
 
 
-def test_the_same_case_gives_the_same_status_under_a_cpu_hog():
-    problem = slow_infeasible_problem()
-    size_catapult(problem)                                     # builds the NLPs
-    need_us = _work_of(problem)
+def test_the_same_case_gives_the_same_status_under_a_cpu_hog(slow_case):
+    full, need_us = slow_case
     # A limit a little above the work the case needs: it fits, quiet or loaded, since nothing counted moves.
     limited = slow_infeasible_problem(time_limit_s=1.01 * need_us * 1e-6)
     quiet = _run(limited)
     with CpuHog():
         loaded = _run(limited)
     assert quiet == loaded
-    assert quiet[:3] == ("infeasible", False, size_catapult(problem).stats.nlp_solves)
+    assert quiet[:3] == ("infeasible", False, full.stats.nlp_solves)
     assert quiet[5] == need_us
 
 
 @pytest.mark.parametrize("fraction", [0.15, 0.5, 0.9])
-def test_a_tight_limit_stops_after_exactly_the_same_work_quiet_or_under_a_cpu_hog(fraction):
-    problem = slow_infeasible_problem()
-    full = size_catapult(problem)
-    need_us = _work_of(problem)
+def test_a_tight_limit_stops_after_exactly_the_same_work_quiet_or_under_a_cpu_hog(fraction, slow_case):
+    full, need_us = slow_case
     limited = slow_infeasible_problem(time_limit_s=fraction * need_us * 1e-6)
     quiet = _run(limited)
     with CpuHog():
