@@ -55,16 +55,19 @@ def free_port() -> int:
 
 def wait_healthy(base_url: str, process: subprocess.Popen, log: Path, timeout_s: float = 90.0) -> dict[str, Any]:
     deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if process.poll() is not None:
-            raise RuntimeError(f"server exited with {process.returncode}:\n{log.read_text()}")
-        try:
-            response = httpx.get(f"{base_url}/health", timeout=2.0)
-            if response.status_code == 200:
-                return response.json()
-        except httpx.TransportError:
-            pass
-        time.sleep(0.2)
+    # One client for every poll: each new one loads the TLS certificates (~40 ms of CPU), taken from the server
+    # starting beside it.
+    with httpx.Client(timeout=2.0) as http:
+        while time.monotonic() < deadline:
+            if process.poll() is not None:
+                raise RuntimeError(f"server exited with {process.returncode}:\n{log.read_text()}")
+            try:
+                response = http.get(f"{base_url}/health")
+                if response.status_code == 200:
+                    return response.json()
+            except httpx.TransportError:
+                pass
+            time.sleep(0.2)
     raise TimeoutError(f"server at {base_url} not healthy within {timeout_s} s")
 
 

@@ -16,7 +16,7 @@ from numpy.testing import assert_allclose
 
 from app.schemas.examples import DESIGN_EXAMPLE, SIMULATION_EXAMPLE
 from app.services.solver_pool import FORKSERVER, INHERITED
-from tests.app.helpers import child_pids, live_server, parent_pid, sqlite_url
+from tests.app.helpers import COLD, child_pids, live_server, parent_pid, sqlite_url
 
 
 def sweep(count: int, alternatives: int = 3) -> dict:
@@ -71,7 +71,8 @@ def test_server_process_pool_and_restart(tmp_path):
             plot = http.get(f"{design.headers['location']}/plot.svg")
             assert plot.headers["content-type"].startswith("image/svg+xml")
 
-    with live_server(url, log, workers=1) as (base, _):               # same database, a new process
+    # Same database, a new process; it only reads what the first stored, so its solver is built on first use.
+    with live_server(url, log, workers=1, **COLD) as (base, _):
         with httpx.Client(base_url=base, timeout=60) as http:
             assert http.get(design.headers["location"]).json() == design.json()
             assert http.get(f"/api/v1/simulations/{simulation.json()['id']}").json() == simulation.json()
