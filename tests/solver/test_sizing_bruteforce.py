@@ -27,6 +27,7 @@ impossible request, and the direction in which each objective moves the choice.
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import math
 import sys
@@ -257,6 +258,13 @@ OBJECTIVES = ("min_peak_acceleration", "min_cord_count", "min_stored_energy", "m
 RANDOM_CASES = [(seed, OBJECTIVES[seed % 4], seed % 3 == 2) for seed in range(24)]
 
 
+@functools.lru_cache(maxsize=None)
+def reference_best(case: RawCase):
+    """The reference's optimum of ``case`` (None: it finds no design); searched once per case, as the random
+    comparison and the check of the random set ask for the same ones."""
+    return bf.reference_optimum(reference_request(case)).best
+
+
 # -- independent checks of a service design --------------------------------------------------------------------------
 def _raw_cord(case: RawCase, cord_id: str) -> RawCord:
     return next(c for c in case.cords if c.id == cord_id)
@@ -307,7 +315,7 @@ def _describe(case: RawCase, service, reference) -> str:
                          ids=[f"seed{s}-{o}-{'fixed' if f else 'free'}" for s, o, f in RANDOM_CASES])
 def test_service_matches_brute_force(seed, objective, fixed):
     case = random_case(seed, objective, fixed)
-    reference = bf.reference_optimum(reference_request(case)).best
+    reference = reference_best(case)
     outcome = size_catapult(service_problem(case))
     if not outcome.success:
         assert outcome.status == "infeasible"
@@ -354,7 +362,7 @@ def test_random_set_covers_the_space():
     assert any(c.thrust_static_n > 0 and c.thrust_zero_speed_m_s is None for c in cases)
     assert any(c.thrust_static_n == 0 for c in cases)
     assert any(c.include_cord_mass for c in cases) and any(not c.include_cord_mass for c in cases)
-    infeasible = [c for c in cases if bf.reference_optimum(reference_request(c)).best is None]
+    infeasible = [c for c in cases if reference_best(c) is None]
     assert 2 <= len(infeasible) <= len(cases) - 10
 
 
