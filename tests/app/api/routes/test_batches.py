@@ -35,7 +35,8 @@ def wait_finished(client, location: str, timeout_s: float = 120.0) -> tuple[dict
         seen.append(body["done"])
         if body["done"] == body["total"]:
             return body, seen
-        time.sleep(0.01)
+        # Not faster: each poll holds the in-process solver thread's interpreter for ~9 ms (a 252-item sweep).
+        time.sleep(0.05)
     raise TimeoutError(f"batch {location} not finished: {body}")
 
 
