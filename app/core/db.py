@@ -116,6 +116,7 @@ def write_transaction(session: Session, documents: Iterable[Any] = ()) -> Iterat
 
     ``documents``: the JSON documents (dicts, lists) the unit writes to JSON columns, encoded here before the
     write lock is taken (encoding a batch's items or a group's answers in it would hold every other writer up).
+    They are written as they were at this point: a document changed inside the unit must not be among them.
     """
     encoded = {id(document): (document, json.dumps(document)) for document in documents if document is not None}
     turn = _WRITER_TURNS.get(session.get_bind())
