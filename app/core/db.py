@@ -10,9 +10,9 @@ it reads or writes with :func:`read_transaction` / :func:`write_transaction`.
 
 The writers of one process take turns on a lock of the engine's before they
 ask SQLite for its write lock. SQLite makes a writer who finds the lock taken
-sleep and retry (1, 2, 5, 10, 15, 20, 25 ms ... apart), so under many small
-writes a short write could wait 30-50 ms for a lock free after 10; a
-thread waiting on the engine's lock is woken the moment it is released.
+sleep and retry (1, 2, 5, 10, 15, 20, 25 ms ... apart), so it can wake well
+after the lock was freed, or lose it to a writer that came later; a thread
+waiting on the engine's lock is woken the moment it is released.
 Writers of other processes (a second server, the CLI) still meet SQLite's
 busy timeout.
 """
