@@ -62,10 +62,18 @@ def is_sqlite(url: str) -> bool:
     return make_url(url).get_backend_name() == "sqlite"
 
 
+def sqlite_file(url: str) -> str | None:
+    """The path of the SQLite file database at ``url``; None for another database, in memory or a ``file:`` URI."""
+    database = make_url(url).database if is_sqlite(url) else None
+    if not database or database == ":memory:" or database.startswith("file:"):
+        return None
+    return database
+
+
 def ensure_sqlite_directory(url: str) -> None:
     """Create the directory an SQLite file database lives in."""
-    database = make_url(url).database
-    if is_sqlite(url) and database and database != ":memory:" and not database.startswith("file:"):
+    database = sqlite_file(url)
+    if database is not None:
         Path(database).expanduser().resolve().parent.mkdir(parents=True, exist_ok=True)
 
 

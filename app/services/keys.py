@@ -13,11 +13,10 @@ import threading
 from typing import Any
 
 from sqlalchemy import select
-from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session
 
 from app.core import auth
-from app.core.db import is_sqlite, read_transaction, write_transaction
+from app.core.db import read_transaction, sqlite_file, write_transaction
 from app.core.errors import not_found
 from app.models import ApiKey, AuditRecord, utc_now
 
@@ -46,10 +45,8 @@ class KeyProbe:
     @classmethod
     def for_url(cls, url: str) -> "KeyProbe | None":
         """A probe of the database at ``url``; None unless it is an SQLite file."""
-        database = make_url(url).database if is_sqlite(url) else None
-        if not database or database == ":memory:" or database.startswith("file:"):
-            return None
-        return cls(database)
+        database = sqlite_file(url)
+        return None if database is None else cls(database)
 
     def keys_exist(self) -> bool | None:
         with self._lock:
