@@ -361,21 +361,21 @@ class _Worker:
     def _on_readable(self) -> None:
         """Hand every message of the worker waiting in the pipe to the pool; say when the pipe closes."""
         pool = self.pool
-        try:
-            while self._conn.poll():
-                try:
-                    message = self._conn.recv()
-                except (EOFError, OSError):
-                    raise
-                except Exception as exc:     # noqa: BLE001 - an answer that does not unpickle here
-                    message = ("done", False, RuntimeError(f"the job's answer could not be read: {exc}"), None, None)
-                if message[0] == "ready":
-                    pool._checked_in(self, message[1], message[2], message[3])
-                else:
-                    pool._job_done(self, message[1], message[2], message[3], message[4])
-        except (EOFError, OSError):
-            self._unwatch()
-            pool._worker_died(self)
+        while True:
+            try:
+                if not self._conn.poll():
+                    return
+                message = self._conn.recv()
+            except (EOFError, OSError):
+                self._unwatch()
+                pool._worker_died(self)
+                return
+            except Exception as exc:         # noqa: BLE001 - an answer that does not unpickle here
+                message = ("done", False, RuntimeError(f"the job's answer could not be read: {exc}"), None, None)
+            if message[0] == "ready":
+                pool._checked_in(self, message[1], message[2], message[3])
+            else:
+                pool._job_done(self, message[1], message[2], message[3], message[4])
 
     def kill(self) -> None:
         """Stop at once (a job past its deadline): SIGKILL the process; in thread mode, abandon the thread."""
