@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import types
 from datetime import datetime
 from typing import Annotated, Any, Union, get_args, get_origin
@@ -41,18 +42,11 @@ def _omissible(field: Any) -> bool:
     return optional and not field.is_required() and field.default is None
 
 
-#: Each model's omissible members, as serialized, worked out once: walking the annotations on every dump took
-#: half of a batch case's preparation (the filled request is dumped) and a share of every response.
-_OMISSIBLE_KEYS: dict[type, tuple[str, ...]] = {}
-
-
+@functools.cache
 def _omissible_keys(model: type[BaseModel]) -> tuple[str, ...]:
-    keys = _OMISSIBLE_KEYS.get(model)
-    if keys is None:
-        keys = tuple(field.serialization_alias or name for name, field in model.model_fields.items()
-                     if _omissible(field))
-        _OMISSIBLE_KEYS[model] = keys
-    return keys
+    """A model's omissible members, as serialized, worked out once: walking the annotations on every dump took
+    half of a batch case's preparation (the filled request is dumped) and a share of every response."""
+    return tuple(field.serialization_alias or name for name, field in model.model_fields.items() if _omissible(field))
 
 
 class OmittedWhenAbsent(BaseModel):
@@ -129,17 +123,11 @@ class _WrongJsonType:
         return repr(self.value)
 
 
-#: Per request model, each field's admitted JSON scalar types and whether it is omissible: worked out once, not on
-#: every validation (walking the annotations took most of a large batch's validation time).
-_JSON_TYPE_PLANS: dict[type, dict[str, tuple[set[Any], bool]]] = {}
-
-
+@functools.cache
 def _json_type_plan(model: type[BaseModel]) -> dict[str, tuple[set[Any], bool]]:
-    plan = _JSON_TYPE_PLANS.get(model)
-    if plan is None:
-        plan = {name: (_scalar_types(field.annotation), _omissible(field)) for name, field in model.model_fields.items()}
-        _JSON_TYPE_PLANS[model] = plan
-    return plan
+    """Per request model, each field's admitted JSON scalar types and whether it is omissible: worked out once, not
+    on every validation (walking the annotations took most of a large batch's validation time)."""
+    return {name: (_scalar_types(field.annotation), _omissible(field)) for name, field in model.model_fields.items()}
 
 
 class RequestModel(OmittedWhenAbsent):
