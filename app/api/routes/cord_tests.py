@@ -8,6 +8,7 @@ from typing import Any
 from fastapi import APIRouter, Request, Response
 from pydantic import ValidationError
 from starlette.concurrency import run_in_threadpool
+from starlette.exceptions import HTTPException
 
 from app.api.deps import BaseCatalogDep, SessionDep
 from app.core.errors import Problem, validation_problem
@@ -69,7 +70,11 @@ def _form_value(name: str, value: str) -> Any:
 
 
 async def _multipart(request: Request) -> tuple[dict[str, Any], str]:
-    form = await request.form()
+    try:
+        form = await request.form()
+    except HTTPException as exc:                 # Starlette's 400 for a body that is not multipart: a form problem
+        raise _field_problem("file", f"the multipart body could not be read ({exc.detail}): send a "
+                                     "multipart/form-data form with the CSV in the field 'file'") from None
     body: dict[str, Any] = {"cord": {}, "specimen": {}}
     csv_text = None
     for name, value in form.multi_items():

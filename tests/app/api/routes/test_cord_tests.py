@@ -257,3 +257,13 @@ def test_the_whole_catalogue_with_the_flag_reports_the_band_of_an_estimate_it_pi
         assert body["data_checks"]["force_band"]["low_factor"] == ESTIMATE_FORCE_BAND[0]
     else:
         assert body["data_checks"] is None
+
+
+def test_a_multipart_body_that_cannot_be_read_is_a_422_form_problem(client):
+    boundary = "bf977679ac71b12b4d0543cf3033bc83"
+    body = f"--{boundary}\r\n\u00d4--{boundary}--\r\n".encode()   # the contract fuzz's find: no part headers
+    response = client.post("/api/v1/cord-tests", content=body,
+                           headers={"Content-Type": f"multipart/form-data; boundary={boundary}"})
+    assert response.status_code == 422, response.text
+    assert response.headers["content-type"].startswith("application/problem+json")
+    assert response.json()["errors"][0]["field"] == "file"
