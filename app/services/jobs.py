@@ -213,6 +213,11 @@ def paper_launch() -> Launch:
     return Launch(vehicle, Rail(stroke_m=5.0, elevation_rad=0.175, cord_path_length_m=14.5), cords)
 
 
+#: A stall speed the warm-up's cord cannot launch the paper's UAV 15 % above on the paper's rail [m/s]: its
+#: sizing is infeasible, so the warm-up builds the diagnosis too.
+UNREACHABLE_STALL_SPEED_M_S = 40.0
+
+
 def warm_up() -> dict[str, Any]:
     """Build the solver's functions in this process: one simulation and, where available, one sizing run."""
     started = time.perf_counter()
@@ -231,10 +236,15 @@ def warm_up() -> dict[str, Any]:
         from solver.sizing.problem import Objective
 
         # The gentlest-launch search mostly certifies its candidates without IPOPT; the stored-energy
-        # objective always runs it, so both paths are built before the first request.
-        for objective in (Objective.MIN_PEAK_ACCELERATION, Objective.MIN_STORED_ENERGY):
+        # objective always runs it, so both paths are built before the first request. A stall speed no set of
+        # the cord reaches builds the diagnosis's functions too (about 1 s: a worker's first infeasible answer
+        # used to pay it, and a sweep's workers each met one within their first few cases).
+        for objective, stall_speed_m_s in ((Objective.MIN_PEAK_ACCELERATION, 18.7),
+                                           (Objective.MIN_STORED_ENERGY, 18.7),
+                                           (Objective.MIN_PEAK_ACCELERATION, UNREACHABLE_STALL_SPEED_M_S)):
             size_catapult(DesignProblem(vehicle=paper_launch().vehicle, rail=Rail(5.0, 0.175, 14.5, 1.0),
-                                        stall_speed_m_s=18.7, cords=(cord,), objective=objective, alternatives=1))
+                                        stall_speed_m_s=stall_speed_m_s, cords=(cord,), objective=objective,
+                                        alternatives=1))
         sized = True
         _warm_field_tools(cord)
     return {"pid": os.getpid(), "seconds": time.perf_counter() - started, "sizing_warmed": sized}
