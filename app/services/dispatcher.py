@@ -115,6 +115,7 @@ class BatchDispatcher:
         self.server_id = server_identity()
         self.lease = timedelta(seconds=settings.batch_lease_s)
         self._wake = asyncio.Event()
+        self._stopping = False
         self._tasks: set[asyncio.Task] = set()
         self._loops: list[asyncio.Task] = []
         self._loop: asyncio.AbstractEventLoop | None = None
@@ -137,6 +138,9 @@ class BatchDispatcher:
             self._loop.call_soon_threadsafe(self._wake.set)
 
     async def stop(self) -> None:
+        # The flag as well as the cancel: Python 3.11's wait_for drops a cancel that comes as the event it waits
+        # for is set (the result wins), and the groups cancelled here set the dispatch loop's wake-up event.
+        self._stopping = True
         for task in [*self._loops, *self._tasks]:
             task.cancel()
         await asyncio.gather(*self._loops, *self._tasks, return_exceptions=True)
@@ -145,7 +149,7 @@ class BatchDispatcher:
 
     # -- the loops ---------------------------------------------------------------
     async def _dispatch(self) -> None:
-        while True:
+        while not self._stopping:
             self._wake.clear()                    # before claiming: a wake-up during the claims is not lost
             try:
                 # One group more per worker than it runs: the next is prepared and queued while one solves.

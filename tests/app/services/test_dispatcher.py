@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import asyncio
 import socket
 from datetime import timedelta
 
@@ -201,3 +202,18 @@ def test_a_group_with_an_item_no_longer_ours_writes_the_others(sessions):
     assert state[kept.id].status == "succeeded" and state[kept.id].design_id is not None
     with sessions() as session, read_transaction(session):
         assert len(session.scalars(select(DesignCase)).all()) == 1, "the lost item's design is not stored"
+
+
+def test_stop_ends_the_dispatch_loop_even_when_a_wake_up_comes_with_the_cancel(sessions):
+    """Stopping cancels the loops while the groups it cancels wake the dispatch loop. Python 3.11's wait_for
+    loses a cancel that arrives as the awaited event is set (its result wins), and the loop then polled on
+    forever: a server kept running after SIGINT, its listener closed, until killed."""
+    async def scenario() -> None:
+        batches = dispatcher(sessions, batch_poll_interval_s=0.5)
+        await batches.start()
+        await asyncio.sleep(0.05)                      # the dispatch loop waits for a wake-up (nothing queued)
+        batches._wake.set()                            # what a group cancelled by stop() does in its callback
+        await asyncio.wait_for(batches.stop(), 5)      # the cancel comes in the same turn of the event loop
+        assert all(task.done() for task in batches._loops)
+
+    asyncio.run(scenario())
