@@ -219,7 +219,8 @@ UNREACHABLE_STALL_SPEED_M_S = 40.0
 
 
 def warm_up() -> dict[str, Any]:
-    """Build the solver's functions in this process: one simulation and, where available, one sizing run."""
+    """Build the solver's functions in this process: one simulation and, where available, three sizing runs (both
+    objectives, and one design no set can launch, for the diagnosis) and the field tools."""
     started = time.perf_counter()
     simulate(paper_launch())
     sized = False
