@@ -14,7 +14,7 @@ from catalog.loader import Catalog
 from pydantic import ValidationError
 from sqlalchemy.orm import Session
 
-from app.core.db import read_transaction, write_transaction
+from app.core.db import json_documents, read_transaction, write_transaction
 from app.core.errors import Problem, launch_problem, not_found, validation_errors
 from app.models import Batch, Sweep
 from app.schemas.designs import DesignRequest
@@ -90,7 +90,7 @@ def create(session: Session, catalog: Catalog, request: SweepRequest, max_points
     axes, prepared = prepare_points(request, catalog, time_limit_s, max_points)
     new = batches.new_batch(request.name, [case.request for case in prepared])
     sweep = Sweep(id=new.batch.id, base=request.base.model_dump(mode="json"), axes=axes)
-    with write_transaction(session, [*new.documents(), sweep.base, sweep.axes]):
+    with write_transaction(session, [*new.documents(), *json_documents(sweep)]):
         batches.store_batch(session, new)            # the batch row before the sweep row that refers to it
         session.add(sweep)
         session.flush()
