@@ -61,7 +61,7 @@ def create(session: Session, catalog: Catalog, request: BatchRequest, max_cases:
     with write_transaction(session, new.documents()):
         store_batch(session, new)
     # As accepted: the dispatcher may claim an item the moment this commits, but the answer is the state stored.
-    return _document(new.batch, [(item, None) for item in new.items], accepted(new.batch.total))
+    return _document(new.batch, [_item_entry(row, None) for row in new.rows], accepted(new.batch.total))
 
 
 @dataclass(frozen=True)
@@ -69,8 +69,8 @@ class NewBatch:
     """A batch and its queued items, ids and timestamps filled in, not yet stored (:func:`new_batch`)."""
 
     batch: Batch
-    items: list[BatchItem]
-    #: The items' rows as inserted.
+    #: The items' rows as inserted (plain rows, not ORM objects: building 200 of those took a quarter of a batch's
+    #: acceptance).
     rows: list[dict[str, Any]]
 
     def documents(self) -> list[dict[str, Any]]:
@@ -83,11 +83,10 @@ def new_batch(name: str | None, requests: list[dict[str, Any]], batch_id: str | 
     is built here, before the write transaction."""
     now = utc_now()
     batch = Batch(id=batch_id or new_id(), name=name, total=len(requests), created_at=now)
-    items = [BatchItem(id=new_id(), batch_id=batch.id, position=i, status="queued", request=request, attempts=0,
-                       created_at=now) for i, request in enumerate(requests)]
-    rows = [{"id": item.id, "batch_id": batch.id, "position": item.position, "status": "queued",
-             "request": item.request, "attempts": 0, "created_at": now} for item in items]
-    return NewBatch(batch, items, rows)
+    rows = [{"id": new_id(), "batch_id": batch.id, "position": position, "status": "queued", "request": request,
+             "attempts": 0, "created_at": now, "design_id": None, "error": None}
+            for position, request in enumerate(requests)]
+    return NewBatch(batch, rows)
 
 
 def store_batch(session: Session, new: NewBatch) -> None:
@@ -165,14 +164,21 @@ def retry_after_s(document: dict[str, Any], poll_interval_s: float) -> int | Non
     return max(1, math.ceil(min(eta_s if eta_s is not None else poll_interval_s, RETRY_AFTER_MAX_S)))
 
 
-def _document(batch: Batch, items: list[tuple[BatchItem, str | None]], progress_of: dict[str, Any]) -> dict[str, Any]:
+def _item_entry(item: BatchItem | dict[str, Any], design_status: str | None) -> dict[str, Any]:
+    """One item as a batch's document lists it, from its ORM row or the row :func:`new_batch` inserts."""
+    row = item if isinstance(item, dict) else {name: getattr(item, name) for name in _ITEM_MEMBERS}
+    return {"position": row["position"], "status": row["status"], "design_id": row["design_id"],
+            "design_status": design_status, "error": row["error"], "attempts": row["attempts"]}
+
+
+_ITEM_MEMBERS = ("position", "status", "design_id", "error", "attempts")
+
+
+def _document(batch: Batch, items: list[dict[str, Any]], progress_of: dict[str, Any]) -> dict[str, Any]:
+    """A batch's document; ``items``: its items' :func:`_item_entry`, in order."""
     return {
         "id": batch.id, "kind": "batch", "name": batch.name, "created_at": batch.created_at,
-        "created_by": batch.created_by, **progress_of,
-        "items": [{"position": item.position, "status": item.status, "design_id": item.design_id,
-                   "design_status": design_status, "error": item.error, "attempts": item.attempts}
-                  for item, design_status in items],
-        "links": links(batch.id),
+        "created_by": batch.created_by, **progress_of, "items": items, "links": links(batch.id),
     }
 
 
@@ -192,8 +198,8 @@ def get(session: Session, batch_id: str) -> dict[str, Any]:
         items = [item for item, _, _ in rows]
         # Progress from the same rows, not a second query: on PostgreSQL (read committed) a second statement sees
         # items finished since the first, and the batch read "succeeded" with items still listed running.
-        return _document(batch, [(item, _design_status(item, status, bool(deleted))) for item, status, deleted in rows],
-                         _progress(batch, _status_rows(items)))
+        return _document(batch, [_item_entry(item, _design_status(item, status, bool(deleted)))
+                                 for item, status, deleted in rows], _progress(batch, _status_rows(items)))
 
 
 def _status_rows(items: list[BatchItem]) -> list[tuple[str, int, Any]]:
