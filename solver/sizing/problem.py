@@ -7,7 +7,6 @@ says ``success``, ``status`` and ``message``.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from enum import Enum
 
@@ -36,18 +35,19 @@ class Requirements:
     max_elongation: float = 0.80        # start strain ceiling [-] (the cord's own if tighter)
 
     def __post_init__(self) -> None:
+        # NaN fails every comparison, so a non-finite member breaks its own check (an infinite one too: each
+        # range is bounded). Worded only when refused: every case of a batch builds one of these.
         checks = (
             (0 <= self.speed_margin <= MAX_SPEED_MARGIN, "requirements.speed_margin",
-             f"must lie in [0, {MAX_SPEED_MARGIN:g}]"),
+             lambda: f"must lie in [0, {MAX_SPEED_MARGIN:g}]"),
             (0 < self.max_acceleration_g <= MAX_ACCELERATION_LIMIT_G, "requirements.max_acceleration_g",
-             f"must lie in (0, {MAX_ACCELERATION_LIMIT_G:g}] g"),
+             lambda: f"must lie in (0, {MAX_ACCELERATION_LIMIT_G:g}] g"),
             (0 <= self.min_elongation < self.max_elongation <= 1.0, "requirements.min_elongation",
-             "the window needs 0 <= min_elongation < max_elongation <= 1"),
+             lambda: "the window needs 0 <= min_elongation < max_elongation <= 1"),
         )
         for ok, name, message in checks:
-            if not ok or any(not math.isfinite(x) for x in (self.speed_margin, self.max_acceleration_g,
-                                                              self.min_elongation, self.max_elongation)):
-                raise LaunchError("invalid_input", f"{name}: {message}", field=name)
+            if not ok:
+                raise LaunchError("invalid_input", f"{name}: {message()}", field=name)
 
 
 @dataclass(frozen=True)
