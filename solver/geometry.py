@@ -89,6 +89,9 @@ def strongest_setting(window: tuple[float, float], length_range_m: tuple[float, 
     hi = window[1]
     b_lo, b_hi = length_range_m
     P0, dmax = cord_path_length_m, roller_travel_m
-    b = min(max(length_at_start_strain_m(hi, dmax, P0), b_lo), b_hi)
-    d = min(dmax, max(roller_ceiling_m(b, hi, P0), 0.0))
+    meet = length_at_start_strain_m(hi, dmax, P0)
+    b = min(max(meet, b_lo), b_hi)
+    # From the meeting point on, the travel binds: the roller is at it exactly. Computed from the ceiling there,
+    # rounding left it a hair short, and the sizing's edge start (which needs the roller at its travel) gave up.
+    d = dmax if b >= meet else min(dmax, max(roller_ceiling_m(b, hi, P0), 0.0))
     return b, d

@@ -105,3 +105,21 @@ def test_a_set_ruled_out_has_no_setting_that_reaches_the_speed():
                 assert not np.any(speeds >= run.required_speed * (1 + REFERENCE_RTOL)), (
                     case.name, space.cord.id, count, np.nanmax(speeds), bound)
     assert ruled_out_sets >= 10   # not vacuous
+
+
+@pytest.mark.parametrize("cord_path_m, roller_travel_m, window_hi", [(21.0, 1.729, 0.8), (21.0, 1.2, 0.75),
+                                                                     (21.0, 0.811, 0.75)])
+def test_where_the_travel_binds_the_strongest_setting_has_the_roller_at_its_travel_exactly(cord_path_m,
+                                                                                          roller_travel_m, window_hi):
+    # At these rails the roller taken from the start-strain ceiling came out a few ulps short of its travel
+    # (1.7289999999999992 for 1.729 m), and the sizing's edge start, which needs it at its travel, gave up.
+    window = (0.2, window_hi)
+    meet = (cord_path_m + 2 * roller_travel_m) / (1 + window_hi)     # where the ceiling meets the travel
+    for length_range in ((0.9 * meet, 1.1 * meet), (1.05 * meet, 1.2 * meet)):
+        b, d = strongest_setting(window, length_range, cord_path_m, roller_travel_m)
+        assert d == roller_travel_m
+        assert b == max(meet, length_range[0])
+    # Shorter than the meeting point, the ceiling binds: the start strain is the window's top.
+    b, d = strongest_setting(window, (0.95 * meet, 0.98 * meet), cord_path_m, roller_travel_m)
+    assert b == 0.98 * meet and 0 < d < roller_travel_m
+    assert (cord_path_m + 2 * d - b) / b == pytest.approx(window_hi, rel=1e-12)
