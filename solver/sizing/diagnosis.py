@@ -94,7 +94,8 @@ def diagnose(run) -> Diagnosis:
             # Every setting of this set jerks the UAV and cradle over the limit the instant the lock opens:
             # no design to find, and IPOPT's proof of that is its slowest answer.
             continue
-        design, _ = run.solve(space, n_top, Objective.MIN_PEAK_ACCELERATION, speed_required=False)
+        design, _ = run.solve(space, n_top, Objective.MIN_PEAK_ACCELERATION, speed_required=False,
+                              start=run.fastest_start(space, n_top))
         if design is not None and (best_speed is None or
                                    design.performance.exit_speed_m_s > best_speed.performance.exit_speed_m_s):
             best_speed = design
@@ -131,8 +132,11 @@ def diagnose(run) -> Diagnosis:
                 break   # no count left can be gentler than the launch found
             if run.out_of_time():
                 break
+            # From the roller-stop edge when it has the launch: certified there, or IPOPT starts close.
+            start = run.gentlest_start(space, n, Objective.MIN_PEAK_ACCELERATION,
+                                       acceleration_limit_g=UNLIMITED_ACCELERATION_G)
             design, _ = run.solve(space, n, Objective.MIN_PEAK_ACCELERATION,
-                                  acceleration_limit_g=UNLIMITED_ACCELERATION_G)
+                                  acceleration_limit_g=UNLIMITED_ACCELERATION_G, start=start)
             if design is not None:
                 if gentlest is None or design.objective_value < gentlest.objective_value:
                     gentlest = design

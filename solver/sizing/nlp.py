@@ -277,6 +277,9 @@ class SizingNLP:
         ends = ca.vertcat(constraints[0], constraints[1])
         self._ends = ca.Function("sizing_ends", [x, p], [ends, ca.jacobian(ends, ca.vertcat(t_final[0], b, d[0])),
                                                          ca.mmax(r["acceleration_g"])])
+        # The release pull [g] and its gradient in x: the fastest launch within the limit usually has it there.
+        release = r["acceleration_g"][0]
+        self._release = ca.Function("sizing_release", [x, p], [release, ca.gradient(release, x)])
         # What a first-order optimality check needs (constraints, their Jacobian, the objective and its
         # gradient), and the figures of the answer it certifies.
         self._kkt_parts = ca.Function("sizing_kkt_parts", [x, p],
@@ -318,15 +321,27 @@ class SizingNLP:
             self._solvers[near_optimum] = ca.nlpsol(name, "ipopt", self._nlp, options)
         return self._solvers[near_optimum]
 
-    def rail_end(self, x, p_launch, p_extra, free: str = "cord_length_m") -> tuple[np.ndarray, np.ndarray, float]:
+    def rail_end(self, x, p_launch, p_extra,
+                 free: str | tuple[float, float] = "cord_length_m") -> tuple[np.ndarray, np.ndarray, float]:
         """``((s(t_F) − L)/L, v(t_F) − required)``, its Jacobian in ``(t_F, free)`` and the peak [g] at ``x``.
 
-        ``free``: ``cord_length_m`` (b, the sizing's edge start) or ``roller_displacement_m`` (d, a built
-        catapult's roller setting)."""
+        ``free``: ``cord_length_m`` (b, the sizing's edge start), ``roller_displacement_m`` (d, a built
+        catapult's roller setting), or a direction ``(db, dd)`` in which b and d move together (a vertex
+        start along an edge of the elongation window)."""
         ends, jac, peak = self._ends(x, np.concatenate([p_launch, p_extra]))
         work.charge_nlp_evaluation(self.n_steps, self.scenario_count)
-        column = {"cord_length_m": 1, "roller_displacement_m": 2}[free]
-        return np.asarray(ends).ravel(), np.asarray(jac)[:, [0, column]], float(peak)
+        jac = np.asarray(jac)
+        if isinstance(free, str):
+            column = jac[:, {"cord_length_m": 1, "roller_displacement_m": 2}[free]]
+        else:
+            column = jac[:, 1] * free[0] + jac[:, 2] * free[1]
+        return np.asarray(ends).ravel(), np.column_stack([jac[:, 0], column]), float(peak)
+
+    def release_acceleration(self, x, p_launch, p_extra) -> tuple[float, np.ndarray]:
+        """The acceleration at release [g] at ``x`` (the NLP's first grid point) and its gradient in ``x``."""
+        value, gradient = self._release(x, np.concatenate([p_launch, p_extra]))
+        work.charge_nlp_evaluation(self.n_steps, self.scenario_count)
+        return float(value), np.asarray(gradient).ravel()
 
     def certify_vertex(self, x, lbx, ubx, p_launch, p_extra, window: tuple[float, float],
                        speed_required: bool = True, rated_known: bool = True) -> NlpSolution | None:
@@ -339,6 +354,12 @@ class SizingNLP:
         minimum: the first-order sufficient condition, which needs no
         curvature. Used where :meth:`solve` would only confirm a start that
         already solves the active constraints; anything else is left to IPOPT.
+
+        The epigraph variable ``z`` takes the peak's value; within rounding of
+        its bound it is put on it (the peak limit binds). Where the objective
+        ignores it (the exit speed) and the peak keeps its limit, ``z`` is a
+        mere slack: it is put between the peak and the limit, and the vertex is
+        one of ``(b, d, t_F)`` alone.
         """
         lbg, ubg = self._constraint_bounds(window, speed_required, rated_known)
         g, jac, grad, f, figures = (np.asarray(v) for v in self._kkt_parts(x, np.concatenate([p_launch, p_extra])))
@@ -347,30 +368,36 @@ class SizingNLP:
         # The epigraph variable's best value is the peak itself; g and f are linear in it.
         x = np.array(x, dtype=float)
         rise = float(np.max(g[self.peak_row:])) if self.accel_points else 0.0
-        x[3] += rise
-        g[self.peak_row:] -= rise
-        f += grad[3] * rise
         lbx, ubx = np.asarray(lbx, dtype=float), np.asarray(ubx, dtype=float)
         tol = VERTEX_ACTIVE_TOL
+        peak = x[3] + rise
+        if abs(peak - ubx[3]) <= tol * max(1.0, abs(ubx[3])):
+            peak = ubx[3]                                   # the peak limit binds
+        slack = grad[3] == 0.0 and peak < ubx[3]
+        z = 0.5 * (peak + ubx[3]) if slack else peak
+        g[self.peak_row:] -= z - x[3]
+        f += grad[3] * (z - x[3])
+        x[3] = z
         if np.any(g < lbg - tol) or np.any(g > ubg + tol) or np.any(x < lbx) or np.any(x > ubx):
             return None
+        variables = [0, 1, 2] if slack else [0, 1, 2, 3]
         # Active rows: (constraint index, or −1 − variable index for a bound), gradient, sign its multiplier needs.
         rows, gradients, sides = [], [], []
         for i in range(len(g)):
             side = (0 if lbg[i] == ubg[i] else +1 if abs(g[i] - ubg[i]) <= tol
                     else -1 if abs(g[i] - lbg[i]) <= tol else None)
             if side is not None:
-                rows.append(i), gradients.append(jac[i]), sides.append(side)
-        for j in range(len(x)):
+                rows.append(i), gradients.append(jac[i][variables]), sides.append(side)
+        for j in variables:
             side = +1 if x[j] == ubx[j] else -1 if x[j] == lbx[j] else None
             if side is not None:
-                rows.append(-1 - j), gradients.append(np.eye(len(x))[j]), sides.append(side)
-        if len(rows) != len(x):
+                rows.append(-1 - j), gradients.append(np.eye(len(x))[j][variables]), sides.append(side)
+        if len(rows) != len(variables):
             return None
         active = np.array(gradients)
         if np.linalg.cond(active) > 1e10:
             return None
-        lam = np.linalg.solve(active.T, -grad)
+        lam = np.linalg.solve(active.T, -grad[variables])
         scale = max(float(np.max(np.abs(grad))), 1e-300)
         if any(side * value <= VERTEX_MULTIPLIER_RTOL * scale for side, value in zip(sides, lam) if side):
             return None

@@ -42,6 +42,7 @@ from solver.sizing.diagnosis import diagnose, note_time_limit
 from solver.sizing.nlp import EXTRA, TIMED_OUT, objective_weights, segment_slots_for, sizing_nlp
 from solver.sizing.problem import (ConstraintMargin, DesignCandidate, DesignChoice, DesignOutcome, DesignProblem,
                                    Objective, SolverStats)
+from solver.sizing import vertex
 from solver.sizing.reach import exit_speed_upper_bound_m_s, moving_cord_mass_per_m, set_cannot_reach
 from solver.sizing.space import (CordSpace, LaunchDemand, build_space, launch_demand,
                                  release_acceleration_lower_bound_g, start_acceleration_lower_bound_g)
@@ -66,6 +67,17 @@ EDGE_NEWTON_STEPS = 12
 EDGE_CLOSE_RTOL = 1e-5
 #: Lengths on which the edge start's energy estimate is tabulated.
 EDGE_ESTIMATE_POINTS = 16
+#: The vertices a least-energy or lightest set is offered to the certificate at before IPOPT is asked: two
+#: conditions besides the rail end and the peak, the exit speed or an edge of :mod:`solver.sizing.vertex`, in the
+#: order tried (the most frequent optima of bench/request_family.py's requests first).
+VERTEX_PAIRS = {
+    Objective.MIN_STORED_ENERGY: (("exit_speed", "end_elongation"), ("exit_speed", "start_elongation"),
+                                  ("end_elongation", "roller_travel"), ("exit_speed", "roller_home"),
+                                  ("exit_speed", "roller_travel"), ("start_elongation", "end_elongation")),
+    Objective.MIN_CORD_MASS: (("exit_speed", "start_elongation"), ("start_elongation", "roller_home"),
+                              ("start_elongation", "end_elongation"), ("exit_speed", "end_elongation"),
+                              ("exit_speed", "roller_travel"), ("exit_speed", "roller_home")),
+}
 #: Said of a design the time limit stopped the search at.
 NOT_PROVEN_NOTE = " (time limit reached: best found, not proven optimal)"
 #: A constraint counts as binding when its relative margin is below this [-].
@@ -400,10 +412,13 @@ class SizingRun(ScenarioSearch):
         return objective is Objective.MIN_PEAK_ACCELERATION and self.cannot_beat_peak(cand, threshold)
 
     def attempt(self, cand: "Candidate", objective: Objective, rank_limit: tuple[float, float] | None):
-        start = self.gentlest_start(cand.space, cand.count, objective)
+        start, certified = self.gentlest_start(cand.space, cand.count, objective), None
+        if start is None:
+            start, certified = self.vertex_start(cand.space, cand.count, objective) or (None, None)
         if start is None and not self.speed_reachable(cand.space, cand.count):
             return None
-        design, _ = self.solve(cand.space, cand.count, objective, start=start, rank_limit=rank_limit)
+        design, _ = self.solve(cand.space, cand.count, objective, start=start, certified=certified,
+                               rank_limit=rank_limit)
         return design
 
     def cannot_beat_peak(self, cand: "Candidate", threshold_g: float) -> bool:
@@ -532,8 +547,12 @@ class SizingRun(ScenarioSearch):
             self._rated_loads[key] = worst_rated_load_n([self.case_of(space)])
         return self._rated_loads[key]
 
-    def gentlest_start(self, space: CordSpace, n: int, objective: Objective) -> np.ndarray | None:
+    def gentlest_start(self, space: CordSpace, n: int, objective: Objective,
+                       acceleration_limit_g: float | None = None) -> np.ndarray | None:
         """A start on the edge where the gentlest launch usually lies, or None when there is none.
+
+        ``acceleration_limit_g``: the peak limit of the NLP it starts (default: the request's; the
+        diagnosis's gentlest launch has none).
 
         At a given start strain, a longer cord with the roller further back
         pulls the same at release but keeps more strain all along the stroke,
@@ -556,14 +575,11 @@ class SizingRun(ScenarioSearch):
         if roller < rail.roller_travel_m or b_hi <= b_top:
             return None
         nlp, p_launch, extra = self.nlp_inputs(space, n, objective)
-        b = self._edge_length_estimate(space, n, roller, b_top, b_hi)
-        launch = self._launch(space, n, b, roller)
-        net0 = n * float(space.curve.force_n(launch.start_strain)) - self.demand.resist_at_rest_n
-        net_end = n * float(space.curve.force_n(launch.end_strain)) - self.demand.resist_at_rest_n
-        if net0 <= 0:
+        b = self._energy_match_length(space, n, np.linspace(b_top, b_hi, EDGE_ESTIMATE_POINTS), roller)
+        t_final = self._launch_time_estimate(space, n, b, roller)
+        if t_final is None:
             return None
-        moving_mass = launch.vehicle.mass_kg + moving_cord_mass_per_m(launch) * b
-        x = np.array([b, roller, linearised_launch_time(net0, net_end, self.problem.rail.stroke_m, moving_mass), 0.0])
+        x = np.array([b, roller, t_final, 0.0])
         for _ in range(EDGE_NEWTON_STEPS):
             ends, jac, peak = nlp.rail_end(x, p_launch, extra)
             at_longest_with_speed = x[0] >= b_hi and ends[1] >= 0
@@ -588,36 +604,183 @@ class SizingRun(ScenarioSearch):
                 return None
             if close:
                 x[3] = peak * (1 + 10 * EDGE_CLOSE_RTOL)
-                return x if x[3] <= self.problem.requirements.max_acceleration_g * (1 - BACKOFF) else None
+                limit = self.problem.requirements.max_acceleration_g if acceleration_limit_g is None else \
+                    acceleration_limit_g
+                return x if x[3] <= limit * (1 - BACKOFF) else None
         return None
 
-    def _edge_length_estimate(self, space: CordSpace, n: int, roller: float, b_top: float, b_hi: float) -> float:
-        """The length on the edge whose stored energy matches the launch's estimated need [m]."""
+    def _energy_match_length(self, space: CordSpace, n: int, lengths: np.ndarray, rollers) -> float:
+        """The length along an edge (``lengths`` [m], ascending, at ``rollers`` [m]) whose stored energy matches the
+        launch's estimated need [m]: the first where the surplus runs out, interpolated; the last length when none
+        falls short, the first when it already does."""
         rail, curve = self.problem.rail, space.curve
-        lengths = np.linspace(b_top, b_hi, EDGE_ESTIMATE_POINTS)
-        start = np.clip((rail.cord_path_length_m + 2 * roller) / lengths - 1, curve.strain_min, curve.strain_max)
+        start = np.clip((rail.cord_path_length_m + 2 * rollers) / lengths - 1, curve.strain_min, curve.strain_max)
         end = np.clip(start - rail.stroke_m / lengths, curve.strain_min, curve.strain_max)
         surplus = n * lengths * (curve.antiderivative_n(start) - curve.antiderivative_n(end)) - self.demand.estimate_j
         if self.problem.include_cord_mass:
             surplus -= 0.5 * CORD_MASS_FRACTION * n * lengths * space.mass_kg_per_m * self.required_speed**2
         short = np.flatnonzero(surplus < 0)
         if short.size == 0:
-            return b_hi
+            return float(lengths[-1])
         k = int(short[0])
         if k == 0:
-            return b_top
-        # Stored energy falls with length along the edge: interpolate the crossing.
+            return float(lengths[0])
         return float(lengths[k - 1] + (lengths[k] - lengths[k - 1]) * surplus[k - 1] / (surplus[k - 1] - surplus[k]))
+
+    def vertex_start(self, space: CordSpace, n: int, objective: Objective):
+        """(a vertex of a least-energy or lightest set's NLP that its certificate accepts, the certificate's
+        solution there), or None.
+
+        Tries the active sets of :data:`VERTEX_PAIRS` in turn: on one edge with
+        the exit speed, Newton in (t_F, b) along the edge; where two edges meet,
+        Newton in t_F alone. The first point that passes
+        :meth:`~solver.sizing.nlp.SizingNLP.certify_vertex` is the answer
+        (:meth:`solve` verifies it); with none, IPOPT sizes the set as before.
+        A fixed cord length has no such vertices here.
+        """
+        pairs = VERTEX_PAIRS.get(objective)
+        b_lo, b_hi = space.length_range_m
+        if pairs is None or b_hi <= b_lo or self.out_of_time():
+            return None
+        rail = self.problem.rail
+        window = nlp_window(space)
+        plane = vertex.edges(window, rail.stroke_m, rail.cord_path_length_m, rail.roller_travel_m)
+        nlp, p_launch, extra = self.nlp_inputs(space, n, objective)
+        a_limit = self.problem.requirements.max_acceleration_g
+        for first, second in pairs:
+            if first == "exit_speed":
+                x = self._speed_on_edge(space, n, plane[second], plane, nlp, p_launch, extra)
+            else:
+                point = vertex.meeting_point(plane[first], plane[second], plane, space.length_range_m)
+                x = None if point is None else self._rail_end_at(space, n, *point, nlp, p_launch, extra)
+            if x is None:
+                continue
+            lbx, ubx = decision_box(space.length_range_m, rail.roller_travel_m, x[2], a_limit)
+            x = np.clip(x, lbx, ubx)        # as solve() offers a start
+            sol = nlp.certify_vertex(x, lbx, ubx, p_launch, extra, window,
+                                     rated_known=space.cord.rated_load_n is not None)
+            if sol is not None:
+                return x, sol
+        return None
+
+    def fastest_start(self, space: CordSpace, n: int) -> np.ndarray | None:
+        """A start for the NLP maximising exit speed (the diagnosis's fastest allowed launch), or None.
+
+        Where that launch usually lies: the strongest setting, when its peak
+        keeps the limit; else, with the roller on its stop, the length whose
+        release pull is the limit (a bungee launch peaks at release, as a
+        rule), by Newton on the NLP's own release acceleration. Either at the
+        launch time that reaches the rail end.
+        """
+        if self.out_of_time():
+            return None
+        nlp, p_launch, extra = self.nlp_inputs(space, n, Objective.MIN_PEAK_ACCELERATION, speed_required=False)
+        rail = self.problem.rail
+        plane = vertex.edges(nlp_window(space), rail.stroke_m, rail.cord_path_length_m, rail.roller_travel_m)
+        # The strongest setting of the NLP's (backed-off) window, where that window's top meets the stop.
+        strongest = vertex.meeting_point(plane["start_elongation"], plane["roller_travel"], plane,
+                                         space.length_range_m) or (space.strongest_length_m, space.strongest_roller_m)
+        x = self._rail_end_at(space, n, *strongest, nlp, p_launch, extra)
+        limit = self.problem.requirements.max_acceleration_g * (1 - BACKOFF)
+        if x is None or x[3] <= limit:
+            return x
+        if space.strongest_roller_m < rail.roller_travel_m:
+            return None
+        interval = vertex.lengths_along(plane["roller_travel"], plane, space.length_range_m)
+        if interval is None:
+            return None
+        lo, hi = interval
+        for _ in range(EDGE_NEWTON_STEPS):
+            release, gradient = nlp.release_acceleration(x, p_launch, extra)
+            if abs(release - limit) <= 1e-12 * limit:
+                return self._rail_end_at(space, n, float(x[0]), float(x[1]), nlp, p_launch, extra)
+            if not gradient[0] < 0:
+                return None     # a longer cord must pull less at release
+            x[0] = min(max(x[0] - (release - limit) / gradient[0], lo), hi)
+        return None
+
+    def _launch_time_estimate(self, space: CordSpace, n: int, b: float, d: float) -> float | None:
+        """:func:`linearised_launch_time` of the setting (b, d) [s]; None when its cords cannot start the cradle."""
+        launch = self._launch(space, n, b, d)
+        net0 = n * float(space.curve.force_n(launch.start_strain)) - self.demand.resist_at_rest_n
+        net_end = n * float(space.curve.force_n(launch.end_strain)) - self.demand.resist_at_rest_n
+        if net0 <= 0:
+            return None
+        moving_mass = launch.vehicle.mass_kg + moving_cord_mass_per_m(launch) * b
+        return linearised_launch_time(net0, net_end, self.problem.rail.stroke_m, moving_mass)
+
+    def _speed_on_edge(self, space: CordSpace, n: int, edge: vertex.Edge, plane: dict, nlp, p_launch,
+                       extra) -> np.ndarray | None:
+        """The point of ``edge`` where the launch reaches the rail end at the required speed, or None."""
+        interval = vertex.lengths_along(edge, plane, space.length_range_m)
+        if interval is None or interval[1] <= interval[0]:
+            return None
+        lo, hi = interval
+        travel = self.problem.rail.roller_travel_m
+
+        def roller(b):          # the interval's ends meet the roller's bounds to rounding: keep it inside them
+            return np.clip(edge.roller_at(b), 0.0, travel)
+
+        lengths = np.linspace(lo, hi, EDGE_ESTIMATE_POINTS)
+        b = self._energy_match_length(space, n, lengths, roller(lengths))
+        t_final = self._launch_time_estimate(space, n, b, float(roller(b)))
+        if t_final is None:
+            return None
+        return self._newton_to_rail_end(np.array([b, roller(b), t_final, 0.0]), nlp, p_launch, extra,
+                                        along=(edge.roller_per_length, roller, lo, hi))
+
+    def _rail_end_at(self, space: CordSpace, n: int, b: float, d: float, nlp, p_launch, extra) -> np.ndarray | None:
+        """The setting (b, d) with the launch time that reaches the rail end, or None."""
+        t_final = self._launch_time_estimate(space, n, b, d)
+        if t_final is None:
+            return None
+        return self._newton_to_rail_end(np.array([b, d, t_final, 0.0]), nlp, p_launch, extra)
+
+    def _newton_to_rail_end(self, x: np.ndarray, nlp, p_launch, extra, along=None) -> np.ndarray | None:
+        """Newton from ``x`` = [b, d, t_F, ·] to the rail end: in t_F alone, or, ``along`` an edge (its dd/db, its
+        roller at a length, its lengths lo … hi), in (t_F, b) to the required speed too. ``x`` with the peak in
+        its last place, or None."""
+        held = 0
+        for _ in range(EDGE_NEWTON_STEPS):
+            if along is None:
+                ends, jac, peak = nlp.rail_end(x, p_launch, extra)
+                close = abs(ends[0]) <= EDGE_CLOSE_RTOL
+                x[2] -= ends[0] / jac[0, 0]
+            else:
+                slope, roller, lo, hi = along
+                ends, jac, peak = nlp.rail_end(x, p_launch, extra, free=(1.0, slope))
+                try:
+                    step = np.linalg.solve(jac, -ends)
+                except np.linalg.LinAlgError:
+                    return None
+                close = abs(ends[0]) <= EDGE_CLOSE_RTOL and abs(ends[1]) <= EDGE_CLOSE_RTOL * self.required_speed
+                x[2] += step[0]
+                length = x[0] + step[1]
+                # Held at an end of the edge twice running: the speed is met beyond it, where another edge binds.
+                held = held + 1 if not lo <= length <= hi else 0
+                if held == 2:
+                    return None
+                x[0] = min(max(length, lo), hi)
+                x[1] = roller(x[0])
+            if not x[2] > 0:
+                return None
+            # Newton converges quadratically: from this close, the step lands on the root.
+            if close:
+                x[3] = peak
+                return x
+        return None
 
     def solve(self, space: CordSpace, n: int, objective: Objective, *, speed_required: bool = True,
               acceleration_limit_g: float | None = None, start: np.ndarray | None = None,
-              rank_limit: tuple[float, float] | None = None) -> tuple[DesignCandidate | None, "object"]:
+              certified=None, rank_limit: tuple[float, float] | None = None) -> tuple[DesignCandidate | None, "object"]:
         """NLP for one (cord, count), then its verification. Returns (candidate or None, NLP solution).
 
         ``start`` is a point that already meets the rail-end conditions
-        (:meth:`gentlest_start`); without one IPOPT starts from the energy
-        estimate. A solution that ranks behind ``rank_limit`` (the last
-        design kept) is not verified: it could not be returned anyway.
+        (:meth:`gentlest_start`, :meth:`vertex_start`); without one IPOPT starts
+        from the energy estimate. ``certified``: the certificate's solution at
+        ``start``, already computed (:meth:`vertex_start`). A solution that
+        ranks behind ``rank_limit`` (the last design kept) is not verified: it
+        could not be returned anyway.
         """
         if self.out_of_time():
             return None, TIMED_OUT
@@ -634,8 +797,8 @@ class SizingRun(ScenarioSearch):
         sol = None
         if start is not None:
             # A start that solves the active constraints may already be the optimum: check before IPOPT.
-            sol = nlp.certify_vertex(x0, lbx, ubx, p_launch, extra, window, speed_required=speed_required,
-                                     rated_known=rated is not None)
+            sol = certified if certified is not None else nlp.certify_vertex(
+                x0, lbx, ubx, p_launch, extra, window, speed_required=speed_required, rated_known=rated is not None)
             self.stats.nlp_certified += int(sol is not None)
         if sol is None:
             sol = nlp.solve(x0, lbx, ubx, p_launch, extra, window, speed_required=speed_required,

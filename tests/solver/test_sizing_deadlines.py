@@ -278,7 +278,9 @@ def test_every_phase_charges_its_work(phases, monkeypatch):
     for search_phase in ("search", "search/diagnosis/alternative"):
         assert charged[search_phase].get("charge_candidate_bounds", 0) > 0, charged
     for diagnosis in ("search/diagnosis", "search/diagnosis/alternative/diagnosis"):
-        assert charged[diagnosis].get("charge_ipopt_solve", 0) > 0, charged
+        # Its NLPs: IPOPT solves, or vertex certificates (NLP evaluations) where its starts are the optima.
+        nlp_work = charged[diagnosis].get("charge_ipopt_solve", 0) + charged[diagnosis].get("charge_nlp_evaluation", 0)
+        assert nlp_work > 0, charged
         assert charged[diagnosis].get("charge_integration", 0) > 0, charged
     # A feasible case: its search steps along the edge and certifies vertices (NLP evaluations), solves what
     # it cannot certify and verifies by simulation.
