@@ -17,7 +17,7 @@ from app.schemas.field import EngineOutCheck, SensitivityReport
 from app.schemas.robust import Scenario
 from app.services import results
 from catalog.cord import Cord
-from catalog.curves import ForceCurve
+from catalog.curves import ForceCurve, segment_slot
 from solver.domain import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
 from solver.simulate import simulate
 
@@ -236,19 +236,32 @@ def warm_up() -> dict[str, Any]:
                     diameter_mm=18.0)
         from solver.sizing.problem import Objective
 
-        # The gentlest-launch search mostly certifies its candidates without IPOPT; the stored-energy
-        # objective always runs it, so both paths are built before the first request. A stall speed no set of
-        # the cord reaches builds the diagnosis's functions too (about 1 s: a worker's first infeasible answer
-        # used to pay it, and a sweep's workers each met one within their first few cases).
+        # Both objectives' paths, and a stall speed no set of the cord reaches for the diagnosis's functions
+        # (about 1 s: a worker's first infeasible answer used to pay it, and a sweep's workers each met one
+        # within their first few cases). The searches mostly certify their candidates without IPOPT or the
+        # reachability screen, so those are built as well: a request's first use would build them otherwise.
         for objective, stall_speed_m_s in ((Objective.MIN_PEAK_ACCELERATION, 18.7),
                                            (Objective.MIN_STORED_ENERGY, 18.7),
                                            (Objective.MIN_PEAK_ACCELERATION, UNREACHABLE_STALL_SPEED_M_S)):
             size_catapult(DesignProblem(vehicle=paper_launch().vehicle, rail=Rail(5.0, 0.175, 14.5, 1.0),
                                         stall_speed_m_s=stall_speed_m_s, cords=(cord,), objective=objective,
                                         alternatives=1))
+        _build_what_certificates_skip(cord.launch_curve().segment_count)
         sized = True
         _warm_field_tools(cord)
     return {"pid": os.getpid(), "seconds": time.perf_counter() - started, "sizing_warmed": sized}
+
+
+def _build_what_certificates_skip(segment_count: int) -> None:
+    """For a curve of ``segment_count`` segments: IPOPT of the sizing NLP and of its speed-maximising variant, and
+    the reachability screen's coarse launch."""
+    from solver.integrator import launch_function
+    from solver.sizing.nlp import segment_slots_for, sizing_nlp
+    from solver.sizing.search import SCREEN_STEPS
+
+    for maximise_speed in (False, True):
+        sizing_nlp(segment_slots_for(segment_count), maximise_speed=maximise_speed).build_solvers()
+    launch_function(SCREEN_STEPS, segment_slot(segment_count))
 
 
 def _warm_field_tools(cord: Cord) -> None:

@@ -295,6 +295,12 @@ class SizingNLP:
             ubg.append(np.full(rows, _bound(upper, window, speed_required, rated_known)))
         return np.concatenate(lbg), np.concatenate(ubg)
 
+    def build_solvers(self) -> None:
+        """Build IPOPT for both kinds of start now (a warm-up's: where the certificates take every candidate,
+        a request's first IPOPT solve would otherwise build it)."""
+        for near_optimum in (False, True):
+            self._solver_for(near_optimum)
+
     def _solver_for(self, near_optimum: bool) -> ca.Function:
         """IPOPT for this NLP; built on first use for each kind of start point."""
         if near_optimum not in self._solvers:
