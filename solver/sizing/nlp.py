@@ -371,6 +371,9 @@ class SizingNLP:
         g, jac, grad, f, figures = (np.asarray(v) for v in self._kkt_parts(x, np.concatenate([p_launch, p_extra])))
         work.charge_nlp_evaluation(self.n_steps, self.scenario_count)
         g, grad, f = g.ravel(), grad.ravel(), float(f.ravel()[0])
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(g)) and np.all(np.isfinite(jac))
+                and np.all(np.isfinite(grad))):
+            return None             # a point where the model overflows (a denormal rail, say) certifies nothing
         # The epigraph variable's best value is the peak itself; g and f are linear in it.
         x = np.array(x, dtype=float)
         rise = float(np.max(g[self.peak_row:])) if self.accel_points else 0.0

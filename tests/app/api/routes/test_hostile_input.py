@@ -127,3 +127,16 @@ def test_a_tools_solver_input_error_is_moved_to_the_query_parameter_that_set_it(
     assert [(e["location"], e["field"]) for e in problem.errors] == [(["query", "uav_mass_kg"], "uav_mass_kg")]
     other = _in_query(launch_problem("invalid_input", "rail.stroke_m: too short", {"field": "rail.stroke_m"}))
     assert other.errors[0]["location"] == ["body", "rail", "stroke_m"]       # from the stored case: left as it is
+
+
+def test_a_denormal_rail_is_an_answer_not_a_500(client):
+    # Found by the contract fuzzing: with a 5e-324 m stroke the diagnosis's vertex start had a Jacobian of NaNs, and
+    # the certificate's condition number raised instead of leaving the candidate to IPOPT.
+    body = {"cradle": {"friction_coefficient": 0.5343995522307631, "mass_kg": 854.9135581826629},
+            "rail": {"stroke_m": 5e-324, "cord_path_length_m": 3.0153391940307153e-109,
+                     "elevation_deg": 33.396984646996025},
+            "scenarios": {"uav_mass_kg": [1.5, 1289.6321506810043, 0.99999, 828.8925064152913, 4924.542180911283,
+                                          2317.934259186556, 5000.0, 1475.0537700070802]},
+            "uav": {"mass_kg": 1.1, "stall_speed_m_s": 17.757}, "requirements": {}}
+    response = client.post("/api/v1/designs/robust", json=body)
+    assert response.status_code in (201, 422), response.text
