@@ -11,10 +11,12 @@ this one run, so the ratios compare like with like on the same load.
    the prepared request, so the design checks are included), p50/p99 over
    all requests and for the feasible and infeasible ones apart.
 2. The design checks alone (``jobs.design_checks``: what every answer gets,
-   given the sizing's verification launch as the route's job gives it; then
-   the engine-out check and the sensitivities each on its own, from nothing) against the
-   sizing alone (``size_catapult``), per feasible request: the median share
-   and the share of the totals. Target: checks ≤ 20 % of the sizing.
+   given the sizing's verification launch as the route's job gives it, the
+   engine-out verdict without its setting search) against the sizing alone
+   (``size_catapult``), per feasible request: the median share and the share
+   of the totals. Target: checks ≤ 20 % of the sizing. Then the two tools as
+   their endpoints answer on first read, each from nothing: the engine-out
+   check with its setting search, and the sensitivities.
 3. Over HTTP: the real server (``python -m app``, one solver worker, a
    temporary SQLite database, loopback), the six cords POSTed first, one
    client posting the family. Each request is timed in process and over HTTP
@@ -304,7 +306,8 @@ def report(local: dict, shares: dict, remote: list[float] | None, parts: dict | 
     if rows:
         for name in ("sizing", "checks", "engine_out", "sensitivities"):
             label = {"sizing": "size_catapult", "checks": "jobs.design_checks (every answer)",
-                     "engine_out": "  engine_out (full)", "sensitivities": "  sensitivities (full)"}[name]
+                     "engine_out": "  engine-out tool (setting searched)",
+                     "sensitivities": "  sensitivities tool"}[name]
             line(label, [r[name] for r in rows if r[name] == r[name]])
         per_request = [r["checks"] / r["sizing"] for r in rows]
         total = sum(r["checks"] for r in rows) / sum(r["sizing"] for r in rows)
@@ -314,7 +317,7 @@ def report(local: dict, shares: dict, remote: list[float] | None, parts: dict | 
               f"worst {max(per_request):6.1%}   target ≤ {CHECKS_SHARE_TARGET:.0%}  "
               f"{'MET' if statistics.median(per_request) <= CHECKS_SHARE_TARGET else 'NOT MET'}")
         if full:
-            print(f"  (engine-out + sensitivities in full, on first read: median "
+            print(f"  (the two tools from nothing, as their endpoints answer on first read: median "
                   f"{statistics.median(full):6.1%} of the sizing)")
 
     if remote is None:

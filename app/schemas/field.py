@@ -158,5 +158,7 @@ class EngineOutCheck(ResponseModel):
     launch_error: str | None = Field(description="cannot_start or stops_on_rail where the cords alone do not "
                                                  "launch")
     message: str
-    setting_for_required_speed: RollerSetting = Field(
-        description="The gentlest roller setting reaching the required speed with zero thrust, or why none does")
+    setting_for_required_speed: RollerSetting | None = Field(
+        None, description="The gentlest roller setting reaching the required speed with zero thrust, or why none "
+                          "does. Null in a design response: the search costs as much as the rest of the check, so "
+                          "it is made on the first GET of the design's links.engine_out, and stored")

@@ -158,6 +158,21 @@ def is_default_point(case: DesignCase, params: dict[str, Any]) -> bool:
     return params == point_params(case, None, None)
 
 
+#: The member of a design response's check block that the design leaves for its tool to compute on first read
+#: (see :func:`app.services.jobs.design_checks`), by block.
+DEFERRED_MEMBERS = {"engine_out": "setting_for_required_speed"}
+
+
+def design_block(case: DesignCase, kind: str, params: dict[str, Any]) -> dict[str, Any] | None:
+    """The design response's own ``kind`` block where it answers the tool at ``params``: the design's own point,
+    with nothing in the block left for the tool to compute. Else None (the tool computes and stores it)."""
+    block = case.response.get(kind)
+    if block is None or not is_default_point(case, params):
+        return None
+    deferred = DEFERRED_MEMBERS.get(kind)
+    return None if deferred is not None and block.get(deferred) is None else block
+
+
 def chart_document(case: DesignCase, chart: dict[str, Any], query: str) -> dict[str, Any]:
     base = f"{designs.API_PREFIX}/{case.id}/setting-chart"
     suffix = f"?{query}" if query else ""

@@ -137,18 +137,26 @@ def run_pareto(problem, cords: Sequence[Cord] = (), hysteresis_reduced: frozense
 
 
 # -- field tools ---------------------------------------------------------------------------
+#: Appended to a design's engine-out message where the check falls short of the required speed.
+SETTING_ON_REQUEST = "; the engine-out tool (links.engine_out) searches a roller setting that would reach it without thrust"
+
+
 def design_checks(design, nominal_performance=None) -> dict[str, Any]:
     """The engine-out check and the sensitivities every solved design reports (None where one fails).
 
     ``nominal_performance``: the sizing's verification of this very launch, reused by the engine-out check
-    where it is that launch (else simulated again); the sensitivities differentiate the same launch."""
+    where it is that launch (else simulated again); the sensitivities differentiate the same launch.
+    The engine-out check's safety verdict is here; its search for the setting that would reach the required
+    speed without thrust costs as much again, so it is left to the first read of the engine-out tool."""
     from solver.field import engine_out, sensitivities
 
     checks: dict[str, Any] = {"engine_out": None, "sensitivities": None}
     nominal = None
     try:
-        check = engine_out(design, nominal_performance=nominal_performance)
+        check = engine_out(design, nominal_performance=nominal_performance, with_setting=False)
         checks["engine_out"], nominal = results.block(EngineOutCheck, check), check.nominal_performance
+        if check.below_required:
+            checks["engine_out"]["message"] += SETTING_ON_REQUEST
     except LaunchError:
         pass
     try:

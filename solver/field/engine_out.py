@@ -16,6 +16,9 @@ above the required speed in two or three steps, and the bracketed search
 evaluation of the fine-grid launch, so the answer stays exact for the model
 that reports it.
 
+The setting search costs about as much as the rest of the check, and the
+safety flags do not depend on it: ``with_setting=False`` leaves it out.
+
 The nominal launch (with the design's thrust) is the sizing's own
 verification of the design where the caller passes it (``nominal_performance``):
 it is the same launch, so it is not simulated again.
@@ -74,8 +77,9 @@ class EngineOutCheck:
     launch_error : str or None
         ``cannot_start`` or ``stops_on_rail`` where the cords alone do not launch.
     message : str
-    setting_for_required_speed : RollerSetting
-        The gentlest roller setting reaching the required speed with zero thrust, or why none does.
+    setting_for_required_speed : RollerSetting or None
+        The gentlest roller setting reaching the required speed with zero thrust, or why none does; None where
+        the check was asked without it (``with_setting=False``).
     performance : LaunchResult or None
         The engine-out launch.
     nominal_performance : LaunchResult or None
@@ -95,13 +99,14 @@ class EngineOutCheck:
     peak_acceleration_g: float | None
     launch_error: str | None
     message: str
-    setting_for_required_speed: RollerSetting
+    setting_for_required_speed: RollerSetting | None
     performance: LaunchResult | None = None
     nominal_performance: LaunchResult | None = None
 
 
 def engine_out(design: FieldDesign, uav_mass_kg: float | None = None,
-               temperature_c: float | None = None, nominal_performance: LaunchResult | None = None) -> EngineOutCheck:
+               temperature_c: float | None = None, nominal_performance: LaunchResult | None = None,
+               with_setting: bool = True) -> EngineOutCheck:
     """Exit speed of ``design`` at its roller setting with zero thrust, flagged against stall.
 
     Parameters
@@ -116,6 +121,10 @@ def engine_out(design: FieldDesign, uav_mass_kg: float | None = None,
         The launch with the design's thrust at this mass, temperature and setting, already simulated on
         the simulator's grid (the sizing's verification of the design): reused rather than simulated
         again where it is that launch (:func:`same_launch`).
+    with_setting : bool, default True
+        Whether to search the gentlest setting reaching the required speed without thrust. The search costs
+        about as much as the rest of the check (several fine-grid launches); the flags and the exit speed do
+        not depend on it, so a caller that only needs the safety verdict leaves it out.
 
     Returns
     -------
@@ -144,10 +153,7 @@ def engine_out(design: FieldDesign, uav_mass_kg: float | None = None,
     except LaunchError as err:
         error, speed, known = err.reason, 0.0, err
     below_stall, below_required = speed < stall, speed < required
-    estimate = None if result is None else setting_estimate(launch, result.launch_time_s, required,
-                                                            design.roller_range().data_ceiling_m)
-    setting = roller_setting(design, m, t, thrust=Thrust(), guess=None if estimate is None else estimate[:2],
-                             guess_launch_time_s=None if estimate is None else estimate[2], known={d: known})
+    setting = _setting_without_thrust(design, m, t, launch, result, known, required) if with_setting else None
     if design.vehicle.thrust.static_n == 0:
         message = "the design has no thrust: the engine-out launch is the nominal one"
     elif error is not None:
@@ -161,7 +167,7 @@ def engine_out(design: FieldDesign, uav_mass_kg: float | None = None,
     else:
         message = (f"with no thrust the UAV still leaves the rail at {speed:.2f} m/s, above the required "
                    f"{required:.2f} m/s")
-    if below_required:
+    if below_required and setting is not None:
         message += (f"; roller {setting.roller_displacement_m:.3f} m would reach it without thrust"
                     if setting.feasible else f"; no roller setting reaches it without thrust ({setting.message})")
     return EngineOutCheck(
@@ -171,6 +177,19 @@ def engine_out(design: FieldDesign, uav_mass_kg: float | None = None,
         peak_acceleration_g=None if result is None else result.peak_acceleration_g, launch_error=error,
         message=message, setting_for_required_speed=setting, performance=result,
         nominal_performance=nominal_result)
+
+
+def _setting_without_thrust(design: FieldDesign, uav_mass_kg: float, temperature_c: float | None, launch: Launch,
+                            result: LaunchResult | None, known: LaunchResult | LaunchError,
+                            required_speed_m_s: float) -> RollerSetting:
+    """The gentlest setting reaching ``required_speed_m_s`` with zero thrust, started from :func:`setting_estimate`
+    where the engine-out launch at the design's setting ran (``result``)."""
+    estimate = None if result is None else setting_estimate(launch, result.launch_time_s, required_speed_m_s,
+                                                            design.roller_range().data_ceiling_m)
+    return roller_setting(design, uav_mass_kg, temperature_c, thrust=Thrust(),
+                          guess=None if estimate is None else estimate[:2],
+                          guess_launch_time_s=None if estimate is None else estimate[2],
+                          known={design.roller_displacement_m: known})
 
 
 def _launch_time_without_thrust(nominal: LaunchResult | None) -> float | None:

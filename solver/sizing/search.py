@@ -745,6 +745,8 @@ class SizingRun(ScenarioSearch):
             if along is None:
                 ends, jac, peak = nlp.rail_end(x, p_launch, extra)
                 close = abs(ends[0]) <= EDGE_CLOSE_RTOL
+                if not jac[0, 0] != 0:      # a degenerate rail (a denormal stroke): no Newton step, no vertex
+                    return None
                 x[2] -= ends[0] / jac[0, 0]
             else:
                 slope, roller, lo, hi = along

@@ -106,11 +106,13 @@ async def _chart(design_id: str, query: dict[str, Any], session, base, pool: Sol
 
 async def _point_tool(design_id: str, uav_mass_kg: float | None, temperature_c: float | None, session, base,
                       pool: SolverPool, timeout_s: float, kind: str, job) -> dict[str, Any]:
-    """A one-launch tool: the block stored with the design where it is the design's own point, else computed."""
+    """A one-launch tool: the block stored with the design where it is the design's own point and complete, else
+    computed (and stored)."""
     case = await run_in_threadpool(designs.get_case, session, design_id)
     params = field.point_params(case, uav_mass_kg, temperature_c)
-    if field.is_default_point(case, params) and case.response.get(kind) is not None:
-        return case.response[kind]
+    block = field.design_block(case, kind, params)
+    if block is not None:
+        return block
     design = await _field_design(session, base, case)
     return await _computed(session, pool, timeout_s, case, kind, params, job, design, params["uav_mass_kg"],
                            params["temperature_c"])
@@ -206,5 +208,6 @@ _add_point_tool(
     "engine-out", "engine_out", jobs.run_engine_out, EngineOutCheck,
     summary="The design launched with zero thrust: exit speed, flagged below stall",
     description="The design's roller setting with the engine dead at launch, and the gentlest setting that would "
-                "still reach the required speed without thrust (where one exists). The same block is in every new "
-                "design response as `engine_out`.")
+                "still reach the required speed without thrust (where one exists). Every new design response "
+                "carries the same block as `engine_out`, without that setting (`setting_for_required_speed` "
+                "null): the first GET here searches it, and stores the whole check.")

@@ -82,7 +82,23 @@ def test_new_design_reports_engine_out(client, paper):
     assert check["nominal_exit_speed_m_s"] == pytest.approx(paper["performance"]["exit_speed_m_s"], rel=1e-9)
     assert 0 < check["exit_speed_m_s"] < check["nominal_exit_speed_m_s"]       # 250 N of thrust lost
     assert check["stall_speed_m_s"] == 18.7 and check["below_stall"] is False
-    assert client.get(paper["links"]["engine_out"]).json() == check            # the stored block, as answered
+
+
+def test_the_engine_out_setting_is_searched_on_the_tools_first_read_and_stored(client, paper):
+    """The design answers the safety verdict; the setting search is left to the tool, which then agrees with it."""
+    check = paper["engine_out"]
+    assert check["setting_for_required_speed"] is None
+    full = client.get(paper["links"]["engine_out"]).json()
+    # The tool simulates the nominal launch afresh, so that figure agrees to rounding, not bit for bit.
+    rounded = {"setting_for_required_speed", "nominal_exit_speed_m_s", "speed_loss_m_s"}
+    assert {k: v for k, v in full.items() if k not in rounded} == {k: v for k, v in check.items() if k not in rounded}
+    assert full["nominal_exit_speed_m_s"] == pytest.approx(check["nominal_exit_speed_m_s"], rel=1e-12)
+    setting = full["setting_for_required_speed"]
+    assert setting["feasible"] and setting["thrust_lost"] and setting["required_speed_m_s"] == 21.505
+    # 22.45 m/s with no thrust at the design's setting, above the required 21.505: a gentler setting does it.
+    assert setting["roller_displacement_m"] < check["roller_displacement_m"]
+    assert setting["exit_speed_m_s"] >= setting["required_speed_m_s"]
+    assert client.get(paper["links"]["engine_out"]).json() == full              # stored on that first read
 
 
 def test_the_checks_nominal_launch_is_the_designs_own(client, paper):
@@ -111,7 +127,10 @@ def test_engine_out_below_stall_where_the_speed_needs_the_thrust(client):
     assert design["performance"]["exit_speed_m_s"] >= 18.7
     assert check["below_stall"] is True and check["below_required"] is True
     assert check["exit_speed_m_s"] < check["stall_speed_m_s"]
-    assert "cannot fly" in check["message"]
+    assert "cannot fly" in check["message"] and "links.engine_out" in check["message"]
+    full = client.get(design["links"]["engine_out"]).json()
+    assert full["below_stall"] is True and full["setting_for_required_speed"] is not None
+    assert "without thrust (" in full["message"] or "would reach it without thrust" in full["message"]
 
 
 def test_sensitivities_are_in_the_design_and_at_other_masses(client, paper):
