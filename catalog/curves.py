@@ -164,6 +164,8 @@ class ForceCurve:
         """The same curve with every force multiplied by ``factor`` (temperature, ageing)."""
         if not factor > 0:
             raise ValueError(f"force scale factor must be positive, got {factor}")
+        if factor == 1.0:      # the curve is immutable: itself, without deriving its tables again
+            return self
         return ForceCurve(self.breakpoints, self.coefficients * factor)
 
     def contains(self, strain: float) -> bool:

@@ -97,6 +97,31 @@ def launch_function(n_steps: int, segment_slots: int) -> ca.Function:
                        ["t_final", "p"], list(names))
 
 
+def symbolic_launch(n_steps: int, segment_slots: int) -> tuple[ca.SX, ca.SX, dict[str, ca.SX]]:
+    """``(t_F, p, outputs)``: the launch function's outputs (by name, as column vectors) on symbols ``t_F``, ``p``.
+
+    Calling :func:`launch_function` on fresh symbols gives its graph node for node, so a function made from
+    some of these outputs computes the same figures as the launch function, bit for bit, at a fraction of the
+    build time of new expressions."""
+    t_final = ca.SX.sym("t_final")
+    p = ca.SX.sym("p", parameter_count(segment_slots))
+    outputs = launch_function(n_steps, segment_slots)(t_final, p)
+    return t_final, p, dict(zip(GRID_OUTPUTS + END_OUTPUTS, outputs))
+
+
+@per_thread
+def end_state_function(n_steps: int, segment_slots: int) -> ca.Function:
+    """``(t_F, p) -> (s(t_F) [m], v(t_F) [m/s])``: the launch's end alone (cached per thread).
+
+    The simulator's Newton steps on ``t_F`` and a trial roller setting need
+    only these: without the grid outputs and the works, a call costs about
+    three quarters of the launch function's.
+    """
+    t_final, p, out = symbolic_launch(n_steps, segment_slots)
+    return ca.Function(f"launch_end_{n_steps}_{segment_slots}", [t_final, p],
+                       [out["travel_m"][-1], out["speed_m_s"][-1]], ["t_final", "p"], ["travel_m", "speed_m_s"])
+
+
 @per_thread
 def sampled_launch_function(samples: int, steps_per_interval: int, segment_slots: int) -> ca.Function:
     """CasADi function ``(times, p) -> (travel_m, acceleration_m_s2)`` at ``samples`` increasing times (cached per thread).

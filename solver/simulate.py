@@ -17,7 +17,7 @@ from scipy.optimize import minimize_scalar
 from catalog.curves import segment_slot
 from solver.domain import G, Launch, LaunchError
 from solver.forces import forces_at, pack_parameters, parameter_count
-from solver.integrator import END_OUTPUTS, GRID_OUTPUTS, launch_function
+from solver.integrator import END_OUTPUTS, GRID_OUTPUTS, end_state_function, launch_function
 from solver import work
 from solver.per_thread import per_thread
 
@@ -180,7 +180,7 @@ def simulate(launch: Launch, n_steps: int = DEFAULT_STEPS,
     fn = LastCall(launch_function(n_steps, slots), n_steps)
     final_time = None
     if launch_time_guess_s is not None:
-        final_time = _newton_from_guess(fn, p, stroke, launch_time_guess_s)
+        final_time = _newton_from_guess(fn, end_state_function(n_steps, slots), p, stroke, launch_time_guess_s)
     if final_time is None:
         final_time = find_launch_time(fn, p, stroke, linearised_launch_time(net0, net_end_static, stroke, m_eff))
     grid = dict(zip(GRID_OUTPUTS + END_OUTPUTS, (np.asarray(x).ravel() for x in fn(final_time, p))))
@@ -284,7 +284,7 @@ class LastCall:
 
     def __init__(self, fn: ca.Function, steps: int):
         self._fn = fn
-        self._steps = steps     # RK4 steps of one call: the work each integration charges (solver.work)
+        self.steps = steps     # RK4 steps of one call: the work each integration charges (solver.work)
         self._key = None
         self._out = None
 
@@ -292,21 +292,37 @@ class LastCall:
         key = (float(final_time), id(p))
         if key != self._key:
             self._key, self._out = key, self._fn(final_time, p)
-            work.charge_integration(self._steps)
+            work.charge_integration(self.steps)
         return self._out
 
 
-def _newton_from_guess(fn: LastCall, p: np.ndarray, stroke: float, guess: float) -> float | None:
-    """Newton on ``s(t_F) = L`` from a close guess; None if it does not converge cleanly."""
+#: Residual of ``s(t_F) = L`` (relative to the stroke) below which the simulator's Newton expects its next step to
+#: be the answer, and so evaluates it with the grid: one quadratic step from here lands far inside 1e-13 [-].
+GRID_NEXT_RTOL = 1e-8
+
+
+def _newton_from_guess(fn: LastCall, end: ca.Function, p: np.ndarray, stroke: float, guess: float) -> float | None:
+    """Newton on ``s(t_F) = L`` from a close guess; None if it does not converge cleanly.
+
+    ``end``: the launch's end alone (:func:`~solver.integrator.end_state_function`, the same graph as ``fn``'s,
+    so the same figures), for the steps whose grid is not wanted. The step expected to be the last is taken with
+    ``fn``, whose outputs the simulator then reads again at no cost (:class:`LastCall`).
+    """
     tf = guess
+    with_grid = False
     for _ in range(8):
-        out = fn(tf, p)
-        s_end, v_end = float(out[1][-1]), float(out[2][-1])
+        if with_grid:
+            out = fn(tf, p)
+            s_end, v_end = float(out[1][-1]), float(out[2][-1])
+        else:
+            s_end, v_end = (float(x) for x in end(tf, p))
+            work.charge_integration(fn.steps)
         if not v_end > 0:
             return None
         residual = s_end - stroke
         if abs(residual) <= 1e-13 * stroke:
             return tf
+        with_grid = abs(residual) <= GRID_NEXT_RTOL * stroke
         tf -= residual / v_end
         if not tf > 0:
             return None

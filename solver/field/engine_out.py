@@ -35,7 +35,8 @@ import solver.simulate as simulate_module
 from catalog.curves import segment_slot
 from solver.domain import G, Launch, LaunchError, Thrust
 from solver.field.design import FieldDesign
-from solver.field.fine_grid import end_state_function, rail_end_function
+from solver.field.fine_grid import rail_end_function
+from solver.integrator import end_state_function
 from solver.field.setting_chart import SPEED_RTOL, RollerSetting, roller_setting
 from solver.forces import CORD_MASS_FRACTION, INDEX, pack_parameters
 from solver.simulate import LaunchResult, simulate

@@ -56,7 +56,7 @@ import solver.simulate as simulate_module
 from catalog.curves import segment_slot
 from solver.domain import G
 from solver.field.design import FieldDesign
-from solver.field.fine_grid import symbolic_launch
+from solver.integrator import symbolic_launch
 from solver.forces import INDEX, pack_parameters
 from solver.per_thread import per_thread
 from solver.simulate import simulate
@@ -158,7 +158,7 @@ def sensitivity_function(n_steps: int, segment_slots: int, peak_at_release: bool
     """``(t_F, p, w) -> ∂[s(t_F), v(t_F), Σ w_i·a_i]/∂[t_F, p[PARAMETERS]]``, a 3 × (1 + len(PARAMETERS)) matrix.
 
     The simulator's own :func:`solver.integrator.launch_function`, called on
-    symbols (:func:`solver.field.fine_grid.symbolic_launch`), is
+    symbols (:func:`solver.integrator.symbolic_launch`), is
     differentiated, so the derivatives are those of the exact expressions it
     evaluates. Only the rows the sensitivities use are differentiated, not
     every grid output in every direction: ``w`` picks the peak's grid point.

@@ -41,7 +41,7 @@ import solver.simulate as simulate_module
 from catalog.curves import segment_slot
 from solver.domain import G, Launch, LaunchError, Thrust
 from solver.field.design import FieldDesign, RollerRange, invalid
-from solver.field.fine_grid import end_state_function
+from solver.integrator import end_state_function
 from solver.forces import INDEX, pack_parameters
 from solver.limits import MAX_CHART_CELLS
 from solver.geometry import length_at_start_strain_m, start_strain, window_length_m

@@ -99,10 +99,12 @@ def build_space(cord: Cord, rail: Rail, requirements, fixed_length_m: float | No
     lengths = np.linspace(*space.length_range_m, LENGTH_GRID)
     top = start_strain_ceiling(lengths, hi, P0, dmax)
     bottom_top = top - L / lengths
-    energy_top = np.where(bottom_top >= lo - 1e-12,
-                          lengths * (_phi(curve, top) - _phi(curve, np.maximum(bottom_top, lo))), 0.0)
     bottom = np.maximum(lo, (P0 - L - lengths) / lengths)
-    energy_bottom = lengths * (_phi(curve, np.minimum(bottom + L / lengths, hi)) - _phi(curve, bottom))
+    # One evaluation of the curve's integral for the four strain rows (each call's fixed cost is most of its time).
+    phi_top, phi_top_end, phi_bottom, phi_bottom_end = _phi(curve, np.stack(
+        [top, np.maximum(bottom_top, lo), np.minimum(bottom + L / lengths, hi), bottom]))
+    energy_top = np.where(bottom_top >= lo - 1e-12, lengths * (phi_top - phi_top_end), 0.0)
+    energy_bottom = lengths * (phi_bottom - phi_bottom_end)
     space.max_energy_per_cord_j = float(np.max(energy_top)) * (1 + GRID_SLACK)
     moving_mass = CORD_MASS_FRACTION * lengths * mass if include_cord_mass else 0.0 * lengths
     net = energy_top * (1 + GRID_SLACK) - 0.5 * moving_mass * required_speed_m_s**2
@@ -128,7 +130,8 @@ def _start_table(curve: ForceCurve, lengths: np.ndarray, L: float, P0: float, dm
     frac = np.linspace(0.0, 1.0, START_STRAINS)
     start = lowest[:, None] + (highest - lowest)[:, None] * frac[None, :]
     end = start - (L / lengths)[:, None]
-    stored = lengths[:, None] * (_phi(curve, start) - _phi(curve, end))
+    phi_start, phi_end = _phi(curve, np.stack([start, end]))
+    stored = lengths[:, None] * (phi_start - phi_end)
     force = curve.force_n(np.clip(start, curve.strain_min, curve.strain_max))
     valid = valid_rows[:, None] & np.ones_like(frac, dtype=bool)[None, :]
     return lengths, start, np.where(valid, stored, -np.inf), np.where(valid, force, np.inf)

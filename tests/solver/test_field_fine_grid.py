@@ -12,8 +12,9 @@ import pytest
 
 from catalog.curves import ForceCurve, segment_slot
 from solver.domain import CordSet, Launch, Rail, Thrust, Vehicle
-from solver.field.fine_grid import end_state_function, rail_end_function
+from solver.field.fine_grid import rail_end_function
 from solver.forces import pack_parameters
+from solver.integrator import end_state_function, launch_function
 from solver.simulate import DEFAULT_STEPS, simulate
 
 RAIL = Rail(stroke_m=5.0, elevation_rad=0.2, cord_path_length_m=16.0, roller_travel_m=2.0)
@@ -52,3 +53,27 @@ def test_rail_end_rows_and_their_jacobian():
     by_roller = (rows(ref.launch_time_s, 1.4 + h_d) - rows(ref.launch_time_s, 1.4 - h_d)) / (2 * h_d)
     np.testing.assert_allclose(jac[:, 0], by_time, rtol=1e-6)
     np.testing.assert_allclose(jac[:, 1], by_roller, rtol=1e-6)
+
+
+@pytest.mark.parametrize("roller_m", [0.6, 1.4, 1.9])
+def test_the_end_function_gives_the_launch_functions_figures_bit_for_bit(roller_m):
+    """The simulator's Newton steps read the launch's end from the end function and its last step from the
+    launch function: the two must agree exactly, or a guessed launch would not be the unguessed one."""
+    slots = segment_slot(CURVE.segment_count)
+    end, full = end_state_function(DEFAULT_STEPS, slots), launch_function(DEFAULT_STEPS, slots)
+    p = parameters(roller_m)
+    for t_final in np.linspace(0.2, 0.9, 8):
+        travel, speed = (float(x) for x in end(t_final, p))
+        out = full(t_final, p)
+        assert travel == float(out[1][-1]) and speed == float(out[2][-1])
+
+
+@pytest.mark.parametrize("offset", [1e-7, 1e-4, -3e-3])
+def test_a_guessed_launch_time_gives_the_unguessed_launch(offset):
+    """Newton from a guess (the end function's steps, the grid's last) lands on the bracketed search's answer."""
+    ref = simulate(launch(), compare_without_cord_mass=False)
+    guessed = simulate(launch(), compare_without_cord_mass=False,
+                       launch_time_guess_s=ref.launch_time_s * (1 + offset))
+    assert guessed.launch_time_s == pytest.approx(ref.launch_time_s, rel=1e-12)
+    assert guessed.exit_speed_m_s == pytest.approx(ref.exit_speed_m_s, rel=1e-12)
+    assert abs(guessed.trajectory.travel_m[-1] - RAIL.stroke_m) <= 1e-13 * RAIL.stroke_m
