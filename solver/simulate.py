@@ -180,7 +180,8 @@ def simulate(launch: Launch, n_steps: int = DEFAULT_STEPS,
     fn = LastCall(launch_function(n_steps, slots), n_steps)
     final_time = None
     if launch_time_guess_s is not None:
-        final_time = _newton_from_guess(fn, end_state_function(n_steps, slots), p, stroke, launch_time_guess_s)
+        found = _newton_from_guess(fn, end_state_function(n_steps, slots), p, stroke, launch_time_guess_s, n_steps)
+        final_time = None if found is None else found[0]
     if final_time is None:
         final_time = find_launch_time(fn, p, stroke, linearised_launch_time(net0, net_end_static, stroke, m_eff))
     grid = dict(zip(GRID_OUTPUTS + END_OUTPUTS, (np.asarray(x).ravel() for x in fn(final_time, p))))
@@ -194,6 +195,25 @@ def simulate(launch: Launch, n_steps: int = DEFAULT_STEPS,
     result.release_acceleration_g = release_g
     add_crew_figures(result, launch, winch_mechanical_advantage)
     return result
+
+
+def exit_speed(launch: Launch, launch_time_guess_s: float, n_steps: int = DEFAULT_STEPS) -> float:
+    """:func:`simulate`'s exit speed of ``launch`` [m/s], for a launch already known to run.
+
+    Newton from ``launch_time_guess_s`` on the launch's end alone (no grid, no figures): the same steps as
+    the simulator's from that guess, so the same launch time and the same speed, bit for bit. Where it does not
+    settle (a poor guess, a launch that does not start) the simulator answers, with its errors.
+    """
+    check_elongation(launch)
+    slots = segment_slot(launch.cords.curve.segment_count)
+    p = pack_parameters(launch, slots)
+    if float(_force_function(slots)(0.0, 0.0, p)[0]) > 0.0:
+        found = _newton_from_guess(None, end_state_function(n_steps, slots), p, launch.rail.stroke_m,
+                                   launch_time_guess_s, n_steps)
+        if found is not None:
+            return found[1]
+    return simulate(launch, n_steps, compare_without_cord_mass=False,
+                    launch_time_guess_s=launch_time_guess_s).exit_speed_m_s
 
 
 def add_crew_figures(result: LaunchResult, launch: Launch, winch_mechanical_advantage: float) -> None:
@@ -284,7 +304,7 @@ class LastCall:
 
     def __init__(self, fn: ca.Function, steps: int):
         self._fn = fn
-        self.steps = steps     # RK4 steps of one call: the work each integration charges (solver.work)
+        self._steps = steps     # RK4 steps of one call: the work each integration charges (solver.work)
         self._key = None
         self._out = None
 
@@ -292,7 +312,7 @@ class LastCall:
         key = (float(final_time), id(p))
         if key != self._key:
             self._key, self._out = key, self._fn(final_time, p)
-            work.charge_integration(self.steps)
+            work.charge_integration(self._steps)
         return self._out
 
 
@@ -301,27 +321,28 @@ class LastCall:
 GRID_NEXT_RTOL = 1e-8
 
 
-def _newton_from_guess(fn: LastCall, end: ca.Function, p: np.ndarray, stroke: float, guess: float) -> float | None:
-    """Newton on ``s(t_F) = L`` from a close guess; None if it does not converge cleanly.
+def _newton_from_guess(fn: LastCall | None, end: ca.Function, p: np.ndarray, stroke: float, guess: float,
+                       n_steps: int) -> tuple[float, float] | None:
+    """Newton on ``s(t_F) = L`` from a close guess: ``(t_F, v(t_F))``, or None if it does not converge cleanly.
 
     ``end``: the launch's end alone (:func:`~solver.integrator.end_state_function`, the same graph as ``fn``'s,
     so the same figures), for the steps whose grid is not wanted. The step expected to be the last is taken with
-    ``fn``, whose outputs the simulator then reads again at no cost (:class:`LastCall`).
+    ``fn`` (where given), whose outputs the simulator then reads again at no cost (:class:`LastCall`).
     """
     tf = guess
     with_grid = False
     for _ in range(8):
-        if with_grid:
+        if with_grid and fn is not None:
             out = fn(tf, p)
             s_end, v_end = float(out[1][-1]), float(out[2][-1])
         else:
             s_end, v_end = (float(x) for x in end(tf, p))
-            work.charge_integration(fn.steps)
+            work.charge_integration(n_steps)
         if not v_end > 0:
             return None
         residual = s_end - stroke
         if abs(residual) <= 1e-13 * stroke:
-            return tf
+            return tf, v_end
         with_grid = abs(residual) <= GRID_NEXT_RTOL * stroke
         tf -= residual / v_end
         if not tf > 0:

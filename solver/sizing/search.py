@@ -36,7 +36,7 @@ from solver.domain import CordSet, G, Launch, LaunchError
 from solver.forces import CORD_MASS_FRACTION, pack_parameters
 from solver.limits import MAX_ALTERNATIVES, MAX_CORD_COUNT
 from solver.geometry import roller_floor_m, start_strain
-from solver.simulate import LaunchResult, linearised_launch_time, simulate
+from solver.simulate import LaunchResult, exit_speed, linearised_launch_time, simulate
 from solver.sizing.budget import SearchBudget
 from solver.sizing.diagnosis import diagnose, note_time_limit
 from solver.sizing.nlp import EXTRA, TIMED_OUT, objective_weights, segment_slots_for, sizing_nlp
@@ -907,8 +907,7 @@ class SizingRun(ScenarioSearch):
                            include_cord_mass=False)
             # Without the cords' moving mass the same work is done about sqrt(m / m_eff) faster.
             guess = perf.launch_time_s * math.sqrt(launch.vehicle.mass_kg / perf.effective_mass_kg)
-            perf.exit_speed_without_cord_mass_m_s = simulate(
-                light, compare_without_cord_mass=False, launch_time_guess_s=guess).exit_speed_m_s
+            perf.exit_speed_without_cord_mass_m_s = exit_speed(light, guess)
 
 
 def rated_load_on_launch_branch(space: CordSpace) -> float | None:

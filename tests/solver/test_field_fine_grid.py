@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 
 from catalog.curves import ForceCurve, segment_slot
-from solver.domain import CordSet, Launch, Rail, Thrust, Vehicle
+from solver.domain import CordSet, Launch, LaunchError, Rail, Thrust, Vehicle
 from solver.field.fine_grid import rail_end_function
 from solver.forces import pack_parameters
 from solver.integrator import end_state_function, launch_function
-from solver.simulate import DEFAULT_STEPS, simulate
+from solver.simulate import DEFAULT_STEPS, exit_speed, simulate
 
 RAIL = Rail(stroke_m=5.0, elevation_rad=0.2, cord_path_length_m=16.0, roller_travel_m=2.0)
 #: A four-segment (PCHIP) curve, aero, linear thrust and cord mass: every term of the force model.
@@ -77,3 +77,21 @@ def test_a_guessed_launch_time_gives_the_unguessed_launch(offset):
     assert guessed.launch_time_s == pytest.approx(ref.launch_time_s, rel=1e-12)
     assert guessed.exit_speed_m_s == pytest.approx(ref.exit_speed_m_s, rel=1e-12)
     assert abs(guessed.trajectory.travel_m[-1] - RAIL.stroke_m) <= 1e-13 * RAIL.stroke_m
+
+
+@pytest.mark.parametrize("offset", [1e-6, 2e-2, -0.5])
+def test_the_exit_speed_alone_is_the_simulators(offset):
+    """The sizing's cord-mass comparison reads the exit speed alone: the simulator's own, from any guess (a poor
+    one leaves it to the simulator); the independent reference is the simulator's unguessed launch."""
+    light = Launch(launch().vehicle, RAIL, launch().cords, 1.4, include_cord_mass=False)
+    ref = simulate(light, compare_without_cord_mass=False)
+    assert exit_speed(light, ref.launch_time_s * (1 + offset)) == pytest.approx(ref.exit_speed_m_s, rel=1e-12)
+
+
+def test_the_exit_speed_alone_refuses_what_the_simulator_refuses():
+    weak = Launch(launch().vehicle, RAIL, CordSet(CURVE, 1, 11.0, mass_kg_per_m=0.29), 0.0)
+    with pytest.raises(LaunchError) as refused:
+        simulate(weak, compare_without_cord_mass=False)
+    with pytest.raises(LaunchError) as alone:
+        exit_speed(weak, 0.5)
+    assert alone.value.reason == refused.value.reason
