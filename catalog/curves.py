@@ -112,6 +112,11 @@ class ForceCurve:
         return (isinstance(other, ForceCurve) and np.array_equal(self.breakpoints, other.breakpoints)
                 and np.array_equal(self.coefficients, other.coefficients))
 
+    def __reduce__(self):
+        # The two tables alone, not the derived ones (a fifth of the bytes, a tenth of the time): every job a
+        # solver worker receives carries its catalogue's curves, and the worker rebuilds each curve only once.
+        return _curve_from_tables, (self.breakpoints.tobytes(), self.coefficients.tobytes())
+
     def __hash__(self) -> int:
         return hash((self.breakpoints.tobytes(), self.coefficients.tobytes()))
 
@@ -256,6 +261,30 @@ class ForceCurve:
             bp.append(bp[-1] + 1e-6)
             cf.append([f_hi + slope_hi * (bp[-2] - self.strain_max), slope_hi, 0.0, 0.0])
         return np.concatenate([np.asarray(bp), np.asarray(cf).ravel(), [slope_lo, slope_hi]])
+
+
+#: Curves rebuilt from pickles in this process, by their tables' bytes (the least recently received dropped first).
+UNPICKLED_CURVES_KEPT = 256
+_unpickled: OrderedDict[tuple[bytes, bytes], ForceCurve] = OrderedDict()
+_unpickled_lock = threading.Lock()
+
+
+def _curve_from_tables(breakpoints: bytes, coefficients: bytes) -> ForceCurve:
+    """The curve of these tables (float64 bytes): the one already rebuilt from the same bytes where there is one.
+    A curve is immutable, so sharing it is sharing a value."""
+    key = (breakpoints, coefficients)
+    with _unpickled_lock:
+        curve = _unpickled.get(key)
+        if curve is not None:
+            _unpickled.move_to_end(key)
+            return curve
+    curve = ForceCurve(np.frombuffer(breakpoints, dtype=np.float64).copy(),
+                       np.frombuffer(coefficients, dtype=np.float64).reshape(-1, 4).copy())
+    with _unpickled_lock:
+        _unpickled[key] = curve
+        while len(_unpickled) > UNPICKLED_CURVES_KEPT:
+            _unpickled.popitem(last=False)
+    return curve
 
 
 def curve_parameter_count(segment_slots: int) -> int:

@@ -19,7 +19,7 @@ from typing import Any
 
 from catalog.loader import Catalog, DuplicateCordError, load_catalog
 from catalog.schema import CordSpec, CordSpecError
-from sqlalchemy import select
+from sqlalchemy import Text, cast, select
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
@@ -45,13 +45,21 @@ def base_catalog(user_cords_path: str | None) -> Catalog:
     return load_catalog(user_cords_path, use_env=False)
 
 
-def _origin(row: UserCord, actor: str, pending: bool) -> str | None:
+@dataclass(frozen=True)
+class _StoredEntry:
+    """What the catalogue needs of a stored cord that is not deleted: who sees it, and its entry as stored."""
+
+    id: str
+    created_by: str
+    approved: bool
+    spec_json: str       # the JSON text as the database holds it: the cache's key, decoded only to build
+
+
+def _origin(entry: _StoredEntry, actor: str, pending: bool) -> str | None:
     """How ``actor`` sees a stored cord (its catalogue origin), or None when they do not see it."""
-    if row.deleted_at is not None:
-        return None
-    if row.approved_at is not None:
+    if entry.approved:
         return APPROVED_ORIGIN
-    if row.created_by == actor:
+    if entry.created_by == actor:
         return OWN_ORIGIN
     return PENDING_ORIGIN if pending else None
 
@@ -64,10 +72,11 @@ class _MergedCatalogs:
     """The base catalogue plus stored cords, built once per version of what is stored and reused.
 
     Validating a stored entry and building its curves costs about 3 ms a cord, on every request that
-    reads the catalogue. The key is the stored entries themselves (id, origin and the JSON entry):
-    a cord test that rewrites an entry, an approval or a deletion changes it, so a stale catalogue is
-    never served, and every server sharing a database sees the same. Callers get a copy (cheap: the
-    cords are immutable), so none can change another's.
+    reads the catalogue. The key is the stored entries themselves (id, origin and the JSON text as
+    stored, read as text so that a hit decodes nothing): a cord test that rewrites an entry, an
+    approval or a deletion changes it, so a stale catalogue is never served, and every server sharing
+    a database sees the same. Callers get a copy (cheap: the cords are immutable), so none can change
+    another's.
     """
 
     def __init__(self, size: int):
@@ -75,8 +84,8 @@ class _MergedCatalogs:
         self._built: OrderedDict[tuple, Catalog] = OrderedDict()
         self._lock = threading.Lock()
 
-    def get(self, base: Catalog, stored: list[tuple[UserCord, str]]) -> Catalog:
-        key = (id(base), tuple((row.id, origin, json.dumps(row.spec, sort_keys=True)) for row, origin in stored))
+    def get(self, base: Catalog, stored: list[tuple[_StoredEntry, str]]) -> Catalog:
+        key = (id(base), tuple((entry.id, origin, entry.spec_json) for entry, origin in stored))
         with self._lock:
             hit = self._built.get(key)
             if hit is not None and hit.base is base:
@@ -99,15 +108,16 @@ class _Built:
 _merged = _MergedCatalogs(MERGED_CACHE_SIZE)
 
 
-def _merge(base: Catalog, stored: list[tuple[UserCord, str]]) -> Catalog:
+def _merge(base: Catalog, stored: list[tuple[_StoredEntry, str]]) -> Catalog:
     """The base catalogue plus the stored cords. A stored cord whose id the base has taken since (a new built-in
     or user-file entry), or that today's rules refuse, is left out with a warning rather than failing requests."""
     catalog = base.copy()
-    for row, origin in stored:
+    for entry, origin in stored:
         try:
-            catalog.add(CordSpec.from_dict(row.spec, origin=f"stored cord {row.id}"), origin=origin)
+            catalog.add(CordSpec.from_dict(json.loads(entry.spec_json), origin=f"stored cord {entry.id}"),
+                        origin=origin)
         except (DuplicateCordError, CordSpecError) as exc:
-            log.warning("stored cord %s left out of the catalogue: %s", row.id, exc)
+            log.warning("stored cord %s left out of the catalogue: %s", entry.id, exc)
     return catalog
 
 
@@ -117,11 +127,23 @@ def _stored_rows(session: Session) -> list[UserCord]:
                                     .order_by(UserCord.created_at, UserCord.id)))
 
 
+def _stored_entries(session: Session) -> list[_StoredEntry]:
+    """The stored cords not deleted, oldest first, with their entries as JSON text (no ORM objects, no decoding)."""
+    with read_transaction(session):
+        rows = session.execute(select(UserCord.id, UserCord.created_by, UserCord.approved_at.is_not(None),
+                                      cast(UserCord.spec, Text))
+                               .where(UserCord.deleted_at.is_(None))
+                               .order_by(UserCord.created_at, UserCord.id)).all()
+    return [_StoredEntry(cord_id, created_by, bool(approved), spec_json)
+            for cord_id, created_by, approved, spec_json in rows]
+
+
 def catalog_for(session: Session, base: Catalog, *, pending: bool = False) -> Catalog:
     """The catalogue as the caller sees it now: the base, approved cords, the caller's own, and (``pending``, for
     an admin's listing) the cords awaiting approval. Searches never take ``pending``."""
     actor = current_actor()
-    visible = [(row, origin) for row in _stored_rows(session) for origin in [_origin(row, actor, pending)] if origin]
+    visible = [(entry, origin) for entry in _stored_entries(session)
+               for origin in [_origin(entry, actor, pending)] if origin]
     return _merged.get(base, visible)
 
 
