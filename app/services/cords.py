@@ -127,13 +127,16 @@ def _stored_rows(session: Session) -> list[UserCord]:
                                     .order_by(UserCord.created_at, UserCord.id)))
 
 
+#: The stored cords not deleted, oldest first, with their entries as JSON text. Built once: constructing the
+#: statement on each read cost more than running it.
+_STORED_ENTRIES = (select(UserCord.id, UserCord.created_by, UserCord.approved_at.is_not(None), cast(UserCord.spec, Text))
+                   .where(UserCord.deleted_at.is_(None)).order_by(UserCord.created_at, UserCord.id))
+
+
 def _stored_entries(session: Session) -> list[_StoredEntry]:
     """The stored cords not deleted, oldest first, with their entries as JSON text (no ORM objects, no decoding)."""
     with read_transaction(session):
-        rows = session.execute(select(UserCord.id, UserCord.created_by, UserCord.approved_at.is_not(None),
-                                      cast(UserCord.spec, Text))
-                               .where(UserCord.deleted_at.is_(None))
-                               .order_by(UserCord.created_at, UserCord.id)).all()
+        rows = session.execute(_STORED_ENTRIES).all()
     return [_StoredEntry(cord_id, created_by, bool(approved), spec_json)
             for cord_id, created_by, approved, spec_json in rows]
 
