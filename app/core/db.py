@@ -19,7 +19,6 @@ busy timeout.
 
 from __future__ import annotations
 
-import json
 import threading
 import weakref
 from collections.abc import Iterable, Iterator
@@ -30,6 +29,8 @@ from typing import Any
 from sqlalchemy import JSON, Engine, create_engine, event, inspect
 from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session, sessionmaker
+
+from app.core import json_values
 
 SQLITE_BUSY_TIMEOUT_MS = 10_000
 _BEGIN_MODE = "catapult_sqlite_begin"
@@ -44,12 +45,12 @@ _ENCODED_AHEAD = threading.local()
 
 
 def _json_serializer(value: Any) -> str:
-    """How JSON columns are encoded: as :func:`json.dumps` does (SQLAlchemy's default); a document given to
+    """How JSON columns are encoded (:func:`app.core.json_values.dumps`); a document given to
     :func:`write_transaction` as it was encoded before the transaction."""
     entry = getattr(_ENCODED_AHEAD, "documents", {}).get(id(value))
     if entry is not None and entry[0] is value:
         return entry[1]
-    return json.dumps(value)
+    return json_values.dumps(value)
 
 
 def json_documents(*rows: Any) -> list[Any]:
@@ -126,7 +127,7 @@ def write_transaction(session: Session, documents: Iterable[Any] = ()) -> Iterat
     write lock is taken (encoding a batch's items or a group's answers in it would hold every other writer up).
     They are written as they were at this point: a document changed inside the unit must not be among them.
     """
-    encoded = {id(document): (document, json.dumps(document)) for document in documents if document is not None}
+    encoded = {id(document): (document, json_values.dumps(document)) for document in documents if document is not None}
     turn = _WRITER_TURNS.get(session.get_bind())
     outer = getattr(_ENCODED_AHEAD, "documents", {})
     _ENCODED_AHEAD.documents = {**outer, **encoded}

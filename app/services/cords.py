@@ -129,7 +129,8 @@ def _stored_rows(session: Session) -> list[UserCord]:
 
 #: The stored cords not deleted, oldest first, with their entries as JSON text. Built once: constructing the
 #: statement on each read cost more than running it.
-_STORED_ENTRIES = (select(UserCord.id, UserCord.created_by, UserCord.approved_at.is_not(None), cast(UserCord.spec, Text))
+_STORED_ENTRIES = (select(UserCord.id, UserCord.created_by, UserCord.approved_at.is_not(None),
+                          cast(UserCord.spec, Text))
                    .where(UserCord.deleted_at.is_(None)).order_by(UserCord.created_at, UserCord.id))
 
 

@@ -110,8 +110,8 @@ def test_writers_of_one_process_wait_their_turn_before_asking_sqlite(database):
 
 
 def test_the_documents_a_write_transaction_is_given_are_encoded_before_it_begins(database, monkeypatch):
-    """The JSON a unit of work writes is encoded before the write lock is taken, and stored as json.dumps gives it;
-    a document not given (or an equal copy of one) is encoded as it is written."""
+    """The JSON a unit of work writes is encoded before the write lock is taken, and stored as the columns' encoder
+    gives it; a document not given (or an equal copy of one) is encoded as it is written."""
     from app.core import db
     from app.models import DesignCase, new_id, utc_now
 
@@ -119,9 +119,9 @@ def test_the_documents_a_write_transaction_is_given_are_encoded_before_it_begins
     engine = sessions.kw["bind"]
     request, response = {"uav": {"mass_kg": 25.0}, "name": "ü"}, {"status": "feasible", "design": None}
     events: list[str] = []
-    encode = db.json.dumps
-    monkeypatch.setattr(db.json, "dumps", lambda document, **kw: events.append(f"encode {sorted(document)}")
-                        or encode(document, **kw))
+    encode = db.json_values.dumps
+    monkeypatch.setattr(db.json_values, "dumps", lambda document: events.append(f"encode {sorted(document)}")
+                        or encode(document))
 
     @event.listens_for(engine, "before_cursor_execute")
     def _asked(connection, cursor, statement, *_) -> None:
@@ -139,7 +139,7 @@ def test_the_documents_a_write_transaction_is_given_are_encoded_before_it_begins
         stored = session.get(DesignCase, case.id)
         raw = session.connection().exec_driver_sql("SELECT request FROM designs WHERE id = ?", (case.id,)).scalar()
     assert (stored.request, stored.response, stored.trajectory) == (request, response, request)
-    assert raw == json.dumps(request)
+    assert json.loads(raw) == request and raw == db.json_values.dumps(request)   # the text encoded ahead
 
 
 def test_json_documents_are_a_rows_json_column_values(database):
