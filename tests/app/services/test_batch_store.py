@@ -36,13 +36,11 @@ def test_a_batch_is_stored_in_as_many_statements_whatever_its_size(sessions):
 
 def test_the_items_requests_are_encoded_before_the_write_transaction(sessions, monkeypatch):
     """No request is encoded while the write lock is held: write_transaction encodes them before it begins."""
-    import json
-
     from app.core import db
 
     new = new_batch("encoded beforehand", [{"case": k, "name": "ü"} for k in range(50)])
-    encode, encoded = json.dumps, []
-    monkeypatch.setattr(db.json, "dumps", lambda document, **kw: encoded.append(document) or encode(document, **kw))
+    encode, encoded = db.json_values.dumps, []
+    monkeypatch.setattr(db.json_values, "dumps", lambda document: encoded.append(document) or encode(document))
     with sessions() as session, write_transaction(session, new.documents()):
         began = len(encoded)
         store_batch(session, new)
