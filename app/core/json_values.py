@@ -17,14 +17,13 @@ _ORJSON_OPTIONS = orjson.OPT_NON_STR_KEYS | orjson.OPT_SERIALIZE_NUMPY
 def dumps(value: Any) -> str:
     """A document's JSON text, as :func:`json.dumps` gives it (the same values; compact). orjson writes it about
     fifteen times as fast (a design's three documents, ~33 kB: 1.1 -> 0.07 ms); what orjson refuses (an
-    integer beyond 64 bits) json.dumps writes. Documents hold no NaN or infinity (:func:`json_safe` names them),
-    which json.dumps would write as bare tokens and orjson as null. (Documents are read back with json.loads:
-orjson reads an integer beyond 64 bits as a float.)"""
+    integer beyond 64 bits, a lone surrogate) json.dumps writes. Documents hold no NaN or infinity
+    (:func:`json_safe` names them), which json.dumps would write as bare tokens and orjson as null. Documents
+    are read back with json.loads: orjson reads an integer beyond 64 bits as a float."""
     try:
         return orjson.dumps(value, option=_ORJSON_OPTIONS).decode()
     except TypeError:                          # orjson.JSONEncodeError included
         return json.dumps(value)
-
 
 
 def json_safe(value: Any) -> Any:

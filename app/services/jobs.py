@@ -138,7 +138,8 @@ def run_pareto(problem, cords: Sequence[Cord] = (), hysteresis_reduced: frozense
 
 # -- field tools ---------------------------------------------------------------------------
 #: Appended to a design's engine-out message where the check falls short of the required speed.
-SETTING_ON_REQUEST = "; the engine-out tool (links.engine_out) searches a roller setting that would reach it without thrust"
+SETTING_ON_REQUEST = ("; the engine-out tool (links.engine_out) searches a roller setting that reaches the required "
+                      "speed without thrust")
 
 
 def design_checks(design, nominal_performance=None) -> dict[str, Any]:
