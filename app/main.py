@@ -25,7 +25,7 @@ from app.core.arrival import StampArrival
 from app.core.body_limit import BodySizeLimit
 from app.core.caller_limit import CallerInFlightLimit
 from app.core.config import Settings
-from app.core.db import create_db_engine, session_factory
+from app.core.db import LoopReader, create_db_engine, session_factory
 from app.core.errors import install_problem_handlers
 from app.core.head import HeadAsGet
 from app.services.cords import base_catalog
@@ -80,7 +80,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             log.info("API keys required: every request needs Authorization: Bearer <key>")
         pool = SolverPool.from_settings(settings)
         await pool.start()
-        dispatcher = BatchDispatcher(app.state.sessions, pool, app.state.base_catalog, settings)
+        dispatcher = BatchDispatcher(app.state.sessions, pool, app.state.base_catalog, settings,
+                                     app.state.catalog_reader)
         await dispatcher.start()
         app.state.pool, app.state.dispatcher = pool, dispatcher
         # What start-up built (routes, schemas, the catalogue) lives as long as the process: out of the collector's
@@ -113,6 +114,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.sessions = session_factory(engine)
     app.state.access = AccessGate(app.state.sessions, settings.host, settings.database_url)
     app.state.base_catalog = base_catalog(settings.user_cords)
+    app.state.catalog_reader = LoopReader.for_url(settings.database_url)   # the stored cords, read on the loop
     install_problem_handlers(app)
     document_access(app)
     openapi.install(app)

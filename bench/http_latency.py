@@ -26,7 +26,7 @@ this one run, so the ratios compare like with like on the same load.
 4. Where the HTTP extra goes: each step the route takes around the job, timed
    here with the service's own functions on a database like the server's —
    JSON parse + request validation, the catalogue as the caller sees it
-   (``cords.catalog_for``), ``designs.prepare``, pickling the job's arguments
+   (``cords.catalog_now``, read on the event loop as the routes read it), ``designs.prepare``, pickling the job's arguments
    and its answer (bytes and time, and a real process round trip carrying
    them), the database write, the response's validation and JSON encoding —
    and what is left (HTTP, event loop, scheduling).
@@ -41,6 +41,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import argparse  # noqa: E402
+import asyncio  # noqa: E402
 import json  # noqa: E402
 import pickle  # noqa: E402
 import signal  # noqa: E402
@@ -100,6 +101,18 @@ def timed(fn, *args, rounds: int = 1):
         out = fn(*args)
         times.append(time.perf_counter() - t0)
     return statistics.median(times), out
+
+
+def timed_on_loop(coroutine_fn, *args, rounds: int = 1):
+    """:func:`timed` for a coroutine function, each call awaited on one running event loop."""
+    async def run():
+        times, out = [], None
+        for _ in range(rounds):
+            t0 = time.perf_counter()
+            out = await coroutine_fn(*args)
+            times.append(time.perf_counter() - t0)
+        return statistics.median(times), out
+    return asyncio.run(run())
 
 
 def prepared_family(bodies: list[dict], catalog) -> list:
@@ -227,9 +240,10 @@ def side_by_side(bodies: list[dict], prepared: list, rounds: int, http: bool) ->
 # -- 4: where the HTTP extra goes ------------------------------------------------------------------
 @contextmanager
 def service_database(folder: Path):
-    """A migrated SQLite database holding the six cords, as the server's; (session, base catalogue)."""
+    """A migrated SQLite database holding the six cords, as the server's; (session, base catalogue, the reader
+    the routes read the stored cords with on the event loop)."""
     from app.core import migrate
-    from app.core.db import create_db_engine, session_factory
+    from app.core.db import LoopReader, create_db_engine, session_factory
     from app.services import cords
 
     url = f"sqlite:///{folder / 'breakdown.sqlite3'}"
@@ -240,7 +254,7 @@ def service_database(folder: Path):
         with session_factory(engine)() as session:
             for body in request_family.family_cords():
                 cords.add_cord(session, base, body)
-            yield session, base
+            yield session, base, LoopReader.for_url(url)
     finally:
         engine.dispose()
 
@@ -255,14 +269,14 @@ def breakdown(bodies: list[dict], answers: list[dict], rounds: int) -> dict[str,
     sizes = {"arguments_bytes": [], "answer_bytes": []}
     context = get_context("spawn")
     with tempfile.TemporaryDirectory(prefix="catapult-bench-") as folder, \
-            service_database(Path(folder)) as (session, base), \
+            service_database(Path(folder)) as (session, base, reader), \
             ProcessPoolExecutor(max_workers=1, mp_context=context) as hop:
         hop.submit(len, designs.job_for(prepared_family(bodies[:1], cords.catalog_for(session, base))[0])[1]).result()
         for body, answer in zip(bodies, answers):
             raw = json.dumps(body).encode()
             t, request = timed(lambda: DesignRequest.model_validate(loads_strict(raw)), rounds=rounds)
             steps["parse + validate request"].append(t)
-            t, catalog = timed(cords.catalog_for, session, base, rounds=rounds)
+            t, catalog = timed_on_loop(cords.catalog_now, session, base, reader, rounds=rounds)
             steps["catalogue for the caller"].append(t)
             t, prepared = timed(designs.prepare, request, catalog, TIME_LIMIT_S, rounds=rounds)
             steps["prepare"].append(t)

@@ -1,4 +1,5 @@
-"""What routes get injected: a database session (``yield`` dependency), the settings, the solver pool, the catalogue.
+"""What routes get injected: a database session (``yield`` dependency), the settings, the solver pool, the base
+catalogue, and the catalogue as the caller sees it.
 
 Each is an ``async def``: none of them blocks (a session connects on its first statement, which the route runs in a
 thread), and FastAPI would run a plain ``def`` dependency in a worker thread, a hand-over per dependency that a
@@ -14,7 +15,9 @@ from catalog.loader import Catalog
 from fastapi import Depends, Request
 from sqlalchemy.orm import Session
 
+from app.api.access import PrincipalDep
 from app.core.config import Settings
+from app.services.cords import catalog_now
 from app.services.dispatcher import BatchDispatcher
 from app.services.solver_pool import SolverPool
 
@@ -36,6 +39,12 @@ async def get_base_catalog(request: Request) -> Catalog:
     return request.app.state.base_catalog
 
 
+async def get_catalog(request: Request, session: Annotated[Session, Depends(get_session)],
+                      base: Annotated[Catalog, Depends(get_base_catalog)], _: PrincipalDep) -> Catalog:
+    """The catalogue as the caller sees it (whose own cords: hence after :func:`app.api.access.authorize`)."""
+    return await catalog_now(session, base, request.app.state.catalog_reader)
+
+
 async def get_dispatcher(request: Request) -> BatchDispatcher:
     return request.app.state.dispatcher
 
@@ -44,4 +53,5 @@ SessionDep = Annotated[Session, Depends(get_session)]
 SettingsDep = Annotated[Settings, Depends(get_settings)]
 PoolDep = Annotated[SolverPool, Depends(get_pool)]
 BaseCatalogDep = Annotated[Catalog, Depends(get_base_catalog)]
+CatalogDep = Annotated[Catalog, Depends(get_catalog)]
 DispatcherDep = Annotated[BatchDispatcher, Depends(get_dispatcher)]

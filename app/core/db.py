@@ -19,6 +19,7 @@ busy timeout.
 
 from __future__ import annotations
 
+import sqlite3
 import threading
 import weakref
 from collections.abc import Iterable, Iterator
@@ -69,6 +70,39 @@ def sqlite_file(url: str) -> str | None:
     if not database or database == ":memory:" or database.startswith("file:"):
         return None
     return database
+
+
+class LoopReader:
+    """Short reads of an SQLite file on the event loop, through a read-only connection of its own.
+
+    A read of a few rows takes tens of microseconds, less than handing it to a thread and back (a wake-up and a
+    hand-over of the interpreter lock each way on a busy server). It never waits: under WAL a reader does not
+    wait for writers, and the connection's busy timeout is zero, so a file that is busy, missing or not yet
+    migrated answers ``None``, and the caller reads through its session in a thread instead.
+    """
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+        self._connection: sqlite3.Connection | None = None
+        self._lock = threading.Lock()
+
+    @classmethod
+    def for_url(cls, url: str | None) -> "LoopReader | None":
+        """A reader of the database at ``url``; None unless it is an SQLite file."""
+        database = sqlite_file(url) if url else None
+        return None if database is None else cls(database)
+
+    def rows(self, sql: str) -> list[tuple[Any, ...]] | None:
+        """Every row of ``sql`` (read whole, so that no read transaction stays open), or None when it cannot be
+        read now."""
+        with self._lock:
+            try:
+                if self._connection is None:
+                    self._connection = sqlite3.connect(f"file:{self.path}?mode=ro", uri=True, timeout=0,
+                                                       check_same_thread=False)
+                return self._connection.execute(sql).fetchall()
+            except sqlite3.Error:
+                return None
 
 
 def ensure_sqlite_directory(url: str) -> None:

@@ -20,11 +20,13 @@ from typing import Any
 from catalog.loader import Catalog, DuplicateCordError, load_catalog
 from catalog.schema import CordSpec, CordSpecError
 from sqlalchemy import Text, cast, select
+from sqlalchemy.dialects import sqlite
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
+from starlette.concurrency import run_in_threadpool
 
 from app.core.auth import current_actor
-from app.core.db import read_transaction, write_transaction
+from app.core.db import LoopReader, read_transaction, write_transaction
 from app.core.errors import Problem, not_found
 from app.models import UserCord, utc_now
 from app.services import keys
@@ -84,16 +86,27 @@ class _MergedCatalogs:
         self._built: OrderedDict[tuple, Catalog] = OrderedDict()
         self._lock = threading.Lock()
 
-    def get(self, base: Catalog, stored: list[tuple[_StoredEntry, str]]) -> Catalog:
-        key = (id(base), tuple((entry.id, origin, entry.spec_json) for entry, origin in stored))
+    @staticmethod
+    def _key(base: Catalog, stored: list[tuple[_StoredEntry, str]]) -> tuple:
+        return id(base), tuple((entry.id, origin, entry.spec_json) for entry, origin in stored)
+
+    def cached(self, base: Catalog, stored: list[tuple[_StoredEntry, str]]) -> Catalog | None:
+        """A copy of the merged catalogue if it is built already, else None (nothing is built)."""
+        key = self._key(base, stored)
         with self._lock:
             hit = self._built.get(key)
-            if hit is not None and hit.base is base:
-                self._built.move_to_end(key)
-                return hit.catalog.copy()
+            if hit is None or hit.base is not base:
+                return None
+            self._built.move_to_end(key)
+            return hit.catalog.copy()
+
+    def get(self, base: Catalog, stored: list[tuple[_StoredEntry, str]]) -> Catalog:
+        hit = self.cached(base, stored)
+        if hit is not None:
+            return hit
         merged = _merge(base, stored)
         with self._lock:
-            self._built[key] = _Built(base, merged)
+            self._built[self._key(base, stored)] = _Built(base, merged)
             while len(self._built) > self.size:
                 self._built.popitem(last=False)
         return merged.copy()
@@ -134,21 +147,43 @@ _STORED_ENTRIES = (select(UserCord.id, UserCord.created_by, UserCord.approved_at
                    .where(UserCord.deleted_at.is_(None)).order_by(UserCord.created_at, UserCord.id))
 
 
+#: The same statement as SQLite runs it, for :class:`app.core.db.LoopReader` (it has no parameters).
+_STORED_ENTRIES_SQL = str(_STORED_ENTRIES.compile(dialect=sqlite.dialect()))
+
+
+def _entries(rows) -> list[_StoredEntry]:
+    return [_StoredEntry(cord_id, created_by, bool(approved), spec_json)
+            for cord_id, created_by, approved, spec_json in rows]
+
+
 def _stored_entries(session: Session) -> list[_StoredEntry]:
     """The stored cords not deleted, oldest first, with their entries as JSON text (no ORM objects, no decoding)."""
     with read_transaction(session):
-        rows = session.execute(_STORED_ENTRIES).all()
-    return [_StoredEntry(cord_id, created_by, bool(approved), spec_json)
-            for cord_id, created_by, approved, spec_json in rows]
+        return _entries(session.execute(_STORED_ENTRIES).all())
+
+
+def _visible(entries: list[_StoredEntry], pending: bool) -> list[tuple[_StoredEntry, str]]:
+    """The stored cords the caller sees, each with its origin."""
+    actor = current_actor()
+    return [(entry, origin) for entry in entries for origin in [_origin(entry, actor, pending)] if origin]
 
 
 def catalog_for(session: Session, base: Catalog, *, pending: bool = False) -> Catalog:
     """The catalogue as the caller sees it now: the base, approved cords, the caller's own, and (``pending``, for
     an admin's listing) the cords awaiting approval. Searches never take ``pending``."""
-    actor = current_actor()
-    visible = [(entry, origin) for entry in _stored_entries(session)
-               for origin in [_origin(entry, actor, pending)] if origin]
-    return _merged.get(base, visible)
+    return _merged.get(base, _visible(_stored_entries(session), pending))
+
+
+async def catalog_now(session: Session, base: Catalog, reader: LoopReader | None) -> Catalog:
+    """:func:`catalog_for` from the event loop: the stored entries read on the loop by ``reader`` (an SQLite
+    file) and the merged catalogue taken from the cache; a read the reader cannot make now, another database,
+    or a catalogue not yet built (validating stored cords takes milliseconds) go to a thread."""
+    rows = reader.rows(_STORED_ENTRIES_SQL) if reader is not None else None
+    if rows is None:
+        return await run_in_threadpool(catalog_for, session, base)
+    visible = _visible(_entries(rows), pending=False)
+    hit = _merged.cached(base, visible)
+    return hit if hit is not None else await run_in_threadpool(_merged.get, base, visible)
 
 
 def provenance(catalog: Catalog, cord_id: str) -> str:

@@ -34,12 +34,12 @@ from starlette.concurrency import run_in_threadpool
 
 from app.core import auth
 from app.core.config import Settings
-from app.core.db import json_documents, read_transaction, write_transaction
+from app.core.db import LoopReader, json_documents, read_transaction, write_transaction
 from app.core.errors import Problem, launch_problem, validation_problem
 from app.models import Batch, BatchItem, utc_now
 from app.schemas.designs import DesignRequest
 from app.services import batch_jobs, designs
-from app.services.cords import catalog_for
+from app.services.cords import catalog_now
 from app.services.solver_pool import BATCH, SolverPool
 from solver.domain import LaunchError
 
@@ -107,10 +107,12 @@ def alone_if_run_before(rows: list) -> list:
 class BatchDispatcher:
     """Runs queued batch items in the solver pool, as many at a time as the pool has workers."""
 
-    def __init__(self, sessions: sessionmaker[Session], pool: SolverPool, base: Catalog, settings: Settings):
+    def __init__(self, sessions: sessionmaker[Session], pool: SolverPool, base: Catalog, settings: Settings,
+                 reader: LoopReader | None = None):
         self.sessions = sessions
         self.pool = pool
         self.base = base
+        self.reader = reader          # the stored cords read on the event loop (an SQLite file)
         self.settings = settings
         self.server_id = server_identity()
         self.lease = timedelta(seconds=settings.batch_lease_s)
@@ -198,7 +200,7 @@ class BatchDispatcher:
         done: list[tuple[ClaimedItem, Any]] = []       # (item, design case) or (item, (problem, retry))
         try:
             with self.sessions() as session:
-                catalog = await run_in_threadpool(catalog_for, session, self.base)
+                catalog = await catalog_now(session, self.base, self.reader)
             ready, refused = await run_in_threadpool(self.prepare_group, group, catalog)   # off the event loop
             done.extend(refused)
             if ready:

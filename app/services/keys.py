@@ -8,15 +8,13 @@ running open because its keys were revoked.
 
 from __future__ import annotations
 
-import sqlite3
-import threading
 from typing import Any
 
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from app.core import auth
-from app.core.db import read_transaction, sqlite_file, write_transaction
+from app.core.db import LoopReader, read_transaction, write_transaction
 from app.core.errors import not_found
 from app.models import ApiKey, AuditRecord, utc_now
 
@@ -30,34 +28,26 @@ def any_key_exists(session: Session) -> bool:
 
 
 class KeyProbe:
-    """Whether any key exists in an SQLite file, read through a read-only connection of its own.
+    """Whether any key exists in an SQLite file, read on the event loop (:class:`app.core.db.LoopReader`).
 
-    The read takes tens of microseconds, less than handing it to a thread and back, so a server running open
-    asks on the event loop on every request (a key made meanwhile with the CLI closes it at once). ``None``
-    when it cannot tell (the file is busy or missing): ask :func:`any_key_exists` then.
+    A server running open asks on every request, so a key made meanwhile with the CLI closes it at once.
+    ``None`` when it cannot tell (the file is busy or missing): ask :func:`any_key_exists` then.
     """
 
+    _SQL = f"SELECT 1 FROM {ApiKey.__tablename__} LIMIT 1"
+
     def __init__(self, path: str) -> None:
-        self.path = path
-        self._connection: sqlite3.Connection | None = None
-        self._lock = threading.Lock()
+        self._reader = LoopReader(path)
 
     @classmethod
     def for_url(cls, url: str) -> "KeyProbe | None":
         """A probe of the database at ``url``; None unless it is an SQLite file."""
-        database = sqlite_file(url)
-        return None if database is None else cls(database)
+        reader = LoopReader.for_url(url)
+        return None if reader is None else cls(reader.path)
 
     def keys_exist(self) -> bool | None:
-        with self._lock:
-            try:
-                if self._connection is None:
-                    self._connection = sqlite3.connect(f"file:{self.path}?mode=ro", uri=True, timeout=0,
-                                                       check_same_thread=False)
-                rows = self._connection.execute(f"SELECT 1 FROM {ApiKey.__tablename__} LIMIT 1").fetchall()
-            except sqlite3.Error:
-                return None
-        return bool(rows)          # every row read: no read transaction stays open
+        rows = self._reader.rows(self._SQL)
+        return None if rows is None else bool(rows)
 
 
 def key_document(row: ApiKey) -> dict[str, Any]:

@@ -19,7 +19,7 @@ from pydantic import ValidationError
 from starlette.concurrency import run_in_threadpool
 
 from app.api.access import KEY_COOKIE
-from app.api.deps import BaseCatalogDep, PoolDep, SessionDep, SettingsDep
+from app.api.deps import BaseCatalogDep, CatalogDep, PoolDep, SessionDep, SettingsDep
 from app.core.errors import Problem, launch_problem, validation_problem
 from app.schemas.designs import DesignRequest
 from app.services import designs
@@ -53,10 +53,9 @@ def new_design(request: Request, session: SessionDep, base: BaseCatalogDep) -> R
 
 
 @router.post("/designs/new", response_class=HTMLResponse)
-async def submit_design(request: Request, session: SessionDep, base: BaseCatalogDep, pool: PoolDep,
+async def submit_design(request: Request, session: SessionDep, catalog: CatalogDep, pool: PoolDep,
                         settings: SettingsDep) -> Response:
     values = forms.submitted_values(await request.form())
-    catalog = await run_in_threadpool(catalog_for, session, base)
     try:
         body = DesignRequest.model_validate(forms.request_body(values))
         stored = await designs.create_case(session, body, catalog, pool, settings)

@@ -5,12 +5,11 @@ from typing import Any
 from fastapi import APIRouter, Response
 from starlette.concurrency import run_in_threadpool
 
-from app.api.deps import BaseCatalogDep, PoolDep, SessionDep, SettingsDep
+from app.api.deps import CatalogDep, PoolDep, SessionDep, SettingsDep
 from app.core.strict_json import StrictJSONRoute
 from app.schemas.calibrations import CalibrationRequest, CalibrationResponse
 from app.schemas.problem import problem_responses
 from app.services import calibrations
-from app.services.cords import catalog_for
 
 router = APIRouter(prefix="/calibrations", tags=["calibrations"], route_class=StrictJSONRoute)
 
@@ -22,8 +21,7 @@ router = APIRouter(prefix="/calibrations", tags=["calibrations"], route_class=St
                          "the extra shot that would); a shot the model cannot launch, a time series that does not "
                          "increase, or fewer measured values than parameters is a 422 naming the field.")
 async def create_calibration(body: CalibrationRequest, response: Response, session: SessionDep,
-                             base: BaseCatalogDep, pool: PoolDep, settings: SettingsDep) -> dict[str, Any]:
-    catalog = await run_in_threadpool(catalog_for, session, base)
+                             catalog: CatalogDep, pool: PoolDep, settings: SettingsDep) -> dict[str, Any]:
     cord, problem = calibrations.prepare(body, catalog)
     solved = await calibrations.solve(pool, problem, settings.solver_deadline_s)
     stored = await run_in_threadpool(calibrations.store, session, body, cord, solved)

@@ -3,15 +3,13 @@ from __future__ import annotations
 from typing import Any, Literal
 
 from fastapi import APIRouter, Query, Response
-from starlette.concurrency import run_in_threadpool
 
-from app.api.deps import BaseCatalogDep, PoolDep, SessionDep, SettingsDep
+from app.api.deps import CatalogDep, PoolDep, SessionDep, SettingsDep
 from app.core.openapi import CSV_MEDIA_TYPE, SVG_MEDIA_TYPE, CSVResponse, text_response
 from app.core.strict_json import StrictJSONRoute
 from app.schemas.designs import DesignPage, DesignRequest, DesignResponse, DesignStatus, Trajectory
 from app.schemas.problem import problem_responses
 from app.services import designs, exports
-from app.services.cords import catalog_for
 
 router = APIRouter(prefix="/designs", tags=["designs"], route_class=StrictJSONRoute)
 
@@ -21,9 +19,8 @@ router = APIRouter(prefix="/designs", tags=["designs"], route_class=StrictJSONRo
              summary="Size a catapult (stored; Location names the case)",
              description="Chooses cord, count, roller setting and (unless fixed) cord length. An infeasible "
                          "request is an answer, not an error: 201 with `status: infeasible` and a `diagnosis`.")
-async def create_design(body: DesignRequest, response: Response, session: SessionDep, base: BaseCatalogDep,
+async def create_design(body: DesignRequest, response: Response, session: SessionDep, catalog: CatalogDep,
                         pool: PoolDep, settings: SettingsDep) -> dict[str, Any]:
-    catalog = await run_in_threadpool(catalog_for, session, base)
     stored = await designs.create_case(session, body, catalog, pool, settings)
     response.headers["Location"] = stored["links"]["self"]
     return stored

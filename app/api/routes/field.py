@@ -9,7 +9,7 @@ from fastapi import APIRouter, Depends, Query, Request, Response
 from pydantic import Field
 from starlette.concurrency import run_in_threadpool
 
-from app.api.deps import BaseCatalogDep, PoolDep, SessionDep, SettingsDep
+from app.api.deps import BaseCatalogDep, CatalogDep, PoolDep, SessionDep, SettingsDep
 from app.core.errors import PROBLEM_MEDIA_TYPE, Problem
 from app.core.openapi import CSV_MEDIA_TYPE, SVG_MEDIA_TYPE, CSVResponse, text_response
 from app.core.strict_json import StrictJSONRoute
@@ -126,8 +126,7 @@ async def _point_tool(design_id: str, uav_mass_kg: float | None, temperature_c: 
                          "Every scenario's setting is re-simulated before it is answered. An impossible set is an "
                          "answer: 201 with `status: infeasible` and `impossible_scenarios` naming the culprits.")
 async def create_robust_design(body: RobustDesignRequest, response: Response, session: SessionDep,
-                               base: BaseCatalogDep, pool: PoolDep, settings: SettingsDep) -> dict[str, Any]:
-    catalog = await run_in_threadpool(catalog_for, session, base)
+                               catalog: CatalogDep, pool: PoolDep, settings: SettingsDep) -> dict[str, Any]:
     prepared = field.prepare_robust(body, catalog, settings.solver_time_limit_s)
     solved = await designs.run_job(pool, jobs.run_robust, prepared.problem, timeout_s=settings.solver_deadline_s)
     stored = await run_in_threadpool(designs.store, session, field.new_robust_case(prepared.request, solved))

@@ -5,12 +5,11 @@ from typing import Any
 from fastapi import APIRouter, Response
 from starlette.concurrency import run_in_threadpool
 
-from app.api.deps import BaseCatalogDep, PoolDep, SessionDep, SettingsDep
+from app.api.deps import CatalogDep, PoolDep, SessionDep, SettingsDep
 from app.core.strict_json import StrictJSONRoute
 from app.schemas.problem import problem_responses
 from app.schemas.simulations import SimulationRequest, SimulationResponse
 from app.services import calibrations, simulations
-from app.services.cords import catalog_for
 
 router = APIRouter(prefix="/simulations", tags=["simulations"], route_class=StrictJSONRoute)
 
@@ -22,8 +21,7 @@ router = APIRouter(prefix="/simulations", tags=["simulations"], route_class=Stri
                          "cradle, it stops on the rail, the elongation leaves the cord's data or limit) is a 422 "
                          "problem whose `reason` says which and whose `details` say by how much.")
 async def create_simulation(body: SimulationRequest, response: Response, session: SessionDep,
-                            base: BaseCatalogDep, pool: PoolDep, settings: SettingsDep) -> dict[str, Any]:
-    catalog = await run_in_threadpool(catalog_for, session, base)
+                            catalog: CatalogDep, pool: PoolDep, settings: SettingsDep) -> dict[str, Any]:
     calibration = await run_in_threadpool(calibrations.for_request, session, body.calibration_id)
     cord, launch = simulations.prepare(body, catalog, calibration)
     solved = await simulations.simulate(pool, cord, launch, settings.solver_deadline_s)

@@ -5,14 +5,13 @@ from typing import Any, Literal
 from fastapi import APIRouter, Query, Response
 from starlette.concurrency import run_in_threadpool
 
-from app.api.deps import BaseCatalogDep, DispatcherDep, SessionDep, SettingsDep
+from app.api.deps import CatalogDep, DispatcherDep, SessionDep, SettingsDep
 from app.api.routes.batches import CSV_RESPONSE, csv_download, with_retry_after
 from app.core.errors import Problem
 from app.core.strict_json import StrictJSONRoute
 from app.schemas.problem import problem_responses
 from app.schemas.sweeps import SweepRequest, SweepResponse, SweepResults
 from app.services import sweep_map, sweep_store
-from app.services.cords import catalog_for
 
 router = APIRouter(prefix="/sweeps", tags=["sweeps"], route_class=StrictJSONRoute)
 
@@ -23,9 +22,8 @@ router = APIRouter(prefix="/sweeps", tags=["sweeps"], route_class=StrictJSONRout
                          "(included) and `step`. Every point is validated first; a bad path, an empty axis or a "
                          "grid over the service's max_sweep_points is a 422 naming the axis. The points run as "
                          "the batch of the same id.")
-async def create_sweep(body: SweepRequest, response: Response, session: SessionDep, base: BaseCatalogDep,
+async def create_sweep(body: SweepRequest, response: Response, session: SessionDep, catalog: CatalogDep,
                        settings: SettingsDep, dispatcher: DispatcherDep) -> dict[str, Any]:
-    catalog = await run_in_threadpool(catalog_for, session, base)
     sweep = await run_in_threadpool(sweep_store.create, session, catalog, body, settings.max_sweep_points,
                                     settings.solver_time_limit_s)
     dispatcher.wake()
