@@ -18,12 +18,12 @@ from __future__ import annotations
 
 import bisect
 import hashlib
-import threading
-from collections import OrderedDict
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
+
+from catalog.bounded_cache import BoundedCache
 
 #: Strains within this distance of the data range count as inside it [-].
 RANGE_TOLERANCE = 1e-9
@@ -265,25 +265,18 @@ class ForceCurve:
 
 #: Curves rebuilt from pickles in this process, by their tables' bytes (the least recently received dropped first).
 UNPICKLED_CURVES_KEPT = 256
-_unpickled: OrderedDict[tuple[bytes, bytes], ForceCurve] = OrderedDict()
-_unpickled_lock = threading.Lock()
+_unpickled: BoundedCache[tuple[bytes, bytes], ForceCurve] = BoundedCache(UNPICKLED_CURVES_KEPT)
 
 
 def _curve_from_tables(breakpoints: bytes, coefficients: bytes) -> ForceCurve:
     """The curve of these tables (float64 bytes): the one already rebuilt from the same bytes where there is one.
     A curve is immutable, so sharing it is sharing a value."""
     key = (breakpoints, coefficients)
-    with _unpickled_lock:
-        curve = _unpickled.get(key)
-        if curve is not None:
-            _unpickled.move_to_end(key)
-            return curve
-    curve = ForceCurve(np.frombuffer(breakpoints, dtype=np.float64).copy(),
-                       np.frombuffer(coefficients, dtype=np.float64).reshape(-1, 4).copy())
-    with _unpickled_lock:
-        _unpickled[key] = curve
-        while len(_unpickled) > UNPICKLED_CURVES_KEPT:
-            _unpickled.popitem(last=False)
+    curve = _unpickled.get(key)
+    if curve is None:
+        curve = ForceCurve(np.frombuffer(breakpoints, dtype=np.float64).copy(),
+                           np.frombuffer(coefficients, dtype=np.float64).reshape(-1, 4).copy())
+        _unpickled.put(key, curve)
     return curve
 
 
@@ -371,8 +364,7 @@ MAX_SEGMENTS = SEGMENT_SLOTS[-1]
 FIT_ERROR_SAMPLES_PER_SEGMENT = 16
 #: Fits remembered by the curves' content: a catalogue is read on every request, its cords rebuilt.
 FIT_CACHE_SIZE = 512
-_fit_cache: OrderedDict[tuple, tuple[dict, tuple]] = OrderedDict()
-_fit_cache_lock = threading.Lock()
+_fit_cache: BoundedCache[tuple, tuple[dict, tuple]] = BoundedCache(FIT_CACHE_SIZE)
 
 
 def segment_slot(segment_count: int) -> int:
@@ -467,16 +459,10 @@ def fit_to_slots(curves: dict[str, ForceCurve], max_segments: int = MAX_SEGMENTS
     if all(c is None or c.segment_count <= max_segments for c in curves.values()):
         return dict(curves), ()
     key = (max_segments, tuple((name, _digest(c)) for name, c in curves.items()))
-    with _fit_cache_lock:
-        known = _fit_cache.get(key)
-        if known is not None:
-            _fit_cache.move_to_end(key)
+    known = _fit_cache.get(key)
     if known is None:
         known = _fit(curves, max_segments)
-        with _fit_cache_lock:
-            _fit_cache[key] = known
-            while len(_fit_cache) > FIT_CACHE_SIZE:
-                _fit_cache.popitem(last=False)
+        _fit_cache.put(key, known)
     return dict(known[0]), known[1]
 
 

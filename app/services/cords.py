@@ -12,11 +12,10 @@ from __future__ import annotations
 
 import json
 import logging
-import threading
-from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any
 
+from catalog.bounded_cache import BoundedCache
 from catalog.loader import Catalog, DuplicateCordError, load_catalog
 from catalog.schema import CordSpec, CordSpecError
 from sqlalchemy import Text, cast, select
@@ -82,33 +81,27 @@ class _MergedCatalogs:
     """
 
     def __init__(self, size: int):
-        self.size = size
-        self._built: OrderedDict[tuple, Catalog] = OrderedDict()
-        self._lock = threading.Lock()
+        self._built: BoundedCache[tuple, _Built] = BoundedCache(size)
 
     @staticmethod
     def _key(base: Catalog, stored: list[tuple[_StoredEntry, str]]) -> tuple:
         return id(base), tuple((entry.id, origin, entry.spec_json) for entry, origin in stored)
 
+    def _hit(self, key: tuple, base: Catalog) -> Catalog | None:
+        hit = self._built.get(key)
+        return hit.catalog.copy() if hit is not None and hit.base is base else None
+
     def cached(self, base: Catalog, stored: list[tuple[_StoredEntry, str]]) -> Catalog | None:
         """A copy of the merged catalogue if it is built already, else None (nothing is built)."""
-        key = self._key(base, stored)
-        with self._lock:
-            hit = self._built.get(key)
-            if hit is None or hit.base is not base:
-                return None
-            self._built.move_to_end(key)
-            return hit.catalog.copy()
+        return self._hit(self._key(base, stored), base)
 
     def get(self, base: Catalog, stored: list[tuple[_StoredEntry, str]]) -> Catalog:
-        hit = self.cached(base, stored)
+        key = self._key(base, stored)
+        hit = self._hit(key, base)
         if hit is not None:
             return hit
         merged = _merge(base, stored)
-        with self._lock:
-            self._built[self._key(base, stored)] = _Built(base, merged)
-            while len(self._built) > self.size:
-                self._built.popitem(last=False)
+        self._built.put(key, _Built(base, merged))
         return merged.copy()
 
 

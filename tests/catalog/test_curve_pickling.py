@@ -11,6 +11,7 @@ import pickle
 import numpy as np
 
 import catalog.curves as curves
+from catalog.bounded_cache import BoundedCache
 from catalog.curves import ForceCurve
 
 STRAIN = (0.1, 0.3, 0.5, 0.7, 0.9)
@@ -29,8 +30,7 @@ def test_an_unpickled_curve_is_the_same_curve_with_the_same_tables():
 
 
 def test_the_same_tables_unpickle_to_one_curve_and_the_kept_ones_are_bounded(monkeypatch):
-    monkeypatch.setattr(curves, "UNPICKLED_CURVES_KEPT", 3)
-    monkeypatch.setattr(curves, "_unpickled", type(curves._unpickled)())
+    monkeypatch.setattr(curves, "_unpickled", BoundedCache(3))          # three kept, none yet
     blob = pickle.dumps(ForceCurve.from_points(STRAIN, FORCE))
     assert pickle.loads(blob) is pickle.loads(blob)
     scaled = [pickle.dumps(ForceCurve.from_points(STRAIN, FORCE).scaled(1.0 + k / 10)) for k in range(1, 6)]
