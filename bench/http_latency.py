@@ -26,10 +26,11 @@ this one run, so the ratios compare like with like on the same load.
 4. Where the HTTP extra goes: each step the route takes around the job, timed
    here with the service's own functions on a database like the server's —
    JSON parse + request validation, the catalogue as the caller sees it
-   (``cords.catalog_now``, read on the event loop as the routes read it), ``designs.prepare``, pickling the job's arguments
-   and its answer (bytes and time, and a real process round trip carrying
-   them), the database write, the response's validation and JSON encoding —
-   and what is left (HTTP, event loop, scheduling).
+   (``cords.catalog_now``, read on the event loop as the routes read it),
+   ``designs.prepare``, pickling the job's arguments and its answer (bytes
+   and time, and a real process round trip carrying them), the database
+   write, the response's validation and JSON encoding — and what is left
+   (HTTP, event loop, scheduling).
 """
 
 from __future__ import annotations
