@@ -36,14 +36,14 @@ class KeyProbe:
 
     _SQL = f"SELECT 1 FROM {ApiKey.__tablename__} LIMIT 1"
 
-    def __init__(self, path: str) -> None:
-        self._reader = LoopReader(path)
+    def __init__(self, reader: LoopReader) -> None:
+        self._reader = reader
 
     @classmethod
     def for_url(cls, url: str) -> "KeyProbe | None":
         """A probe of the database at ``url``; None unless it is an SQLite file."""
         reader = LoopReader.for_url(url)
-        return None if reader is None else cls(reader.path)
+        return None if reader is None else cls(reader)
 
     def keys_exist(self) -> bool | None:
         rows = self._reader.rows(self._SQL)

@@ -263,8 +263,9 @@ def test_a_key_made_by_another_process_closes_an_open_server_for_the_very_next_r
 
 
 def test_the_key_probe_reads_only_sqlite_files_and_says_when_it_cannot_tell(tmp_path):
+    from app.core.db import LoopReader
     from app.services.keys import KeyProbe
 
     assert KeyProbe.for_url("sqlite://") is None and KeyProbe.for_url("sqlite:///:memory:") is None
     assert KeyProbe.for_url("postgresql+psycopg://u:p@127.0.0.1/db") is None
-    assert KeyProbe(str(tmp_path / "missing.sqlite3")).keys_exist() is None    # no file: ask the session
+    assert KeyProbe(LoopReader(str(tmp_path / "missing.sqlite3"))).keys_exist() is None   # no file: ask the session
