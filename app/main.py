@@ -8,6 +8,7 @@ queue, then the pool and the database close.
 
 from __future__ import annotations
 
+import asyncio
 import gc
 import logging
 import sys
@@ -92,8 +93,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         # busy server (batches parsed, groups written) would make a small design wait that long at each hop.
         switch_interval_s = sys.getswitchinterval()
         sys.setswitchinterval(GIL_SWITCH_INTERVAL_S)
-        log.info("serving with %s solver (%d workers), database %s", pool.mode, settings.worker_processes,
-                 engine.url.render_as_string(hide_password=True))
+        log.info("serving with %s solver (%d workers), database %s, event loop %s", pool.mode,
+                 settings.worker_processes, engine.url.render_as_string(hide_password=True),
+                 type(asyncio.get_running_loop()).__module__)
         try:
             yield
         finally:

@@ -351,6 +351,9 @@ class _Worker:
         if self.state == "stopped":            # killed while it was being started
             return
         self.pool._loop.add_reader(self._conn.fileno(), self._on_readable)
+        # uvloop's add_reader makes the pipe non-blocking (asyncio's leaves it be), but a Connection reads and writes
+        # a message whole with blocking calls: a message longer than the pipe's buffer would break off part-way.
+        os.set_blocking(self._conn.fileno(), True)
 
     def _unwatch(self) -> None:
         try:

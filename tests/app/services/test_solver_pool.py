@@ -7,6 +7,7 @@ import os
 import time
 
 import pytest
+import uvloop
 from numpy.testing import assert_allclose
 
 from app.core.errors import Problem
@@ -195,3 +196,23 @@ def test_without_the_fork_servers_alive_pipe_the_workers_are_spawned(monkeypatch
             await pool.close()
 
     run(scenario())
+
+
+@pytest.mark.parametrize("loop_factory", [asyncio.new_event_loop, uvloop.new_event_loop], ids=["asyncio", "uvloop"])
+def test_messages_longer_than_a_pipe_buffer_cross_both_ways_on_either_event_loop(loop_factory):
+    """The server runs on uvloop, whose add_reader makes the worker's pipe non-blocking; a message longer than the
+    pipe's buffer then broke off part-way (a batch group's answers looked like a dead worker, and long arguments
+    were never sent)."""
+    async def scenario():
+        pool = SolverPool(worker_processes=1, warm_up=False, reserve_workers=0)
+        await pool.start()
+        try:
+            assert await pool.wait_ready(60)
+            assert await pool.run(len, bytes(3_000_000), timeout_s=20) == 3_000_000     # arguments: 3 MB out
+            assert await pool.run(bytes, 3_000_000, timeout_s=20) == bytes(3_000_000)   # an answer: 3 MB back
+            assert pool.restarts == 0
+        finally:
+            await pool.close()
+
+    with asyncio.Runner(loop_factory=loop_factory) as runner:
+        runner.run(scenario())
