@@ -19,6 +19,7 @@ busy timeout.
 
 from __future__ import annotations
 
+import functools
 import sqlite3
 import threading
 import weakref
@@ -27,7 +28,7 @@ from contextlib import contextmanager, nullcontext
 from pathlib import Path
 from typing import Any
 
-from sqlalchemy import JSON, Engine, create_engine, event, inspect
+from sqlalchemy import JSON, Engine, Insert, Table, create_engine, event, insert, inspect
 from sqlalchemy.engine import make_url
 from sqlalchemy.orm import Session, sessionmaker
 
@@ -58,6 +59,24 @@ def json_documents(*rows: Any) -> list[Any]:
     """The values of the JSON columns of ORM ``rows`` (for :func:`write_transaction` to encode beforehand)."""
     return [getattr(row, attribute.key) for row in rows for attribute in inspect(row).mapper.column_attrs
             if isinstance(attribute.columns[0].type, JSON)]
+
+
+def insert_row(session: Session, row: Any) -> None:
+    """INSERT the new ORM ``row`` as one statement, in the session's transaction.
+
+    For one row added alone, the unit of work's flush (change tracking, the dependency sort, the identity map)
+    costs more than the write itself. Its columns get the values its attributes were given, and their defaults
+    otherwise; the row stays out of the session, and the object is not given those defaults (set what is read back).
+    """
+    state = inspect(row)
+    given = state.dict
+    values = {prop.columns[0].key: given[prop.key] for prop in state.mapper.column_attrs if prop.key in given}
+    session.execute(_insert_into(state.mapper.local_table), values)
+
+
+@functools.cache
+def _insert_into(table: Table) -> Insert:
+    return insert(table)
 
 
 def is_sqlite(url: str) -> bool:

@@ -15,7 +15,7 @@ from starlette.concurrency import run_in_threadpool
 from app.core import arrival
 from app.core.auth import current_actor
 from app.core.config import Settings
-from app.core.db import json_documents, read_transaction, write_transaction
+from app.core.db import insert_row, json_documents, read_transaction, write_transaction
 from app.core.errors import Problem, launch_problem, not_found
 from app.models import BatchItem, DesignCase, FieldResult, new_id, utc_now
 from app.schemas.designs import DesignRequest
@@ -159,7 +159,7 @@ def cord_origins(outcome: dict[str, Any], catalog: Catalog) -> dict[str, str]:
 def store(session: Session, case: DesignCase) -> dict[str, Any]:
     """Insert a new case (a design, a robust design...) and answer its response document."""
     with write_transaction(session, json_documents(case)):
-        session.add(case)
+        insert_row(session, case)
     return case.response
 
 

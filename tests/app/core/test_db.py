@@ -151,3 +151,34 @@ def test_json_documents_are_a_rows_json_column_values(database):
                                RobustDesignCase(request=request, response=response))
     assert sorted(map(id, (d for d in documents if d is not None))) == sorted(
         map(id, [request, response, trajectory, request, response]))
+
+
+def test_insert_row_writes_the_given_values_and_the_defaults_of_the_rest(database):
+    """One INSERT, in the transaction: the attributes given, the columns' defaults for the others (a new id and
+    the time), and on a failed unit of work nothing."""
+    from datetime import datetime, timezone
+
+    from app.core.db import insert_row
+    from app.models import DesignCase
+
+    _, sessions = database
+    before = datetime.now(timezone.utc).replace(tzinfo=None)
+    request, response = {"uav": {"mass_kg": 25.0}}, {"status": "infeasible", "design": None}
+    given = DesignCase(name="given", status="infeasible", request=request, response=response, created_by="anonymous")
+    with sessions() as session, write_transaction(session, [request, response]):
+        insert_row(session, given)
+        assert given not in session                  # written, not tracked
+    with sessions() as session, read_transaction(session):
+        (stored,) = session.scalars(select(DesignCase)).all()
+        assert (stored.name, stored.status, stored.request, stored.response, stored.trajectory) == (
+            "given", "infeasible", request, response, None)
+        assert len(stored.id) == 36 and stored.created_at.replace(tzinfo=None) >= before
+        assert (stored.deleted_at, stored.deleted_by, stored.created_by) == (None, None, "anonymous")
+    with sessions() as session:
+        with pytest.raises(RuntimeError), write_transaction(session):
+            insert_row(session, DesignCase(name="half", status="feasible", request={}, response={},
+                                           created_by="anonymous"))
+            raise RuntimeError("the server failed half-way")
+        with read_transaction(session):
+            assert session.scalar(select(func.count()).select_from(DesignCase)) == 1
+
