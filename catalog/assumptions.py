@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
+from catalog.bounded_cache import BoundedCache
 from catalog.cord import Cord
 from catalog.quality import (
     ESTIMATE_FORCE_BAND_SOURCE,
@@ -27,6 +28,12 @@ def needs_assumed_hysteresis(cord: Cord) -> bool:
     return hysteresis_assumed(cord.diameter_mm, cord.unloading is not None)
 
 
+#: Stand-ins already made, by the cord object they stand in for: a catalogue's cords are the same objects request
+#: after request, and deriving a curve's tables and checking the cord again cost a design request a share of its
+#: time on the event loop. Each entry holds its cord, so that cord's id cannot be reused while it is kept.
+_STAND_INS: BoundedCache[int, tuple[Cord, Cord]] = BoundedCache(256)
+
+
 def with_assumed_hysteresis(cord: Cord) -> Cord:
     """The cord with the typical hysteresis loss taken off its loading curve as its launch branch.
 
@@ -35,7 +42,12 @@ def with_assumed_hysteresis(cord: Cord) -> Cord:
     """
     if not needs_assumed_hysteresis(cord):
         return cord
-    return dataclasses.replace(cord, unloading=cord.loading.scaled(1.0 - TYPICAL_HYSTERESIS_LOSS))
+    kept = _STAND_INS.get(id(cord))
+    if kept is not None and kept[0] is cord:
+        return kept[1]
+    stand_in = dataclasses.replace(cord, unloading=cord.loading.scaled(1.0 - TYPICAL_HYSTERESIS_LOSS))
+    _STAND_INS.put(id(cord), (cord, stand_in))
+    return stand_in
 
 
 def _entry(cord: Cord, field: str, text: str) -> dict[str, str]:
