@@ -96,6 +96,14 @@ class AccessGate:
         with self.sessions() as session:
             return keys.authenticate(session, presented)
 
+    async def principal_of_now(self, presented: str) -> Principal | None:
+        """:meth:`principal_of`, on the event loop when the probe can tell, else in a thread."""
+        if self._probe is not None:
+            told, principal = self._probe.principal_of(presented)
+            if told:
+                return principal
+        return await run_in_threadpool(self.principal_of, presented)
+
 
 #: The exceptions as (method, compiled path pattern, role): matched against the request's path, so the table
 #: needs nothing from the router's internals.
@@ -128,7 +136,7 @@ async def authorize(request: Request,
     presented = credentials.credentials if credentials else request.cookies.get(KEY_COOKIE)
     principal: Principal | None = None
     if presented:
-        principal = await run_in_threadpool(gate.principal_of, presented)
+        principal = await gate.principal_of_now(presented)
         if principal is None and needed is not None:
             raise unauthorized("the API key is not valid (unknown, revoked or mistyped)", "invalid_token")
     elif await gate.is_open_now():

@@ -111,15 +111,15 @@ class LoopReader:
         database = sqlite_file(url) if url else None
         return None if database is None else cls(database)
 
-    def rows(self, sql: str) -> list[tuple[Any, ...]] | None:
-        """Every row of ``sql`` (read whole, so that no read transaction stays open), or None when it cannot be
-        read now."""
+    def rows(self, sql: str, parameters: tuple[Any, ...] = ()) -> list[tuple[Any, ...]] | None:
+        """Every row of ``sql`` with its ``?`` ``parameters`` (read whole, so that no read transaction stays open),
+        or None when it cannot be read now."""
         with self._lock:
             try:
                 if self._connection is None:
                     self._connection = sqlite3.connect(f"file:{self.path}?mode=ro", uri=True, timeout=0,
                                                        check_same_thread=False)
-                return self._connection.execute(sql).fetchall()
+                return self._connection.execute(sql, parameters).fetchall()
             except sqlite3.Error:
                 return None
 

@@ -45,9 +45,22 @@ class KeyProbe:
         reader = LoopReader.for_url(url)
         return None if reader is None else cls(reader)
 
+    _KEY_SQL = (f"SELECT id, name, role, salt, digest, revoked_at FROM {ApiKey.__tablename__} WHERE id = ?")
+
     def keys_exist(self) -> bool | None:
         rows = self._reader.rows(self._SQL)
         return None if rows is None else bool(rows)
+
+    def principal_of(self, presented: str) -> tuple[bool, auth.Principal | None]:
+        """(whether it could tell, :func:`authenticate`'s answer): a key presented on every request is checked on
+        the event loop, not in a thread through a session."""
+        parts = auth.split_key(presented)
+        if parts is None:
+            return True, None
+        rows = self._reader.rows(self._KEY_SQL, (parts[0],))
+        if rows is None:
+            return False, None
+        return True, (_principal(*rows[0], secret=parts[1]) if rows else None)
 
 
 def key_document(row: ApiKey) -> dict[str, Any]:
@@ -94,9 +107,17 @@ def authenticate(session: Session, presented: str) -> auth.Principal | None:
     key_id, secret = parts
     with read_transaction(session):
         row = session.get(ApiKey, key_id)
-    if row is None or row.revoked_at is not None or not auth.matches(row.salt, row.digest, secret):
+    if row is None:
         return None
-    return auth.Principal(row.id, row.name, auth.Role(row.role))
+    return _principal(row.id, row.name, row.role, row.salt, row.digest, row.revoked_at, secret=secret)
+
+
+def _principal(key_id: str, name: str, role: str, salt: str, digest: str, revoked_at: Any, *,
+               secret: str) -> auth.Principal | None:
+    """The principal of a stored key's fields, if it is not revoked and ``secret`` is its secret."""
+    if revoked_at is not None or not auth.matches(salt, digest, secret):
+        return None
+    return auth.Principal(key_id, name, auth.Role(role))
 
 
 def audit_page(session: Session, limit: int, offset: int) -> dict[str, Any]:

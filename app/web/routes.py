@@ -16,7 +16,6 @@ from fastapi import APIRouter, Depends, Query, Request, Response
 from fastapi.responses import FileResponse, HTMLResponse, RedirectResponse
 from fastapi.templating import Jinja2Templates
 from pydantic import ValidationError
-from starlette.concurrency import run_in_threadpool
 
 from app.api.access import KEY_COOKIE
 from app.api.deps import BaseCatalogDep, CatalogDep, PoolDep, SessionDep, SettingsDep
@@ -104,7 +103,7 @@ def login_page(request: Request) -> Response:
 async def login(request: Request) -> Response:
     """Keep a valid key in an HttpOnly cookie, so the pages can be used from a browser on a server with keys."""
     presented = str((await request.form()).get("key", "")).strip()
-    principal = await run_in_threadpool(request.app.state.access.principal_of, presented) if presented else None
+    principal = await request.app.state.access.principal_of_now(presented) if presented else None
     if principal is None:
         problem = Problem(401, "that is not a valid API key (unknown, revoked or mistyped)", slug="unauthorized")
         return templates.TemplateResponse(request, "login.html", {"csrf_token": csrf.token(request),

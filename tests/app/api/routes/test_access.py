@@ -269,3 +269,32 @@ def test_the_key_probe_reads_only_sqlite_files_and_says_when_it_cannot_tell(tmp_
     assert KeyProbe.for_url("sqlite://") is None and KeyProbe.for_url("sqlite:///:memory:") is None
     assert KeyProbe.for_url("postgresql+psycopg://u:p@127.0.0.1/db") is None
     assert KeyProbe(LoopReader(str(tmp_path / "missing.sqlite3"))).keys_exist() is None   # no file: ask the session
+
+
+def test_the_key_probe_checks_a_presented_key_as_the_session_does(tmp_path):
+    """On the event loop, through the read-only connection: a valid key's principal; None for a wrong secret, a
+    revoked key, an unknown id and something not shaped like a key; and 'cannot tell' for a file it cannot read."""
+    from app.core import migrate
+    from app.core.auth import Role
+    from app.core.db import LoopReader, create_db_engine, session_factory
+    from app.services import keys as key_service
+
+    url = sqlite_url(tmp_path / "keys.sqlite3")
+    migrate.upgrade(url)
+    engine = create_db_engine(url)
+    with session_factory(engine)() as session:
+        engineer = key_service.create(session, Role.ENGINEER, "an engineer")
+        revoked = key_service.create(session, Role.ADMIN, "gone")
+        key_service.revoke(session, revoked["id"])
+    engine.dispose()
+    probe = key_service.KeyProbe.for_url(url)
+    told, principal = probe.principal_of(engineer["key"])
+    assert told and (principal.key_id, principal.name, principal.role) == (engineer["id"], "an engineer",
+                                                                          Role.ENGINEER)
+    prefix, key_id, secret = engineer["key"].split("_", 2)
+    wrong_secret = f"{prefix}_{key_id}_{'x' * len(secret)}"
+    unknown_id = f"{prefix}_{'z' * len(key_id)}_{secret}"
+    for presented in (wrong_secret, revoked["key"], unknown_id, "not-a-key", ""):
+        assert probe.principal_of(presented) == (True, None), presented
+    assert key_service.KeyProbe(LoopReader(str(tmp_path / "missing.sqlite3"))).principal_of(engineer["key"]) == (
+        False, None)
