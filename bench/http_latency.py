@@ -1,6 +1,6 @@
 """Design latency of the shared request family: in process, the checks' share, and over HTTP, side by side.
 
-Run: .venv/bin/python bench/http_latency.py [--rounds 3] [--requests 60] [--no-http]
+Run: .venv/bin/python bench/http_latency.py [--rounds 3] [--requests 60] [--no-http] [--with-key]
 
 The family is ``bench/request_family.py`` (60 seeded requests over six
 synthetic user cords, a third infeasible). Every figure below is measured in
@@ -22,7 +22,9 @@ this one run, so the ratios compare like with like on the same load.
    client posting the family. Each request is timed in process and over HTTP
    in turn, ``--rounds`` times (the median kept), so that both sides meet the
    same load: p50/p99 and the ratio to in-process p50 (and the median of the
-   per-request ratios). Target: HTTP p50 ≤ 1.3 × in-process p50.
+   per-request ratios). Target: HTTP p50 ≤ 1.3 × in-process p50. The server runs
+   open (no key exists), or with ``--with-key`` it has an engineer key, which
+   every request sends and the server checks.
 4. Where the HTTP extra goes: each step the route takes around the job, timed
    here with the service's own functions on a database like the server's —
    JSON parse + request validation, the catalogue as the caller sees it
@@ -193,13 +195,26 @@ def start_server(workers: int, database: Path, log) -> tuple[subprocess.Popen, s
     raise SystemExit("the server did not become healthy within 180 s")
 
 
+def make_key(database: Path) -> str:
+    """A new engineer key in the SQLite ``database``, made as an operator makes one (``python -m app keys
+    create``; its first line is the key)."""
+    made = subprocess.run([sys.executable, "-m", "app", "keys", "create", "--role", "engineer", "--name", "bench"],
+                          cwd=ROOT, env={**os.environ, "DATABASE_URL": f"sqlite:///{database}"}, capture_output=True,
+                          text=True, check=True)
+    return made.stdout.splitlines()[0].strip()
+
+
 @contextmanager
-def server(folder: Path, workers: int = 1):
-    """:func:`start_server` with a fresh database in ``folder``, stopped (SIGINT) on exit."""
+def server(folder: Path, workers: int = 1, with_key: bool = False):
+    """:func:`start_server` with a fresh database in ``folder``, stopped (SIGINT) on exit; yields (its URL, the
+    headers a request sends: with ``with_key``, an engineer key made before the start, so that every request
+    needs one)."""
+    database = folder / "bench.sqlite3"
+    headers = {"Authorization": f"Bearer {make_key(database)}"} if with_key else {}
     with (folder / "server.log").open("w") as log:
-        process, base_url = start_server(workers, folder / "bench.sqlite3", log)
+        process, base_url = start_server(workers, database, log)
         try:
-            yield base_url
+            yield base_url, headers
         finally:
             process.send_signal(signal.SIGINT)
             try:
@@ -208,7 +223,7 @@ def server(folder: Path, workers: int = 1):
                 process.kill()
 
 
-def side_by_side(bodies: list[dict], prepared: list, rounds: int, http: bool) -> dict:
+def side_by_side(bodies: list[dict], prepared: list, rounds: int, http: bool, with_key: bool = False) -> dict:
     """Per request, the median over ``rounds`` of the route's job in process and (``http``) of POST
     /api/v1/designs (one client, one worker), taken in turn so that both sides meet the same load [s]."""
     local = [[] for _ in bodies]
@@ -217,8 +232,8 @@ def side_by_side(bodies: list[dict], prepared: list, rounds: int, http: bool) ->
     with tempfile.TemporaryDirectory(prefix="catapult-bench-") as folder, ExitStack() as stack:
         client = None
         if http:
-            base_url = stack.enter_context(server(Path(folder)))
-            client = stack.enter_context(httpx.Client(base_url=base_url, timeout=120))
+            base_url, headers = stack.enter_context(server(Path(folder), with_key=with_key))
+            client = stack.enter_context(httpx.Client(base_url=base_url, headers=headers, timeout=120))
             for cord in request_family.family_cords():
                 response = client.post("/api/v1/cords", json=cord)
                 assert response.status_code == 201, response.text
@@ -309,7 +324,7 @@ def _round_trip(args, answer_blob: bytes):
 
 
 # -- report ----------------------------------------------------------------------------------------
-def report(local: dict, shares: dict, remote: list[float] | None, parts: dict | None) -> None:
+def report(local: dict, shares: dict, remote: list[float] | None, parts: dict | None, with_key: bool = False) -> None:
     times, feasible = local["times"], local["feasible"]
     print("\n1. In process: the route's job (jobs.* via designs.job_for, checks included), one core")
     line("all", times)
@@ -337,7 +352,8 @@ def report(local: dict, shares: dict, remote: list[float] | None, parts: dict | 
 
     if remote is None:
         return
-    print("\n3. Over HTTP: python -m app, 1 solver worker, SQLite, loopback, one client")
+    print("\n3. Over HTTP: python -m app, 1 solver worker, SQLite, loopback, one client, "
+          + ("an engineer key on every request" if with_key else "running open (no key exists)"))
     line("POST /api/v1/designs", remote)
     line("  feasible", [t for t, f in zip(remote, feasible) if f])
     line("  infeasible", [t for t, f in zip(remote, feasible) if not f])
@@ -371,6 +387,8 @@ def main() -> None:
     parser.add_argument("--requests", type=int, default=request_family.FAMILY_SIZE,
                         help="requests of the family used (default all)")
     parser.add_argument("--no-http", action="store_true", help="in-process figures only")
+    parser.add_argument("--with-key", action="store_true",
+                        help="a server with an API key, sent on every request (default: running open)")
     args = parser.parse_args()
     rounds = max(1, min(args.rounds, 20))
     bodies = request_family.family()[:max(1, args.requests)]
@@ -380,11 +398,11 @@ def main() -> None:
     prepared = prepared_family(bodies, request_family.catalog_with())
     warm(prepared)
     shares = checks_share(prepared, rounds)
-    local = side_by_side(bodies, prepared, rounds, http=not args.no_http)
+    local = side_by_side(bodies, prepared, rounds, http=not args.no_http, with_key=args.with_key)
     remote, parts = local["remote"], None
     if not args.no_http:
         parts = breakdown(bodies, local["answers"], rounds)
-    report(local, shares, remote, parts)
+    report(local, shares, remote, parts, args.with_key)
 
 
 if __name__ == "__main__":
