@@ -36,8 +36,8 @@ test-postgres: install
 # Speed, side by side in one run, each figure with its target beside it: the paper's figures and the simulator's
 # cost, in-process sizing over the seeded request family (feasible and infeasible apart, with the brute-force
 # ratio), the same family through HTTP with the checks' share and where the HTTP extra goes (on a server running
-# open, then on one with an API key that every request sends), a whole-catalogue
-# sweep through the batch API, and a fifth client's small design while four others attack the service.
+# open, then on one with an API key that every request sends), a whole-catalogue sweep through the batch API, and a
+# fifth client's small design while four others attack the service.
 bench: install
 	$(BIN)/python bench/launch_eval.py
 	$(BIN)/python bench/design_family.py --passes 3

@@ -28,13 +28,15 @@ def any_key_exists(session: Session) -> bool:
 
 
 class KeyProbe:
-    """Whether any key exists in an SQLite file, read on the event loop (:class:`app.core.db.LoopReader`).
+    """Whether any key exists in an SQLite file, and whose a presented key is, read on the event loop
+    (:class:`app.core.db.LoopReader`).
 
     A server running open asks on every request, so a key made meanwhile with the CLI closes it at once.
     ``None`` when it cannot tell (the file is busy or missing): ask :func:`any_key_exists` then.
     """
 
     _SQL = f"SELECT 1 FROM {ApiKey.__tablename__} LIMIT 1"
+    _KEY_SQL = f"SELECT id, name, role, salt, digest, revoked_at FROM {ApiKey.__tablename__} WHERE id = ?"
 
     def __init__(self, reader: LoopReader) -> None:
         self._reader = reader
@@ -44,8 +46,6 @@ class KeyProbe:
         """A probe of the database at ``url``; None unless it is an SQLite file."""
         reader = LoopReader.for_url(url)
         return None if reader is None else cls(reader)
-
-    _KEY_SQL = (f"SELECT id, name, role, salt, digest, revoked_at FROM {ApiKey.__tablename__} WHERE id = ?")
 
     def keys_exist(self) -> bool | None:
         rows = self._reader.rows(self._SQL)

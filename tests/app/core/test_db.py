@@ -181,4 +181,3 @@ def test_insert_row_writes_the_given_values_and_the_defaults_of_the_rest(databas
             raise RuntimeError("the server failed half-way")
         with read_transaction(session):
             assert session.scalar(select(func.count()).select_from(DesignCase)) == 1
-
