@@ -23,6 +23,7 @@ from typing import Callable
 import casadi as ca
 
 from solver.forces import Forces, forces_at, parameter_count
+from solver.numeric_function import NumericFunction
 from solver.per_thread import per_thread
 
 #: Outputs of the launch function, in order; each grid output has n_steps + 1 entries.
@@ -87,14 +88,14 @@ def trajectory_expressions(final_time_s, p, n_steps: int, segment_slots: int,
 
 
 @per_thread
-def launch_function(n_steps: int, segment_slots: int) -> ca.Function:
+def launch_function(n_steps: int, segment_slots: int) -> NumericFunction:
     """CasADi function ``(t_F, p) -> grid outputs..., end outputs...`` (cached per thread)."""
     t_final = ca.SX.sym("t_final")
     p = ca.SX.sym("p", parameter_count(segment_slots))
     ex = trajectory_expressions(t_final, p, n_steps, segment_slots)
     names = GRID_OUTPUTS + END_OUTPUTS
-    return ca.Function(f"launch_{n_steps}_{segment_slots}", [t_final, p], [ca.vertcat(*ex[n]) for n in names],
-                       ["t_final", "p"], list(names))
+    return NumericFunction(ca.Function(f"launch_{n_steps}_{segment_slots}", [t_final, p],
+                                       [ca.vertcat(*ex[n]) for n in names], ["t_final", "p"], list(names)))
 
 
 def symbolic_launch(n_steps: int, segment_slots: int) -> tuple[ca.SX, ca.SX, dict[str, ca.SX]]:
@@ -110,7 +111,7 @@ def symbolic_launch(n_steps: int, segment_slots: int) -> tuple[ca.SX, ca.SX, dic
 
 
 @per_thread
-def end_state_function(n_steps: int, segment_slots: int) -> ca.Function:
+def end_state_function(n_steps: int, segment_slots: int) -> NumericFunction:
     """``(t_F, p) -> (s(t_F) [m], v(t_F) [m/s])``: the launch's end alone (cached per thread).
 
     The simulator's Newton steps on ``t_F`` and a trial roller setting need
@@ -118,12 +119,13 @@ def end_state_function(n_steps: int, segment_slots: int) -> ca.Function:
     three quarters of the launch function's.
     """
     t_final, p, out = symbolic_launch(n_steps, segment_slots)
-    return ca.Function(f"launch_end_{n_steps}_{segment_slots}", [t_final, p],
-                       [out["travel_m"][-1], out["speed_m_s"][-1]], ["t_final", "p"], ["travel_m", "speed_m_s"])
+    return NumericFunction(ca.Function(f"launch_end_{n_steps}_{segment_slots}", [t_final, p],
+                                       [out["travel_m"][-1], out["speed_m_s"][-1]], ["t_final", "p"],
+                                       ["travel_m", "speed_m_s"]))
 
 
 @per_thread
-def sampled_launch_function(samples: int, steps_per_interval: int, segment_slots: int) -> ca.Function:
+def sampled_launch_function(samples: int, steps_per_interval: int, segment_slots: int) -> NumericFunction:
     """CasADi function ``(times, p) -> (travel_m, acceleration_m_s2)`` at ``samples`` increasing times (cached per thread).
 
     One RK4 integration from rest through every time, each interval between
@@ -143,5 +145,6 @@ def sampled_launch_function(samples: int, steps_per_interval: int, segment_slots
         travel.append(state[0])
         accel.append(f.acceleration_m_s2)
         previous = times[j]
-    return ca.Function(f"sampled_launch_{samples}_{steps_per_interval}_{segment_slots}", [times, p],
-                       [ca.vertcat(*travel), ca.vertcat(*accel)], ["times", "p"], ["travel_m", "acceleration_m_s2"])
+    return NumericFunction(ca.Function(f"sampled_launch_{samples}_{steps_per_interval}_{segment_slots}", [times, p],
+                                       [ca.vertcat(*travel), ca.vertcat(*accel)], ["times", "p"],
+                                       ["travel_m", "acceleration_m_s2"]))

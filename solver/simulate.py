@@ -18,6 +18,7 @@ from catalog.curves import segment_slot
 from solver.domain import G, Launch, LaunchError
 from solver.forces import forces_at, pack_parameters, parameter_count
 from solver.integrator import END_OUTPUTS, GRID_OUTPUTS, end_state_function, launch_function
+from solver.numeric_function import NumericFunction
 from solver import work
 from solver.per_thread import per_thread
 
@@ -103,12 +104,12 @@ class LaunchResult:
 
 
 @per_thread
-def _force_function(segment_slots: int) -> ca.Function:
+def _force_function(segment_slots: int) -> NumericFunction:
     """``(s, v, p) -> (net force [N], effective mass [kg])`` from the shared force model."""
     s, v = ca.SX.sym("s"), ca.SX.sym("v")
     p = ca.SX.sym("p", parameter_count(segment_slots))
     f = forces_at(s, v, p, segment_slots)
-    return ca.Function("net_force", [s, v, p], [f.net_n, f.effective_mass_kg])
+    return NumericFunction(ca.Function("net_force", [s, v, p], [f.net_n, f.effective_mass_kg]))
 
 
 def check_elongation(launch: Launch) -> None:

@@ -17,11 +17,12 @@ import casadi as ca
 
 from solver.forces import INDEX
 from solver.integrator import symbolic_launch
+from solver.numeric_function import NumericFunction
 from solver.per_thread import per_thread
 
 
 @per_thread
-def rail_end_function(n_steps: int, segment_slots: int) -> ca.Function:
+def rail_end_function(n_steps: int, segment_slots: int) -> NumericFunction:
     """``(t_F, p) -> ([(s(t_F) − L)/L, v(t_F)], their Jacobian in (t_F, d))``, ``d`` the roller setting.
 
     The sizing NLP's rail-end rows (:meth:`solver.sizing.nlp.SizingNLP.rail_end`), on the simulator's grid.
@@ -29,6 +30,7 @@ def rail_end_function(n_steps: int, segment_slots: int) -> ca.Function:
     t_final, p, out = symbolic_launch(n_steps, segment_slots)
     stroke = p[INDEX["stroke_m"]]
     ends = ca.vertcat((out["travel_m"][-1] - stroke) / stroke, out["speed_m_s"][-1])
-    return ca.Function(f"launch_rail_end_{n_steps}_{segment_slots}", [t_final, p],
-                       [ends, ca.jacobian(ends, ca.vertcat(t_final, p[INDEX["roller_displacement_m"]]))],
-                       ["t_final", "p"], ["ends", "jacobian"])
+    return NumericFunction(ca.Function(
+        f"launch_rail_end_{n_steps}_{segment_slots}", [t_final, p],
+        [ends, ca.jacobian(ends, ca.vertcat(t_final, p[INDEX["roller_displacement_m"]]))], ["t_final", "p"],
+        ["ends", "jacobian"]))

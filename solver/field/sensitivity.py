@@ -57,6 +57,7 @@ from catalog.curves import segment_slot
 from solver.domain import G
 from solver.field.design import FieldDesign
 from solver.integrator import symbolic_launch
+from solver.numeric_function import NumericFunction
 from solver.forces import INDEX, pack_parameters
 from solver.per_thread import per_thread
 from solver.simulate import simulate
@@ -154,7 +155,7 @@ class SensitivityReport:
 
 
 @per_thread
-def sensitivity_function(n_steps: int, segment_slots: int, peak_at_release: bool = True) -> ca.Function:
+def sensitivity_function(n_steps: int, segment_slots: int, peak_at_release: bool = True) -> NumericFunction:
     """``(t_F, p, w) -> ∂[s(t_F), v(t_F), Σ w_i·a_i]/∂[t_F, p[PARAMETERS]]``, a 3 × (1 + len(PARAMETERS)) matrix.
 
     The simulator's own :func:`solver.integrator.launch_function`, called on
@@ -177,10 +178,11 @@ def sensitivity_function(n_steps: int, segment_slots: int, peak_at_release: bool
         release = ca.Function("release", [t_final, p], [ca.jacobian(out["acceleration_m_s2"][0], inputs)])
         ends_jacobian = ca.Function("ends", [t_final, p], [ca.jacobian(ends, inputs)])
         jacobian = ca.vertcat(ends_jacobian(t_final, p), release(t_final, p))
-        return ca.Function(name, [t_final, p, weights], [jacobian], ["t_final", "p", "peak_weights"], ["jacobian"])
+        return NumericFunction(ca.Function(name, [t_final, p, weights], [jacobian], ["t_final", "p", "peak_weights"],
+                                           ["jacobian"]))
     rows = ca.vertcat(ends, ca.dot(weights, out["acceleration_m_s2"]))
-    return ca.Function(name, [t_final, p, weights], [ca.jacobian(rows, inputs)], ["t_final", "p", "peak_weights"],
-                       ["jacobian"])
+    return NumericFunction(ca.Function(name, [t_final, p, weights], [ca.jacobian(rows, inputs)],
+                                       ["t_final", "p", "peak_weights"], ["jacobian"]))
 
 
 def _jacobians(n_steps: int, segment_slots: int, t_final: float, p: np.ndarray, i_peak: int):

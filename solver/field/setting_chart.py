@@ -34,7 +34,6 @@ import math
 from dataclasses import dataclass
 from typing import Iterable, Sequence
 
-import casadi as ca
 import numpy as np
 
 import solver.simulate as simulate_module
@@ -44,6 +43,7 @@ from solver.field.design import FieldDesign, RollerRange, invalid
 from solver.integrator import end_state_function
 from solver.forces import INDEX, pack_parameters
 from solver.limits import MAX_CHART_CELLS
+from solver.numeric_function import NumericFunction
 from solver.geometry import length_at_start_strain_m, start_strain, window_length_m
 from solver.simulate import LaunchResult, simulate
 
@@ -183,7 +183,7 @@ class _Evaluator:
         self.results: dict[float, LaunchResult | LaunchError] = {}
         self.end_speeds: dict[float, float] = {}
         self.launch_times: dict[float, float] = {}    # t_F [s] on the simulator's grid, by setting [m]
-        self._end_model: tuple[ca.Function, np.ndarray] | None = None
+        self._end_model: tuple[NumericFunction, np.ndarray] | None = None
 
     def launch(self, d: float) -> Launch:
         rail = self.design.rail

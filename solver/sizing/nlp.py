@@ -44,6 +44,7 @@ from catalog.curves import piecewise_cubic_antiderivative_symbolic, piecewise_cu
 from solver.domain import G
 from solver.forces import INDEX, SCALAR_PARAMETERS, parameter_count, strain_at
 from solver.integrator import trajectory_expressions
+from solver.numeric_function import NumericFunction
 from solver import work
 from solver.per_thread import per_thread
 from solver.sizing.problem import Objective
@@ -267,24 +268,25 @@ class SizingNLP:
         self._nlp = {"x": x, "p": p, "f": objective, "g": constraints}
         self._solvers: dict[bool, ca.Function] = {}
         if worst_case:
-            self._peaks = ca.Function("robust_peaks", [x, p], [ca.mmax(ca.vertcat(*groups["peak"]) + peak_g)])
+            self._peaks = NumericFunction(ca.Function("robust_peaks", [x, p],
+                                                      [ca.mmax(ca.vertcat(*groups["peak"]) + peak_g)]))
             self._solver_for(False)   # one kind of start only: build IPOPT now, so a warm-up builds it
             return
         r = rows[0]
         figures = ca.vertcat(r["exit_speed_m_s"], r["stored_energy_j"], ca.mmax(r["acceleration_g"]))
-        self._outputs = ca.Function("sizing_outputs", [x, p], [figures])
+        self._outputs = NumericFunction(ca.Function("sizing_outputs", [x, p], [figures]))
         # The rail-end conditions s(t_F) = L and v(t_F) = required, and their Jacobian in (t_F, b, d).
         ends = ca.vertcat(constraints[0], constraints[1])
-        self._ends = ca.Function("sizing_ends", [x, p], [ends, ca.jacobian(ends, ca.vertcat(t_final[0], b, d[0])),
-                                                         ca.mmax(r["acceleration_g"])])
+        self._ends = NumericFunction(ca.Function(
+            "sizing_ends", [x, p], [ends, ca.jacobian(ends, ca.vertcat(t_final[0], b, d[0])), ca.mmax(r["acceleration_g"])]))
         # The release pull [g] and its gradient in x: the fastest launch within the limit usually has it there.
         release = r["acceleration_g"][0]
-        self._release = ca.Function("sizing_release", [x, p], [release, ca.gradient(release, x)])
+        self._release = NumericFunction(ca.Function("sizing_release", [x, p], [release, ca.gradient(release, x)]))
         # What a first-order optimality check needs (constraints, their Jacobian, the objective and its
         # gradient), and the figures of the answer it certifies.
-        self._kkt_parts = ca.Function("sizing_kkt_parts", [x, p],
-                                      [constraints, ca.jacobian(constraints, x), ca.gradient(objective, x),
-                                       objective, figures])
+        self._kkt_parts = NumericFunction(ca.Function(
+            "sizing_kkt_parts", [x, p],
+            [constraints, ca.jacobian(constraints, x), ca.gradient(objective, x), objective, figures]))
 
     def _constraint_bounds(self, window: tuple[float, float], speed_required: bool, rated_known: bool):
         K = self.scenario_count

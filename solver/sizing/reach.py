@@ -26,6 +26,7 @@ from solver.domain import Launch, LaunchError
 from solver.forces import CORD_MASS_FRACTION, pack_parameters, parameter_count
 from solver.geometry import strongest_setting
 from solver.integrator import trajectory_expressions
+from solver.numeric_function import NumericFunction
 from solver.per_thread import per_thread
 from solver.simulate import LastCall, find_launch_time, linearised_launch_time
 
@@ -37,7 +38,7 @@ def moving_cord_mass_per_m(launch: Launch) -> float:
 
 
 @per_thread
-def _bound_function(segment_slots: int, n_steps: int) -> ca.Function:
+def _bound_function(segment_slots: int, n_steps: int) -> NumericFunction:
     """``(t_F, [p, m_lightest, m_heaviest]) -> (time, travel, speed)`` of the comparison launch."""
     t_final = ca.SX.sym("t_final")
     count = parameter_count(segment_slots)
@@ -45,8 +46,8 @@ def _bound_function(segment_slots: int, n_steps: int) -> ca.Function:
     p, lightest, heaviest = p_ext[:count], p_ext[count], p_ext[count + 1]
     ex = trajectory_expressions(t_final, p, n_steps, segment_slots,
                                 acceleration=lambda f: ca.fmax(f.net_n / lightest, f.net_n / heaviest))
-    return ca.Function(f"speed_bound_{n_steps}_{segment_slots}", [t_final, p_ext],
-                       [ca.vertcat(*ex[name]) for name in ("time_s", "travel_m", "speed_m_s")])
+    return NumericFunction(ca.Function(f"speed_bound_{n_steps}_{segment_slots}", [t_final, p_ext],
+                                       [ca.vertcat(*ex[name]) for name in ("time_s", "travel_m", "speed_m_s")]))
 
 
 #: RK4 steps of the comparison launch: its error (at most 5e-7 relative against 2000 steps on 30

@@ -43,7 +43,7 @@ def test_rail_end_rows_and_their_jacobian():
     ref = simulate(launch(), compare_without_cord_mass=False)
     fn = rail_end_function(DEFAULT_STEPS, segment_slot(CURVE.segment_count))
     ends, jac = (np.asarray(x) for x in fn(ref.launch_time_s, parameters()))
-    assert abs(ends[0, 0]) <= 1e-12 and ends[1, 0] == pytest.approx(ref.exit_speed_m_s, rel=1e-14)
+    assert abs(ends[0]) <= 1e-12 and ends[1] == pytest.approx(ref.exit_speed_m_s, rel=1e-14)
 
     def rows(t_final, roller_m):
         return np.asarray(fn(t_final, parameters(roller_m))[0]).ravel()
