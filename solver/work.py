@@ -41,6 +41,11 @@ import threading
 # 12 robust sizings. With these costs the counted work was 0.79 (median; 0.54-0.90 p10-p90) of the CPU time
 # of a nominal request and 0.89 of a robust one: the rest is bookkeeping no unit charges. A second run at a
 # load of 5.5 fitted every cost 10-25 % higher: exactly the load dependence a work count leaves out.
+# Three costs were then scaled by what calling CasADi through preallocated buffers (solver.numeric_function)
+# took off them: the fit of both trees, run one after the other on one host on 2026-12-23 (load average 0.9,
+# ``--passes 1``), gave NLP evaluations 21.34 -> 14.29 µs per step, integrations 36 -> 8 µs fixed and
+# simulations 822 -> 483 µs, and the other costs moved within the noise (that host fits every cost at 1.2-1.7x the
+# reference machine's).
 # Each charge is rounded to whole microseconds, so the count is an exact integer.
 #: One IPOPT solve, whatever its size: the call, the problem set-up, the first evaluation [µs].
 IPOPT_SOLVE_US = 3300
@@ -48,11 +53,11 @@ IPOPT_SOLVE_US = 3300
 IPOPT_ITERATION_PER_STEP_US = 34.0
 #: One evaluation of the NLP's expressions with their Jacobian (edge Newton step, vertex certificate),
 #: per RK4 step of the NLP's grid and per scenario [µs].
-NLP_EVALUATION_PER_STEP_US = 18.0
+NLP_EVALUATION_PER_STEP_US = 12.0
 #: One simulation's own work beside its integrations: set-up, the peak between grid points, the figures [µs].
-SIMULATION_US = 540
+SIMULATION_US = 317
 #: One numeric integration of a launch, whatever its length [µs].
-INTEGRATION_US = 45
+INTEGRATION_US = 10
 #: One RK4 step of a numeric integration [µs].
 RK4_STEP_US = 1.7
 #: The analytic bounds of one candidate (cord, count) in one scenario [µs].
