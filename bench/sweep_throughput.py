@@ -93,7 +93,7 @@ def main() -> None:
     args = parser.parse_args()
     print(f"{os.cpu_count()} CPUs (server, {args.workers} workers and the client share them)")
     with tempfile.TemporaryDirectory(prefix="catapult-sweep-bench-") as folder, \
-            server(Path(folder), args.workers) as base_url:
+            server(Path(folder), args.workers) as (base_url, _headers):
         run_sweep(base_url, args.save_docs)                # the server answers /health once its workers are warm
 
 if __name__ == "__main__":
