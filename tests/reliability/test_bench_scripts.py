@@ -1,0 +1,34 @@
+"""The HTTP benches that ``make bench`` runs still run: each starts the real server and drives it end to end.
+
+Their figures are timings, which tests never assert on; what is asserted is that every request they send is
+answered as the API promises (a sweep's 200 cases all succeed; every design is a 201, which the bench itself
+checks), and that the scripts and the server helpers they share still fit together.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from tests.app.helpers import ROOT
+
+
+def _run(*args: str, timeout_s: float) -> str:
+    finished = subprocess.run([sys.executable, *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout_s)
+    assert finished.returncode == 0, finished.stdout + finished.stderr
+    return finished.stdout
+
+
+def test_the_sweep_bench_runs_a_whole_catalogue_sweep_through_the_batch_api():
+    out = _run("bench/sweep_throughput.py", timeout_s=600)
+    assert "(200 succeeded, 0 failed)" in out, out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("with_key", [False, True], ids=["open", "with-key"])
+def test_the_http_latency_bench_runs_on_an_open_server_and_on_one_with_a_key(with_key):
+    out = _run("bench/http_latency.py", "--rounds", "1", "--requests", "6", *(["--with-key"] if with_key else []),
+               timeout_s=600)
+    assert "HTTP p50 / in-process p50" in out and "rest: HTTP, event loop, threads" in out, out
