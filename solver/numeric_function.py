@@ -55,21 +55,34 @@ class NumericFunction:
         self._single = function.n_out() == 1
 
     def __call__(self, *args):
-        if len(args) != len(self._inputs) or any(isinstance(arg, _SYMBOLIC) for arg in args):
-            return self.function(*args)    # symbols, or a call CasADi itself should explain
-        for values, arg, index in zip(self._inputs, args, range(len(args))):
-            if isinstance(arg, ca.DM):
-                arg = arg.full()
-            if np.size(arg) != values.size:
-                raise ValueError(f"{self.function.name()}: input {self.function.name_in(index)!r} needs "
-                                 f"{values.size} values, got {np.size(arg)}")
-            try:
+        if len(args) != len(self._inputs):
+            return self.function(*args)     # a call CasADi itself should explain
+        for index, arg in enumerate(args):
+            values = self._inputs[index]
+            kind = type(arg)
+            if kind is float or kind is int:            # the common cases first: a plain number, an array
+                if values.size != 1:
+                    self._wrong_size(index, 1)
+                values[0] = arg
+            elif kind is np.ndarray and arg.ndim <= 1:
+                if arg.size != values.size:
+                    self._wrong_size(index, arg.size)
                 values[:] = arg
-            except ValueError:                  # a matrix or a column: CasADi's order is column-major
-                values[:] = np.ravel(np.asarray(arg, dtype=float), order="F")
+            elif isinstance(arg, _SYMBOLIC):
+                return self.function(*args)
+            else:                                       # a DM, a NumPy scalar or matrix, a list
+                dense = np.asarray(arg.full() if isinstance(arg, ca.DM) else arg, dtype=float)
+                if dense.size != values.size:
+                    self._wrong_size(index, dense.size)
+                values[:] = np.ravel(dense, order="F")  # CasADi's order is column-major
         self._evaluate()
-        results = tuple(read(values) for read, values in zip(self._readers, self._outputs))
-        return results[0] if self._single else results
+        if self._single:
+            return self._readers[0](self._outputs[0])
+        return tuple([read(values) for read, values in zip(self._readers, self._outputs)])
+
+    def _wrong_size(self, index: int, got: int):
+        raise ValueError(f"{self.function.name()}: input {self.function.name_in(index)!r} needs "
+                         f"{self._inputs[index].size} values, got {got}")
 
     def __getattr__(self, name: str) -> Any:
         if name == "function":      # not set yet (a copy being made): nothing to delegate to
