@@ -2,12 +2,12 @@
 
 Calling a CasADi function from Python wraps every argument in a ``DM`` and
 every result again: 35–45 µs a call on the sizing's functions (CasADi 3.8,
-NumPy 2.4), as long as evaluating a graph of 15 000 instructions. The search
-makes thousands of such calls per request, most of them on a few
-numbers. :class:`NumericFunction` copies the arguments into NumPy arrays that
+NumPy 2.4), about as long as evaluating the 16 000 instructions of the NLP's
+rail-end conditions. A request of the benches' family makes about 55 such
+calls. :class:`NumericFunction` copies the arguments into NumPy arrays that
 CasADi reads directly (``Function.buffer()``), and reads the results from
-arrays it writes: about 1 µs of overhead, and the same evaluation, so the same
-figures bit for bit.
+arrays it writes: 3.7 µs of overhead on the three-argument force function,
+and the same evaluation, so the same figures bit for bit.
 
 The results are NumPy values: a 1 × 1 output is a ``float``, a column a 1-D
 array, anything else a 2-D array (dense, zeros where the output's sparsity has
