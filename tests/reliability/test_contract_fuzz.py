@@ -22,17 +22,28 @@ CI: ``EXAMPLES`` per operation. ``make test-full`` (``--run-slow``) runs ``test_
 ``test_contract_stateful``: schemathesis' stateful phase, which chains calls through the links it infers from
 the schema (a POST's ``id`` into the ``{..._id}`` of the reads, cancels and deletes that follow), with the same
 checks on every response of every sequence. No check is excluded.
+
+One exception is kept, in :func:`_fuzz`: a negative case whose only failure is ``negative_data_rejection``
+and whose query, as it goes on the wire, fits the schema (:func:`_query_fits_as_sent`). A query carries
+text, and a one-item array is sent as the bare value, so some of schemathesis' negations cannot be told
+from valid requests on the wire. Schemathesis 4.32.5 already lets most of these pass; one it did not:
+``temperature_c=-4.3488169679111254e-45`` on ``GET /api/v1/designs/{design_id}/setting-chart.svg``, whose
+schema is an array of numbers in [-60, 60] or null. The bare value is a valid one-item array, and the
+server rightly answered 200. Each such case is counted in the run's figures.
 """
 
 from __future__ import annotations
 
 import itertools
+import math
 
 import httpx
 import pytest
 import schemathesis
 from hypothesis import HealthCheck, settings
 from schemathesis.checks import not_a_server_error
+from schemathesis.core.failures import AcceptedNegativeData, FailureGroup
+from schemathesis.core.parameters import ParameterLocation
 from schemathesis.specs.openapi.checks import (content_type_conformance, negative_data_rejection,
                                                response_headers_conformance, response_schema_conformance,
                                                status_code_conformance)
@@ -95,8 +106,54 @@ def _fuzz(case, fuzz_server) -> None:
         for name in case.path_parameters:
             if name in known:
                 case.path_parameters[name] = known[name]
-    case.call_and_validate(base_url=base, checks=CHECKS, timeout=60)
+    try:
+        case.call_and_validate(base_url=base, checks=CHECKS, timeout=60)
+    except FailureGroup as failures:
+        # The one exception kept (see the module docstring): every other check passed, and the server
+        # was right to accept what actually reached it.
+        if not (all(isinstance(failure, AcceptedNegativeData) for failure in failures.exceptions)
+                and _query_fits_as_sent(case)):
+            raise
+        record("contract fuzzing: negative cases valid as sent (query text), accepted", 1)
     record("contract fuzzing: requests sent", 1)
+
+
+def _query_fits_as_sent(case) -> bool:
+    """Whether only the query of ``case`` is negated, and the query's text, read as the server reads it, fits
+    every query parameter's schema. Only schemas of numbers, arrays of them and null are judged (False for any
+    other)."""
+    meta = case.meta
+    others = (ParameterLocation.PATH, ParameterLocation.HEADER, ParameterLocation.COOKIE, ParameterLocation.BODY)
+    if meta is None or any(meta.is_negative_at(location) for location in others):
+        return False
+    declared = {parameter["name"]: parameter["schema"]
+                for parameter in service_schema()["paths"][case.path][case.method.lower()].get("parameters", [])
+                if parameter["in"] == "query"}
+    for name, value in (case.query or {}).items():
+        if name not in declared:
+            return False
+        texts = [str(item) for item in (value if isinstance(value, list) else [value])]
+        if not _fits(texts, declared[name]):
+            return False
+    return True
+
+
+def _fits(texts: list[str], schema: dict) -> bool:
+    """Whether the repeated query values ``texts`` fit ``schema`` read as numbers, one number, or a list."""
+    if "anyOf" in schema:
+        return any(_fits(texts, branch) for branch in schema["anyOf"])
+    kind = schema.get("type")
+    if kind == "array":
+        return (len(texts) <= schema.get("maxItems", len(texts)) and len(texts) >= schema.get("minItems", 0)
+                and all(_fits([text], schema.get("items", {})) for text in texts))
+    if kind in ("number", "integer") and len(texts) == 1:
+        try:
+            number = float(texts[0]) if kind == "number" else int(texts[0])
+        except ValueError:
+            return False
+        return (schema.get("minimum", -math.inf) <= number <= schema.get("maximum", math.inf)
+                and schema.get("exclusiveMinimum", -math.inf) < number < schema.get("exclusiveMaximum", math.inf))
+    return False
 
 
 @schema.parametrize()
@@ -134,3 +191,15 @@ def test_contract_stateful(fuzz_server):
     ServiceStateMachine.run(settings=settings(max_examples=STATEFUL_SEQUENCES, stateful_step_count=STATEFUL_STEPS,
                                               deadline=None, suppress_health_check=list(HealthCheck)))
     record("contract fuzzing: stateful calls", next(steps))
+
+
+def test_the_kept_exception_judges_the_query_text_as_the_server_reads_it():
+    """:func:`_fits` on the schema of the case that schemathesis flagged, and on what must stay a failure."""
+    chart = service_schema()["paths"]["/api/v1/designs/{design_id}/setting-chart.svg"]["get"]["parameters"]
+    temperature = next(p["schema"] for p in chart if p["name"] == "temperature_c")
+    assert _fits(["-4.3488169679111254e-45"], temperature)          # the flagged case: a valid one-item array
+    assert _fits(["-60", "12.5", "60"], temperature)
+    assert not _fits(["60.5"], temperature)                           # out of range
+    assert not _fits(["warm"], temperature) and not _fits(["nan"], temperature)
+    assert not _fits([str(t) for t in range(11)], temperature)        # more than maxItems
+    assert not _fits(["1"], {"type": "string"})                       # a schema it does not judge
