@@ -278,7 +278,8 @@ class SizingNLP:
         # The rail-end conditions s(t_F) = L and v(t_F) = required, and their Jacobian in (t_F, b, d).
         ends = ca.vertcat(constraints[0], constraints[1])
         self._ends = NumericFunction(ca.Function(
-            "sizing_ends", [x, p], [ends, ca.jacobian(ends, ca.vertcat(t_final[0], b, d[0])), ca.mmax(r["acceleration_g"])]))
+            "sizing_ends", [x, p],
+            [ends, ca.jacobian(ends, ca.vertcat(t_final[0], b, d[0])), ca.mmax(r["acceleration_g"])]))
         # The release pull [g] and its gradient in x: the fastest launch within the limit usually has it there.
         release = r["acceleration_g"][0]
         self._release = NumericFunction(ca.Function("sizing_release", [x, p], [release, ca.gradient(release, x)]))

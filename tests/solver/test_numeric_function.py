@@ -104,3 +104,12 @@ def test_the_simulators_launch_function_gives_casadis_figures_bit_for_bit(paper_
     assert isinstance(numeric, NumericFunction)
     for name, mine, theirs in zip(GRID_OUTPUTS + END_OUTPUTS, numeric(0.2, p), numeric.function(0.2, p)):
         assert_array_equal(np.atleast_1d(mine), np.array(theirs).ravel(), err_msg=name)
+
+
+def test_the_thread_caches_size_estimate_counts_the_wrapped_function():
+    """The per-thread cache's byte bound (solver.per_thread) sees through the wrapper: if it did not, objects
+    holding NumericFunctions would count as empty and the cache would never drop them by size."""
+    from solver.per_thread import approximate_bytes
+
+    function = _example()
+    assert approximate_bytes(NumericFunction(function)) == approximate_bytes(function) > 0
