@@ -34,6 +34,7 @@ server rightly answered 200. Each such case is counted in the run's figures.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 
@@ -126,9 +127,7 @@ def _query_fits_as_sent(case) -> bool:
     others = (ParameterLocation.PATH, ParameterLocation.HEADER, ParameterLocation.COOKIE, ParameterLocation.BODY)
     if meta is None or any(meta.is_negative_at(location) for location in others):
         return False
-    declared = {parameter["name"]: parameter["schema"]
-                for parameter in service_schema()["paths"][case.path][case.method.lower()].get("parameters", [])
-                if parameter["in"] == "query"}
+    declared = _query_schemas()[(case.path, case.method.lower())]
     for name, value in (case.query or {}).items():
         if name not in declared:
             return False
@@ -136,6 +135,15 @@ def _query_fits_as_sent(case) -> bool:
         if not _fits(texts, declared[name]):
             return False
     return True
+
+
+@functools.cache
+def _query_schemas() -> dict[tuple[str, str], dict[str, dict]]:
+    """Each operation's query parameters and their schemas, by (path, method), from the service's own document:
+    built once, not on every case hypothesis replays while it shrinks a failure."""
+    return {(path, method): {parameter["name"]: parameter["schema"] for parameter in operation.get("parameters", [])
+                             if parameter["in"] == "query"}
+            for path, operations in service_schema()["paths"].items() for method, operation in operations.items()}
 
 
 def _fits(texts: list[str], schema: dict) -> bool:
@@ -195,8 +203,7 @@ def test_contract_stateful(fuzz_server):
 
 def test_the_kept_exception_judges_the_query_text_as_the_server_reads_it():
     """:func:`_fits` on the schema of the case that schemathesis flagged, and on what must stay a failure."""
-    chart = service_schema()["paths"]["/api/v1/designs/{design_id}/setting-chart.svg"]["get"]["parameters"]
-    temperature = next(p["schema"] for p in chart if p["name"] == "temperature_c")
+    temperature = _query_schemas()[("/api/v1/designs/{design_id}/setting-chart.svg", "get")]["temperature_c"]
     assert _fits(["-4.3488169679111254e-45"], temperature)          # the flagged case: a valid one-item array
     assert _fits(["-60", "12.5", "60"], temperature)
     assert not _fits(["60.5"], temperature)                           # out of range
