@@ -31,7 +31,8 @@ this one run, so the ratios compare like with like on the same load.
    (``cords.catalog_now``, read on the event loop as the routes read it),
    ``designs.prepare``, pickling the job's arguments and its answer (bytes
    and time, and a real process round trip carrying them), the database
-   write, the response's validation and JSON encoding — and what is left
+   write (the case's row, its answer built as the response model serves it),
+   the response's JSON encoding (sent without validation) — and what is left
    (HTTP, event loop, scheduling).
 """
 
@@ -68,7 +69,8 @@ sys.path.insert(0, str(ROOT / "bench"))
 import request_family  # noqa: E402
 
 from app.core.strict_json import loads_strict  # noqa: E402
-from app.schemas.designs import DesignRequest, DesignResponse  # noqa: E402
+from app.core.openapi import ServedJSON  # noqa: E402
+from app.schemas.designs import DesignRequest  # noqa: E402
 from app.services import designs, jobs  # noqa: E402
 from solver.sizing import size_catapult  # noqa: E402
 
@@ -281,7 +283,7 @@ def breakdown(bodies: list[dict], answers: list[dict], rounds: int) -> dict[str,
 
     steps: dict[str, list[float]] = {name: [] for name in (
         "parse + validate request", "catalogue for the caller", "prepare", "pickle job arguments",
-        "pickle answer", "process round trip (args + answer)", "database write", "validate + encode response")}
+        "pickle answer", "process round trip (args + answer)", "database write", "encode response")}
     sizes = {"arguments_bytes": [], "answer_bytes": []}
     context = get_context("spawn")
     with tempfile.TemporaryDirectory(prefix="catapult-bench-") as folder, \
@@ -311,9 +313,8 @@ def breakdown(bodies: list[dict], answers: list[dict], rounds: int) -> dict[str,
             t0 = time.perf_counter()
             stored = designs.store(session, designs.new_case(prepared.request, copy, catalog))
             steps["database write"].append(time.perf_counter() - t0)
-            t, _ = timed(lambda: json.dumps(DesignResponse.model_validate(stored).model_dump(mode="json")),
-                         rounds=rounds)
-            steps["validate + encode response"].append(t)
+            t, _ = timed(lambda: ServedJSON(stored, status_code=201).body, rounds=rounds)
+            steps["encode response"].append(t)
     return {"steps": steps, "sizes": sizes}
 
 

@@ -16,8 +16,10 @@ from collections.abc import Callable
 from typing import Any
 
 from fastapi import FastAPI
-from fastapi.responses import PlainTextResponse
+from fastapi.responses import PlainTextResponse, Response
 from fastapi.routing import APIRoute
+
+from app.core import json_values
 
 CSV_MEDIA_TYPE = "text/csv"
 SVG_MEDIA_TYPE = "image/svg+xml"
@@ -26,6 +28,16 @@ _TEXT_SCHEMA = {"type": "string"}
 
 class CSVResponse(PlainTextResponse):
     media_type = CSV_MEDIA_TYPE
+
+
+class ServedJSON(Response):
+    """A JSON document built as its route's response model serves it (:func:`app.schemas.base.as_served`), sent
+    as it is: validating it against the model on every request took a share of the request's time in the server."""
+
+    media_type = "application/json"
+
+    def render(self, content: Any) -> bytes:
+        return json_values.dumps(content).encode()
 
 
 def operation_id(route: APIRoute) -> str:

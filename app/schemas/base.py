@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import functools
 import types
 from datetime import datetime
@@ -172,6 +173,75 @@ class ResponseModel(BaseModel):
     """
 
     model_config = ConfigDict(extra="allow", json_schema_serialization_defaults_required=True)
+
+
+def _response_model_in(annotation: Any) -> tuple[str, type[ResponseModel]] | None:
+    """The response model an annotation holds, and how: ``("one", M)`` for ``M`` or ``M | None``, ``("list", M)``
+    for a list of them, ``("dict", M)`` for a mapping to them; None for anything else (a scalar, a request model)."""
+    if get_origin(annotation) is Annotated:
+        return _response_model_in(get_args(annotation)[0])
+    if get_origin(annotation) in (Union, types.UnionType):
+        held = [found for arg in get_args(annotation) if arg is not type(None)
+                for found in [_response_model_in(arg)] if found is not None]
+        return held[0] if len(held) == 1 and len(get_args(annotation)) <= 2 else None
+    if get_origin(annotation) is list:
+        inner = _response_model_in(get_args(annotation)[0])
+        return ("list", inner[1]) if inner is not None and inner[0] == "one" else None
+    if get_origin(annotation) is dict:
+        inner = _response_model_in(get_args(annotation)[1])
+        return ("dict", inner[1]) if inner is not None and inner[0] == "one" else None
+    if isinstance(annotation, type) and issubclass(annotation, ResponseModel):
+        return ("one", annotation)
+    return None
+
+
+@functools.cache
+def _served_plan(model: type[ResponseModel]) -> tuple[tuple[tuple[str, Any], ...],
+                                                      tuple[tuple[str, str, type[ResponseModel]], ...]]:
+    """Per response model, worked out once: the members with a plain default (None, a number, an empty list...),
+    and the members that hold response models."""
+    defaults, nested = [], []
+    for name, field in model.model_fields.items():
+        key = field.serialization_alias or name
+        if not field.is_required():
+            default = field.get_default(call_default_factory=True)
+            if default is None or isinstance(default, (bool, int, float, str, list, dict)):
+                defaults.append((key, default))
+        held = _response_model_in(field.annotation)
+        if held is not None:
+            nested.append((key, *held))
+    return tuple(defaults), tuple(nested)
+
+
+def as_served(model: type[ResponseModel], document: dict[str, Any]) -> dict[str, Any]:
+    """``document`` (changed in place, and returned) with every member ``model`` sends: a member left out gets its
+    default, as validating the document and serializing it would give it, in the nested response models too.
+
+    A route that answers a document built this way can send its JSON as it is, without validating it against its
+    response model on every request (the tests check that the two agree)."""
+    defaults, nested = _served_plan(model)
+    for key, default in defaults:
+        if key not in document:
+            document[key] = copy.copy(default)
+    for key, how, inner in nested:
+        value = document.get(key)
+        if how == "one" and isinstance(value, dict):
+            as_served(inner, value)
+        elif how == "list" and isinstance(value, list):
+            for item in value:
+                if isinstance(item, dict):
+                    as_served(inner, item)
+        elif how == "dict" and isinstance(value, dict):
+            for item in value.values():
+                if isinstance(item, dict):
+                    as_served(inner, item)
+    return document
+
+
+def served_instant(instant: datetime) -> str:
+    """An instant as a response model serves a ``datetime``: ISO 8601, UTC written ``Z``."""
+    text = instant.isoformat()
+    return text[:-6] + "Z" if text.endswith("+00:00") else text
 
 
 def quantity(default: Any = ..., *, description: str, unit: str | None = None, **constraints: Any) -> Any:

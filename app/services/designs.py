@@ -18,7 +18,8 @@ from app.core.config import Settings
 from app.core.db import insert_row, json_documents, read_transaction, write_transaction
 from app.core.errors import Problem, launch_problem, not_found
 from app.models import BatchItem, DesignCase, FieldResult, new_id, utc_now
-from app.schemas.designs import DesignRequest
+from app.schemas.base import as_served, served_instant
+from app.schemas.designs import DesignRequest, DesignResponse
 from app.services import calibrations, cord_quality, cords, jobs, keys, solver_inputs
 from app.services.solver_pool import SolverPool
 from solver.domain import LaunchError
@@ -136,7 +137,7 @@ def new_case(request: dict[str, Any], solved: dict[str, Any], catalog: Catalog |
     """
     design_id, created_at, actor = new_id(), utc_now(), current_actor()
     outcome = solved["outcome"]
-    response = {"id": design_id, "kind": "design", "name": request.get("name"), "created_at": created_at.isoformat(),
+    response = {"id": design_id, "kind": "design", "name": request.get("name"), "created_at": served_instant(created_at),
                 "created_by": actor, **outcome, "request": request,
                 "links": links(design_id, outcome.get("design") is not None and solved.get("trajectory") is not None)}
     if catalog is not None:
@@ -146,7 +147,7 @@ def new_case(request: dict[str, Any], solved: dict[str, Any], catalog: Catalog |
     if outcome.get("pareto_front"):
         response["links"]["pareto"] = f"{API_PREFIX}/{design_id}/pareto.svg"
     return DesignCase(id=design_id, created_at=created_at, name=request.get("name"), status=outcome["status"],
-                      request=request, response=response, trajectory=solved["trajectory"], created_by=actor)
+                      request=request, response=as_served(DesignResponse, response), trajectory=solved["trajectory"], created_by=actor)
 
 
 def cord_origins(outcome: dict[str, Any], catalog: Catalog) -> dict[str, str]:

@@ -26,7 +26,7 @@ from fastapi.testclient import TestClient
 from app.core.config import Settings
 from app.main import create_app
 from app.schemas.examples import DESIGN_EXAMPLE, SIMULATION_EXAMPLE
-from tests.app.helpers import COLD, live_server, make_key, make_settings, sqlite_url
+from tests.app.helpers import COLD, check_served_as_model, live_server, make_key, make_settings, sqlite_url
 
 
 @pytest.fixture(scope="session")
@@ -40,6 +40,7 @@ def settings(tmp_path_factory) -> Settings:
 @pytest.fixture(scope="session")
 def client(settings) -> Iterator[TestClient]:
     with TestClient(create_app(settings)) as test_client:
+        test_client.event_hooks = {"response": [check_served_as_model]}
         yield test_client
 
 

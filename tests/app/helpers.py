@@ -42,6 +42,27 @@ def assert_problem(response: httpx.Response, status: int) -> dict[str, Any]:
     return document
 
 
+_SERVED_AS_IS = {("POST", "/api/v1/designs"): "DesignResponse"}
+
+
+def check_served_as_model(response: httpx.Response) -> None:
+    """An httpx response hook: an answer a route sends without validating it (``ServedJSON``) must be what its
+    response model would have served, member for member, nulls and defaults included."""
+    request = response.request
+    model_name = _SERVED_AS_IS.get((request.method, request.url.path))
+    if model_name is None or response.status_code != 201:
+        return
+    from pydantic import TypeAdapter
+
+    from app.schemas import designs
+
+    response.read()
+    sent = response.json()
+    adapter = TypeAdapter(getattr(designs, model_name))
+    assert adapter.dump_python(adapter.validate_python(sent), mode="json") == sent, \
+        f"{request.method} {request.url.path} answered a document its response model would serve otherwise"
+
+
 def error_fields(document: dict[str, Any]) -> set[str]:
     return {error["field"] for error in document["errors"]}
 

@@ -5,7 +5,7 @@ from typing import Any, Literal
 from fastapi import APIRouter, Query, Response
 
 from app.api.deps import CatalogDep, PoolDep, SessionDep, SettingsDep
-from app.core.openapi import CSV_MEDIA_TYPE, SVG_MEDIA_TYPE, CSVResponse, text_response
+from app.core.openapi import CSV_MEDIA_TYPE, SVG_MEDIA_TYPE, CSVResponse, ServedJSON, text_response
 from app.core.strict_json import StrictJSONRoute
 from app.schemas.designs import DesignPage, DesignRequest, DesignResponse, DesignStatus, Trajectory
 from app.schemas.problem import problem_responses
@@ -19,11 +19,10 @@ router = APIRouter(prefix="/designs", tags=["designs"], route_class=StrictJSONRo
              summary="Size a catapult (stored; Location names the case)",
              description="Chooses cord, count, roller setting and (unless fixed) cord length. An infeasible "
                          "request is an answer, not an error: 201 with `status: infeasible` and a `diagnosis`.")
-async def create_design(body: DesignRequest, response: Response, session: SessionDep, catalog: CatalogDep,
-                        pool: PoolDep, settings: SettingsDep) -> dict[str, Any]:
+async def create_design(body: DesignRequest, session: SessionDep, catalog: CatalogDep,
+                        pool: PoolDep, settings: SettingsDep) -> ServedJSON:
     stored = await designs.create_case(session, body, catalog, pool, settings)
-    response.headers["Location"] = stored["links"]["self"]
-    return stored
+    return ServedJSON(stored, status_code=201, headers={"Location": stored["links"]["self"]})
 
 
 @router.get("", response_model=DesignPage, summary="Stored design cases, newest first")

@@ -20,4 +20,4 @@ def test_time_limit_before_any_design_is_an_answer_without_one():
     request = DesignRequest.model_validate({**DESIGN_EXAMPLE, "search": {"objective": "pareto"}})
     case = designs.new_case(request.model_dump(mode="json"), {"outcome": outcome, "trajectory": None})
     DesignResponse.model_validate(case.response)              # the documented answer, links without plots
-    assert "pareto" not in case.response["links"] and "cord" not in case.response["links"]
+    assert case.response["links"]["pareto"] is None and case.response["links"]["cord"] is None
