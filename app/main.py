@@ -26,7 +26,7 @@ from app.core.arrival import StampArrival
 from app.core.body_limit import BodySizeLimit
 from app.core.caller_limit import CallerInFlightLimit
 from app.core.config import Settings
-from app.core.db import LoopReader, create_db_engine, session_factory
+from app.core.db import BackgroundCheckpoints, LoopReader, create_db_engine, session_factory
 from app.core.errors import install_problem_handlers
 from app.core.head import HeadAsGet
 from app.services.cords import base_catalog
@@ -66,7 +66,8 @@ def description(settings: Settings) -> str:
 
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or Settings()
-    engine = create_db_engine(settings.database_url)
+    engine = create_db_engine(settings.database_url, checkpoints_in_background=True)
+    checkpoints = BackgroundCheckpoints.for_url(settings.database_url)
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
@@ -79,6 +80,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                         "%s", settings.host, auth.FIRST_KEY_HINT)
         else:
             log.info("API keys required: every request needs Authorization: Bearer <key>")
+        if checkpoints is not None:
+            checkpoints.start()
         pool = SolverPool.from_settings(settings)
         await pool.start()
         dispatcher = BatchDispatcher(app.state.sessions, pool, app.state.base_catalog, settings,
@@ -102,6 +105,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             sys.setswitchinterval(switch_interval_s)
             await dispatcher.stop()
             await pool.close()
+            if checkpoints is not None:
+                await run_in_threadpool(checkpoints.stop)
             engine.dispose()
 
     app = FastAPI(title="Bungee catapult sizing service", version=API_VERSION, description=description(settings),

@@ -24,7 +24,7 @@ import sqlite3
 import threading
 import weakref
 from collections.abc import Iterable, Iterator
-from contextlib import contextmanager, nullcontext
+from contextlib import closing, contextmanager, nullcontext
 from pathlib import Path
 from typing import Any
 
@@ -79,6 +79,43 @@ def _insert_into(table: Table) -> Insert:
     return insert(table)
 
 
+#: Parameters per multi-row INSERT: within every SQLite's limit (999 before 3.32) and PostgreSQL's (65 535).
+_MAX_PARAMETERS_PER_STATEMENT = 999
+_PLACEHOLDERS = {"qmark": "?", "format": "%s", "pyformat": "%s"}
+
+
+def insert_rows(session: Session, table: Table, rows: list[dict[str, Any]]) -> None:
+    """INSERT many new rows (each a dict of every column ``rows[0]`` names) in the session's transaction, as a few
+    multi-row ``VALUES`` statements rather than one statement per row.
+
+    A statement per row (``executemany``) hands the interpreter lock back and forth at every row while the
+    database steps it, and on a busy server each hand-back waits for another thread: 200 batch items took
+    15-37 ms of the write lock, against 4.5 ms alone. The values go through each column's own type (JSON
+    encoding, timestamps) as SQLAlchemy's insert would convert them.
+    """
+    if not rows:
+        return
+    connection = session.connection()
+    dialect = connection.dialect
+    placeholder = _PLACEHOLDERS.get(dialect.paramstyle)
+    if placeholder is None:                    # a driver with named parameters: SQLAlchemy's own statement
+        session.execute(_insert_into(table), rows)
+        return
+    names = list(rows[0])
+    columns = [table.c[name] for name in names]
+    convert = [column.type.dialect_impl(dialect).bind_processor(dialect) for column in columns]
+    per_statement = max(1, _MAX_PARAMETERS_PER_STATEMENT // len(names))
+    quoted = ", ".join(dialect.identifier_preparer.quote(column.name) for column in columns)
+    one_row = "(" + ", ".join([placeholder] * len(names)) + ")"
+    for start in range(0, len(rows), per_statement):
+        chunk = rows[start:start + per_statement]
+        values = [value if process is None else process(value)
+                  for row in chunk for value, process in zip((row[name] for name in names), convert)]
+        sql = (f"INSERT INTO {dialect.identifier_preparer.format_table(table)} ({quoted}) VALUES "
+               + ", ".join([one_row] * len(chunk)))
+        connection.exec_driver_sql(sql, tuple(values))
+
+
 def is_sqlite(url: str) -> bool:
     return make_url(url).get_backend_name() == "sqlite"
 
@@ -124,6 +161,53 @@ class LoopReader:
                 return None
 
 
+class BackgroundCheckpoints:
+    """Checkpoints an SQLite file's WAL from a thread of its own, so that no writer's commit does.
+
+    By default the commit that takes the WAL past 1 000 pages copies them into the database file before it
+    returns: under a stream of large writes (batches of 64-cord cases) that was a commit of 15-30 ms every
+    second or so, with the engine's write turn held, and a small design's store waited behind it. A PASSIVE
+    checkpoint waits for no reader or writer: writers go on appending to the WAL while it copies. The engine's
+    connections are told not to checkpoint (:func:`create_db_engine` with ``checkpoints_in_background``).
+    """
+
+    def __init__(self, path: str, interval_s: float = 0.5) -> None:
+        self.path = path
+        self.interval_s = interval_s
+        self._stopping = threading.Event()
+        self._thread: threading.Thread | None = None
+
+    @classmethod
+    def for_url(cls, url: str, interval_s: float = 0.5) -> "BackgroundCheckpoints | None":
+        """Checkpoints of the database at ``url``; None unless it is an SQLite file."""
+        database = sqlite_file(url)
+        return None if database is None else cls(database, interval_s)
+
+    def start(self) -> None:
+        self._thread = threading.Thread(target=self._run, name="sqlite-checkpoints", daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        """Stop after a last checkpoint."""
+        self._stopping.set()
+        if self._thread is not None:
+            self._thread.join(10)
+
+    def checkpoint(self, connection: sqlite3.Connection) -> tuple[int, int, int] | None:
+        """One PASSIVE checkpoint: (busy, WAL frames, frames copied), or None when it could not run."""
+        try:
+            return tuple(connection.execute("PRAGMA wal_checkpoint(PASSIVE)").fetchone())
+        except sqlite3.Error:
+            return None
+
+    def _run(self) -> None:
+        with closing(sqlite3.connect(self.path, timeout=0, check_same_thread=False,
+                                                isolation_level=None)) as connection:
+            while not self._stopping.wait(self.interval_s):
+                self.checkpoint(connection)
+            self.checkpoint(connection)
+
+
 def ensure_sqlite_directory(url: str) -> None:
     """Create the directory an SQLite file database lives in."""
     database = sqlite_file(url)
@@ -131,7 +215,7 @@ def ensure_sqlite_directory(url: str) -> None:
         Path(database).expanduser().resolve().parent.mkdir(parents=True, exist_ok=True)
 
 
-def _configure_sqlite(engine: Engine) -> None:
+def _configure_sqlite(engine: Engine, checkpoints_in_background: bool) -> None:
     @event.listens_for(engine, "connect")
     def _on_connect(dbapi_connection, _record) -> None:
         dbapi_connection.isolation_level = None      # we emit BEGIN ourselves
@@ -140,6 +224,8 @@ def _configure_sqlite(engine: Engine) -> None:
         cursor.execute(f"PRAGMA busy_timeout={SQLITE_BUSY_TIMEOUT_MS}")
         cursor.execute("PRAGMA foreign_keys=ON")
         cursor.execute("PRAGMA synchronous=NORMAL")
+        if checkpoints_in_background:
+            cursor.execute("PRAGMA wal_autocheckpoint=0")
         cursor.close()
 
     @event.listens_for(engine, "begin")
@@ -148,13 +234,17 @@ def _configure_sqlite(engine: Engine) -> None:
         connection.exec_driver_sql(f"BEGIN {mode}")
 
 
-def create_db_engine(url: str) -> Engine:
-    """An engine for ``url``; SQLite files get their directory and the settings above."""
+def create_db_engine(url: str, checkpoints_in_background: bool = False) -> Engine:
+    """An engine for ``url``; SQLite files get their directory and the settings above.
+
+    ``checkpoints_in_background``: its connections never checkpoint the WAL themselves; a
+    :class:`BackgroundCheckpoints` of the process must (the server runs one).
+    """
     if is_sqlite(url):
         ensure_sqlite_directory(url)
         engine = create_engine(url, connect_args={"check_same_thread": False, "timeout": SQLITE_BUSY_TIMEOUT_MS / 1000},
                                json_serializer=_json_serializer)
-        _configure_sqlite(engine)
+        _configure_sqlite(engine, checkpoints_in_background)
         _WRITER_TURNS[engine] = threading.RLock()
         return engine
     return create_engine(url, pool_pre_ping=True, json_serializer=_json_serializer)

@@ -181,3 +181,89 @@ def test_insert_row_writes_the_given_values_and_the_defaults_of_the_rest(databas
             raise RuntimeError("the server failed half-way")
         with read_transaction(session):
             assert session.scalar(select(func.count()).select_from(DesignCase)) == 1
+
+
+def test_insert_rows_writes_what_sqlalchemys_insert_writes_in_few_statements(database):
+    """Every column as SQLAlchemy's own executemany stores it (JSON, timestamps, nulls), in one statement per
+    999 parameters rather than one per row, and nothing on a failed unit of work."""
+    from datetime import datetime, timezone
+
+    from sqlalchemy import insert
+
+    from app.core import db
+    from app.models import new_id
+
+    _, sessions = database
+    now = datetime(2026, 12, 23, 18, 30, 5, 123456, tzinfo=timezone.utc)
+
+    def rows(batch_id: str) -> list[dict]:
+        return [{"id": new_id(), "batch_id": batch_id, "position": position, "status": "queued",
+                 "request": {"uav": {"mass_kg": 20.0 + position}, "name": "é\u00e9", "big": 2**40},
+                 "attempts": 0, "created_at": now, "design_id": None, "error": None if position % 2 else {"x": [1]}}
+                for position in range(250)]
+
+    def stored(batch_id: str) -> list[tuple]:
+        with sessions() as session, read_transaction(session):
+            return [tuple(row) for row in session.execute(
+                select(BatchItem.__table__).where(BatchItem.batch_id == batch_id).order_by(BatchItem.position))]
+
+    statements = []
+
+    def count(_connection, _cursor, statement, *_):
+        statements.append(statement)
+
+    with sessions() as session, write_transaction(session):
+        session.add_all([Batch(id="by-rows", total=250), Batch(id="by-sqlalchemy", total=250)])
+        session.flush()
+        event.listen(engine := session.get_bind(), "before_cursor_execute", count)
+        try:
+            db.insert_rows(session, BatchItem.__table__, rows("by-rows"))
+        finally:
+            event.remove(engine, "before_cursor_execute", count)
+        counted = len(statements)
+        session.execute(insert(BatchItem.__table__), rows("by-sqlalchemy"))
+    assert counted == -(-250 // (999 // 9)) == 3
+    ours, theirs = stored("by-rows"), stored("by-sqlalchemy")
+    assert len(ours) == 250
+    assert [row[2:] for row in ours] == [row[2:] for row in theirs]     # all but the id and the batch
+    with sessions() as session:
+        with pytest.raises(RuntimeError), write_transaction(session):
+            session.add(Batch(id="half", total=250))
+            session.flush()
+            db.insert_rows(session, BatchItem.__table__, rows("half"))
+            raise RuntimeError("the server failed half-way")
+    assert stored("half") == []
+
+
+def test_background_checkpoints_copy_the_wal_that_the_writers_leave(tmp_path):
+    """Writers told to leave checkpoints to a thread never copy the WAL into the database file themselves, however
+    long it grows; the thread does, and the writers need not wait for it."""
+    import os
+    import time
+
+    from app.core.db import BackgroundCheckpoints
+
+    path = tmp_path / "db.sqlite3"
+    migrate.upgrade(sqlite_url(path))
+    engine = create_db_engine(sqlite_url(path), checkpoints_in_background=True)
+    sessions = session_factory(engine)
+    wal = tmp_path / "db.sqlite3-wal"
+    try:
+        for number in range(40):                  # 6 MB of WAL, ~1 500 pages: past SQLite's own threshold of 1 000
+            with sessions() as session, write_transaction(session):
+                session.add(Batch(id=f"b{number}", name="x" * 150_000, total=1))
+        with sessions() as session, read_transaction(session):
+            assert session.connection().exec_driver_sql("PRAGMA wal_autocheckpoint").scalar() == 0
+        before = os.path.getsize(path)
+        assert os.path.getsize(wal) > 5_000_000 and before < 1_000_000     # all of it still in the WAL
+        checkpoints = BackgroundCheckpoints(str(path), interval_s=0.05)
+        checkpoints.start()
+        deadline = time.monotonic() + 10
+        while os.path.getsize(path) < before + 5_000_000 and time.monotonic() < deadline:
+            time.sleep(0.02)
+        checkpoints.stop()
+        assert os.path.getsize(path) >= before + 5_000_000                  # copied by the thread
+        with sessions() as session, read_transaction(session):
+            assert session.scalar(select(func.count()).select_from(Batch)) == 40
+    finally:
+        engine.dispose()
