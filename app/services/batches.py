@@ -13,10 +13,10 @@ from dataclasses import dataclass
 from typing import Any
 
 from catalog.loader import Catalog
-from sqlalchemy import func, insert, select, update
+from sqlalchemy import func, select, update
 from sqlalchemy.orm import Session
 
-from app.core.db import read_transaction, write_transaction
+from app.core.db import insert_rows, read_transaction, write_transaction
 from app.core.errors import Problem, launch_problem, not_found
 from app.models import Batch, BatchItem, DesignCase, new_id, utc_now
 from app.schemas.batches import BatchRequest
@@ -91,12 +91,12 @@ def new_batch(name: str | None, requests: list[dict[str, Any]], batch_id: str | 
 
 def store_batch(session: Session, new: NewBatch) -> None:
     """Insert a :func:`new_batch` in the caller's write transaction (given ``new.documents()`` to encode first):
-    the items in one bulk statement of rows built beforehand, so the write lock, which every other writer (a small
-    design's store too) waits for, is held for two statements, not for the ORM's work or the JSON encoding of each
-    item."""
+    the items in a few multi-row statements of rows built beforehand (:func:`~app.core.db.insert_rows`), so the
+    write lock, which every other writer (a small design's store too) waits for, is held for a few statements, not
+    for the ORM's work, the JSON encoding of each item or a statement per item."""
     session.add(new.batch)
     session.flush()
-    session.execute(insert(BatchItem.__table__), new.rows)
+    insert_rows(session, BatchItem.__table__, new.rows)
 
 
 def status_of(counts: Counter, total: int) -> str:

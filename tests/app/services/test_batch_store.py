@@ -20,10 +20,10 @@ def stored(sessions, size: int) -> tuple[int, str]:
     return statements_during(sessions, store), new.batch.id
 
 
-def test_a_batch_is_stored_in_as_many_statements_whatever_its_size(sessions):
+def test_a_batch_is_stored_in_a_statement_per_999_parameters_not_one_per_item(sessions):
     small, _ = stored(sessions, 2)
     large, large_id = stored(sessions, 300)
-    assert small == large
+    assert large == small + 2                      # 9 columns: 111 items per statement, 300 items in 3
     with sessions() as session, read_transaction(session):
         batch = session.get(Batch, large_id)
         rows = session.scalars(select(BatchItem).where(BatchItem.batch_id == large_id)
