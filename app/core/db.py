@@ -30,6 +30,7 @@ from typing import Any
 
 from sqlalchemy import JSON, Engine, Insert, Table, create_engine, event, insert, inspect
 from sqlalchemy.engine import make_url
+from sqlalchemy.exc import OperationalError
 from sqlalchemy.orm import Session, sessionmaker
 
 from app.core import json_values
@@ -38,6 +39,8 @@ SQLITE_BUSY_TIMEOUT_MS = 10_000
 _BEGIN_MODE = "catapult_sqlite_begin"
 #: Execution options of a connection or session that is about to write.
 WRITE_OPTIONS = {_BEGIN_MODE: "IMMEDIATE"}
+#: An execution option: SQLite's busy timeout is 0 while the transaction begins (:func:`write_transaction_now`).
+_NO_WAIT = "catapult_sqlite_no_wait"
 #: Each SQLite engine's writers' turn (see the module docstring).
 _WRITER_TURNS: weakref.WeakKeyDictionary[Engine, threading.RLock] = weakref.WeakKeyDictionary()
 
@@ -230,8 +233,16 @@ def _configure_sqlite(engine: Engine, checkpoints_in_background: bool) -> None:
 
     @event.listens_for(engine, "begin")
     def _on_begin(connection) -> None:
-        mode = connection.get_execution_options().get(_BEGIN_MODE, "DEFERRED")
-        connection.exec_driver_sql(f"BEGIN {mode}")
+        options = connection.get_execution_options()
+        mode = options.get(_BEGIN_MODE, "DEFERRED")
+        if not options.get(_NO_WAIT):
+            connection.exec_driver_sql(f"BEGIN {mode}")
+            return
+        connection.exec_driver_sql("PRAGMA busy_timeout=0")
+        try:
+            connection.exec_driver_sql(f"BEGIN {mode}")
+        finally:
+            connection.exec_driver_sql(f"PRAGMA busy_timeout={SQLITE_BUSY_TIMEOUT_MS}")
 
 
 def create_db_engine(url: str, checkpoints_in_background: bool = False) -> Engine:
@@ -261,6 +272,48 @@ def read_transaction(session: Session) -> Iterator[Session]:
         yield session
 
 
+class WriterBusy(Exception):
+    """Another writer has the database now (:func:`write_transaction_now`): nothing was written."""
+
+
+@contextmanager
+def _encoded_ahead(documents: Iterable[Any]) -> Iterator[None]:
+    """``documents`` encoded now, for :func:`_json_serializer` to take while the unit of work writes them."""
+    encoded = {id(document): (document, json_values.dumps(document)) for document in documents if document is not None}
+    outer = getattr(_ENCODED_AHEAD, "documents", {})
+    _ENCODED_AHEAD.documents = {**outer, **encoded}
+    try:
+        yield
+    finally:
+        _ENCODED_AHEAD.documents = outer
+
+
+@contextmanager
+def write_transaction_now(session: Session, documents: Iterable[Any] = ()) -> Iterator[Session]:
+    """:func:`write_transaction` that never waits, for the event loop: :class:`WriterBusy` at once, nothing
+    written, when another writer of this process has its turn, another process holds SQLite's write lock, or the
+    database is not SQLite (a write over the network would hold the loop).
+
+    A small write on a free database takes about a millisecond, and on the loop it is spared two hand-overs of
+    the work to a thread and back, each a wake-up and a wait for the interpreter lock on a busy server.
+    """
+    engine = session.get_bind()
+    turn = _WRITER_TURNS.get(engine)
+    if turn is None or not getattr(engine.pool, "checkedin", lambda: 1)() or not turn.acquire(blocking=False):
+        raise WriterBusy                       # (no idle connection: taking one could wait for a thread's)
+    try:
+        with _encoded_ahead(documents), session.begin():
+            try:
+                session.connection(execution_options={**WRITE_OPTIONS, _NO_WAIT: True})
+            except OperationalError as exc:
+                if "locked" in str(exc.orig) or "busy" in str(exc.orig):
+                    raise WriterBusy from None
+                raise
+            yield session
+    finally:
+        turn.release()
+
+
 @contextmanager
 def write_transaction(session: Session, documents: Iterable[Any] = ()) -> Iterator[Session]:
     """A unit of work that writes: all of it is committed, or none of it (``BEGIN IMMEDIATE`` on SQLite, after the
@@ -270,13 +323,7 @@ def write_transaction(session: Session, documents: Iterable[Any] = ()) -> Iterat
     write lock is taken (encoding a batch's items or a group's answers in it would hold every other writer up).
     They are written as they were at this point: a document changed inside the unit must not be among them.
     """
-    encoded = {id(document): (document, json_values.dumps(document)) for document in documents if document is not None}
     turn = _WRITER_TURNS.get(session.get_bind())
-    outer = getattr(_ENCODED_AHEAD, "documents", {})
-    _ENCODED_AHEAD.documents = {**outer, **encoded}
-    try:
-        with turn if turn is not None else nullcontext(), session.begin():
-            session.connection(execution_options=WRITE_OPTIONS)
-            yield session
-    finally:
-        _ENCODED_AHEAD.documents = outer
+    with _encoded_ahead(documents), turn if turn is not None else nullcontext(), session.begin():
+        session.connection(execution_options=WRITE_OPTIONS)
+        yield session

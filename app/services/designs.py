@@ -15,7 +15,8 @@ from starlette.concurrency import run_in_threadpool
 from app.core import arrival
 from app.core.auth import current_actor
 from app.core.config import Settings
-from app.core.db import insert_row, json_documents, read_transaction, write_transaction
+from app.core.db import (WriterBusy, insert_row, json_documents, read_transaction, write_transaction,
+                         write_transaction_now)
 from app.core.errors import Problem, launch_problem, not_found
 from app.models import BatchItem, DesignCase, FieldResult, new_id, utc_now
 from app.schemas.base import as_served, served_instant
@@ -124,8 +125,11 @@ async def create_case(session: Session, request: DesignRequest, catalog: Catalog
         outcome["calibration_check"] = await calibrations.check_design(
             pool, prepared.problem, outcome, calibration, base_derating, settings.solver_deadline_s)
     storing_s = time.monotonic()
+    case = new_case(prepared.request, solved, catalog)
     try:
-        return await run_in_threadpool(store, session, new_case(prepared.request, solved, catalog))
+        return store(session, case, now=True)
+    except WriterBusy:
+        return await run_in_threadpool(store, session, case)
     finally:
         arrival.note("store", time.monotonic() - storing_s)
 
@@ -157,9 +161,13 @@ def cord_origins(outcome: dict[str, Any], catalog: Catalog) -> dict[str, str]:
     return {cord_id: cords.provenance(catalog, cord_id) for cord_id in sorted(used) if cord_id in catalog}
 
 
-def store(session: Session, case: DesignCase) -> dict[str, Any]:
-    """Insert a new case (a design, a robust design...) and answer its response document."""
-    with write_transaction(session, json_documents(case)):
+def store(session: Session, case: DesignCase, now: bool = False) -> dict[str, Any]:
+    """Insert a new case (a design, a robust design...) and answer its response document.
+
+    ``now``: on the event loop, :class:`~app.core.db.WriterBusy` rather than wait for another writer
+    (:func:`~app.core.db.write_transaction_now`).
+    """
+    with (write_transaction_now if now else write_transaction)(session, json_documents(case)):
         insert_row(session, case)
     return case.response
 

@@ -267,3 +267,54 @@ def test_background_checkpoints_copy_the_wal_that_the_writers_leave(tmp_path):
             assert session.scalar(select(func.count()).select_from(Batch)) == 40
     finally:
         engine.dispose()
+
+
+def test_write_transaction_now_writes_on_a_free_database_and_never_waits_for_a_busy_one(database):
+    """On the event loop: the write when no one else writes; WriterBusy, nothing written, when a writer of this
+    process has its turn or another connection holds SQLite's write lock, asked with a busy timeout of 0 (and the
+    connection's own timeout back afterwards)."""
+    from app.core import db
+
+    path, sessions = database
+    with sessions() as session, read_transaction(session):
+        session.scalar(select(func.count()).select_from(Batch))          # an idle connection in the pool
+    statements = []
+
+    def seen(_connection, _cursor, statement, *_):
+        statements.append(statement)
+
+    with sessions() as session:
+        event.listen(engine := session.get_bind(), "before_cursor_execute", seen)
+        try:
+            with db.write_transaction_now(session):
+                session.add(Batch(id="now", total=1))
+        finally:
+            event.remove(engine, "before_cursor_execute", seen)
+    assert statements[:3] == ["PRAGMA busy_timeout=0", "BEGIN IMMEDIATE", f"PRAGMA busy_timeout={db.SQLITE_BUSY_TIMEOUT_MS}"]
+
+    other = sqlite3.connect(path, timeout=0, isolation_level=None)
+    other.execute("BEGIN IMMEDIATE")                                     # another process's writer
+    with sessions() as session:
+        with pytest.raises(db.WriterBusy), db.write_transaction_now(session):
+            session.add(Batch(id="while-locked", total=1))
+    other.execute("ROLLBACK")
+    other.close()
+
+    holding, release = threading.Event(), threading.Event()
+
+    def writer_of_this_process():
+        with sessions() as session, write_transaction(session):
+            holding.set()
+            release.wait(10)
+
+    thread = threading.Thread(target=writer_of_this_process)
+    thread.start()
+    holding.wait(10)
+    with sessions() as session:
+        with pytest.raises(db.WriterBusy), db.write_transaction_now(session):
+            session.add(Batch(id="while-its-turn", total=1))
+    release.set()
+    thread.join(10)
+    with sessions() as session, read_transaction(session):
+        assert sorted(session.scalars(select(Batch.id))) == ["now"]
+        assert session.connection().exec_driver_sql("PRAGMA busy_timeout").scalar() == db.SQLITE_BUSY_TIMEOUT_MS
