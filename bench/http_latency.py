@@ -22,7 +22,8 @@ this one run, so the ratios compare like with like on the same load.
    client posting the family. Each request is timed in process and over HTTP
    in turn, ``--rounds`` times (the median kept), so that both sides meet the
    same load: p50/p99 and the ratio to in-process p50 (and the median of the
-   per-request ratios). Target: HTTP p50 ≤ 1.3 × in-process p50. The server runs
+   per-request ratios). Target: HTTP p50 ≤ 1.3 × in-process p50. The
+   server's own share is its ``Server-Timing`` total. The server runs
    open (no key exists), or with ``--with-key`` it has an engineer key, which
    every request sends and the server checks.
 4. Where the HTTP extra goes: each step the route takes around the job, timed
@@ -225,11 +226,21 @@ def server(folder: Path, workers: int = 1, with_key: bool = False):
                 process.kill()
 
 
+def server_total_s(server_timing: str | None) -> float:
+    """The ``total`` of a ``Server-Timing`` header [s]: the request's time inside the server."""
+    for part in (server_timing or "").split(","):
+        name, _, duration = part.strip().partition(";dur=")
+        if name == "total":
+            return float(duration) / 1e3
+    return float("nan")
+
+
 def side_by_side(bodies: list[dict], prepared: list, rounds: int, http: bool, with_key: bool = False) -> dict:
     """Per request, the median over ``rounds`` of the route's job in process and (``http``) of POST
-    /api/v1/designs (one client, one worker), taken in turn so that both sides meet the same load [s]."""
+    /api/v1/designs (one client, one worker) with the server's own time in it (its Server-Timing total), taken in
+    turn so that both sides meet the same load [s]."""
     local = [[] for _ in bodies]
-    remote = [[] for _ in bodies]
+    remote, in_server = [[] for _ in bodies], [[] for _ in bodies]
     answers: list = [None] * len(bodies)
     with tempfile.TemporaryDirectory(prefix="catapult-bench-") as folder, ExitStack() as stack:
         client = None
@@ -250,8 +261,10 @@ def side_by_side(bodies: list[dict], prepared: list, rounds: int, http: bool, wi
                     response = client.post("/api/v1/designs", json=body)
                     remote[i].append(time.perf_counter() - t0)
                     assert response.status_code == 201, response.text
+                    in_server[i].append(server_total_s(response.headers.get("server-timing")))
     return {"times": [statistics.median(s) for s in local],
             "remote": [statistics.median(s) for s in remote] if http else None,
+            "in_server": [statistics.median(s) for s in in_server] if http else None,
             "feasible": [a["outcome"].get("design") is not None for a in answers], "answers": answers}
 
 
@@ -358,6 +371,7 @@ def report(local: dict, shares: dict, remote: list[float] | None, parts: dict | 
     line("POST /api/v1/designs", remote)
     line("  feasible", [t for t, f in zip(remote, feasible) if f])
     line("  infeasible", [t for t, f in zip(remote, feasible) if not f])
+    line("  inside the server (Server-Timing total)", local["in_server"])
     ratio = statistics.median(remote) / statistics.median(times)
     per_request = statistics.median([h / t for h, t in zip(remote, times)])
     print(f"  HTTP p50 / in-process p50 = {ratio:.2f}×   (median per-request ratio {per_request:.2f}×, "
@@ -380,6 +394,8 @@ def report(local: dict, shares: dict, remote: list[float] | None, parts: dict | 
           f"(answer {statistics.median(sizes['answer_bytes']) / 1024:.1f} kB)")
     print(f"  {'HTTP − in-process (median)':<40} {ms(extra)}")
     print(f"  {'rest: HTTP, event loop, threads':<40} {ms(extra - accounted)}")
+    outside = statistics.median([h - t for h, t in zip(remote, local["in_server"])])
+    print(f"  {'  of it outside the server (httpx, TCP)':<40} {ms(outside)}")
 
 
 def main() -> None:
