@@ -204,8 +204,8 @@ class BackgroundCheckpoints:
             return None
 
     def _run(self) -> None:
-        with closing(sqlite3.connect(self.path, timeout=0, check_same_thread=False,
-                                                isolation_level=None)) as connection:
+        connection = sqlite3.connect(self.path, timeout=0, check_same_thread=False, isolation_level=None)
+        with closing(connection):
             while not self._stopping.wait(self.interval_s):
                 self.checkpoint(connection)
             self.checkpoint(connection)

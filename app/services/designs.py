@@ -141,8 +141,8 @@ def new_case(request: dict[str, Any], solved: dict[str, Any], catalog: Catalog |
     """
     design_id, created_at, actor = new_id(), utc_now(), current_actor()
     outcome = solved["outcome"]
-    response = {"id": design_id, "kind": "design", "name": request.get("name"), "created_at": served_instant(created_at),
-                "created_by": actor, **outcome, "request": request,
+    response = {"id": design_id, "kind": "design", "name": request.get("name"),
+                "created_at": served_instant(created_at), "created_by": actor, **outcome, "request": request,
                 "links": links(design_id, outcome.get("design") is not None and solved.get("trajectory") is not None)}
     if catalog is not None:
         response["cord_origins"] = cord_origins(outcome, catalog)
@@ -151,7 +151,8 @@ def new_case(request: dict[str, Any], solved: dict[str, Any], catalog: Catalog |
     if outcome.get("pareto_front"):
         response["links"]["pareto"] = f"{API_PREFIX}/{design_id}/pareto.svg"
     return DesignCase(id=design_id, created_at=created_at, name=request.get("name"), status=outcome["status"],
-                      request=request, response=as_served(DesignResponse, response), trajectory=solved["trajectory"], created_by=actor)
+                      request=request, response=as_served(DesignResponse, response), trajectory=solved["trajectory"],
+                      created_by=actor)
 
 
 def cord_origins(outcome: dict[str, Any], catalog: Catalog) -> dict[str, str]:

@@ -290,7 +290,8 @@ def test_write_transaction_now_writes_on_a_free_database_and_never_waits_for_a_b
                 session.add(Batch(id="now", total=1))
         finally:
             event.remove(engine, "before_cursor_execute", seen)
-    assert statements[:3] == ["PRAGMA busy_timeout=0", "BEGIN IMMEDIATE", f"PRAGMA busy_timeout={db.SQLITE_BUSY_TIMEOUT_MS}"]
+    assert statements[:3] == ["PRAGMA busy_timeout=0", "BEGIN IMMEDIATE",
+                              f"PRAGMA busy_timeout={db.SQLITE_BUSY_TIMEOUT_MS}"]
 
     other = sqlite3.connect(path, timeout=0, isolation_level=None)
     other.execute("BEGIN IMMEDIATE")                                     # another process's writer
