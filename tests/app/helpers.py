@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import os
 import signal
 import socket
@@ -42,25 +43,45 @@ def assert_problem(response: httpx.Response, status: int) -> dict[str, Any]:
     return document
 
 
-_SERVED_AS_IS = {("POST", "/api/v1/designs"): "DesignResponse"}
+@contextmanager
+def sent_statements(engine) -> Iterator[list[str]]:
+    """The statements ``engine`` sends to the database inside the block (an executemany counts once)."""
+    from sqlalchemy import event
+
+    sent: list[str] = []
+
+    def listener(_connection, _cursor, statement, *_):
+        sent.append(statement)
+
+    event.listen(engine, "before_cursor_execute", listener)
+    try:
+        yield sent
+    finally:
+        event.remove(engine, "before_cursor_execute", listener)
 
 
 def check_served_as_model(response: httpx.Response) -> None:
     """An httpx response hook: an answer a route sends without validating it (``ServedJSON``) must be what its
-    response model would have served, member for member, nulls and defaults included."""
+    response model would have served (as FastAPI serializes it: by alias), member for member, nulls and defaults
+    included."""
     request = response.request
-    model_name = _SERVED_AS_IS.get((request.method, request.url.path))
-    if model_name is None or response.status_code != 201:
+    adapter = _served_as_is().get((request.method, request.url.path))
+    if adapter is None or response.status_code != 201:
         return
-    from pydantic import TypeAdapter
-
-    from app.schemas import designs
-
     response.read()
     sent = response.json()
-    adapter = TypeAdapter(getattr(designs, model_name))
-    assert adapter.dump_python(adapter.validate_python(sent), mode="json") == sent, \
+    assert adapter.dump_python(adapter.validate_python(sent), mode="json", by_alias=True) == sent, \
         f"{request.method} {request.url.path} answered a document its response model would serve otherwise"
+
+
+@functools.cache
+def _served_as_is() -> dict[tuple[str, str], Any]:
+    """The routes that send their answer without validating it, and their response model's adapter."""
+    from pydantic import TypeAdapter
+
+    from app.schemas.designs import DesignResponse
+
+    return {("POST", "/api/v1/designs"): TypeAdapter(DesignResponse)}
 
 
 def error_fields(document: dict[str, Any]) -> set[str]:

@@ -13,7 +13,7 @@ from sqlalchemy import event, func, select
 from app.core import migrate
 from app.core.db import create_db_engine, read_transaction, session_factory, write_transaction
 from app.models import Batch, BatchItem
-from tests.app.helpers import sqlite_url
+from tests.app.helpers import sent_statements, sqlite_url
 
 
 @pytest.fixture
@@ -207,22 +207,13 @@ def test_insert_rows_writes_what_sqlalchemys_insert_writes_in_few_statements(dat
             return [tuple(row) for row in session.execute(
                 select(BatchItem.__table__).where(BatchItem.batch_id == batch_id).order_by(BatchItem.position))]
 
-    statements = []
-
-    def count(_connection, _cursor, statement, *_):
-        statements.append(statement)
-
     with sessions() as session, write_transaction(session):
         session.add_all([Batch(id="by-rows", total=250), Batch(id="by-sqlalchemy", total=250)])
         session.flush()
-        event.listen(engine := session.get_bind(), "before_cursor_execute", count)
-        try:
+        with sent_statements(session.get_bind()) as statements:
             db.insert_rows(session, BatchItem.__table__, rows("by-rows"))
-        finally:
-            event.remove(engine, "before_cursor_execute", count)
-        counted = len(statements)
         session.execute(insert(BatchItem.__table__), rows("by-sqlalchemy"))
-    assert counted == -(-250 // (999 // 9)) == 3
+    assert len(statements) == -(-250 // (999 // 9)) == 3
     ours, theirs = stored("by-rows"), stored("by-sqlalchemy")
     assert len(ours) == 250
     assert [row[2:] for row in ours] == [row[2:] for row in theirs]     # all but the id and the batch
@@ -278,18 +269,9 @@ def test_write_transaction_now_writes_on_a_free_database_and_never_waits_for_a_b
     path, sessions = database
     with sessions() as session, read_transaction(session):
         session.scalar(select(func.count()).select_from(Batch))          # an idle connection in the pool
-    statements = []
-
-    def seen(_connection, _cursor, statement, *_):
-        statements.append(statement)
-
-    with sessions() as session:
-        event.listen(engine := session.get_bind(), "before_cursor_execute", seen)
-        try:
-            with db.write_transaction_now(session):
-                session.add(Batch(id="now", total=1))
-        finally:
-            event.remove(engine, "before_cursor_execute", seen)
+    with sessions() as session, sent_statements(session.get_bind()) as statements:
+        with db.write_transaction_now(session):
+            session.add(Batch(id="now", total=1))
     assert statements[:3] == ["PRAGMA busy_timeout=0", "BEGIN IMMEDIATE",
                               f"PRAGMA busy_timeout={db.SQLITE_BUSY_TIMEOUT_MS}"]
 

@@ -1,4 +1,4 @@
-"""Storing a batch: every item in one statement, so the write lock is held briefly whatever the batch's size."""
+"""Storing a batch: its items in a few multi-row statements, so the write lock is held briefly whatever its size."""
 
 from __future__ import annotations
 

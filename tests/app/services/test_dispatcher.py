@@ -6,7 +6,7 @@ import asyncio
 import socket
 from datetime import timedelta
 
-from sqlalchemy import event, select
+from sqlalchemy import select
 
 from app.core.db import read_transaction, write_transaction
 from app.core.errors import Problem
@@ -14,7 +14,7 @@ from app.models import Batch, BatchItem, DesignCase, utc_now
 from app.services.cords import base_catalog
 from app.services.dispatcher import BatchDispatcher
 from app.services.solver_pool import SolverPool
-from tests.app.helpers import make_settings
+from tests.app.helpers import make_settings, sent_statements
 
 
 def dispatcher(sessions, **settings) -> BatchDispatcher:
@@ -139,14 +139,8 @@ def test_a_run_counts_when_a_worker_takes_it_and_a_shutdown_refunds_it(sessions)
 
 def statements_during(sessions, action) -> int:
     """How many statements the database is sent while ``action()`` runs (an executemany counts once)."""
-    engine = sessions.kw["bind"]
-    sent = []
-    listener = lambda *args: sent.append(args[2])             # noqa: E731 - (conn, cursor, statement, ...)
-    event.listen(engine, "before_cursor_execute", listener)
-    try:
+    with sent_statements(sessions.kw["bind"]) as sent:
         action()
-    finally:
-        event.remove(engine, "before_cursor_execute", listener)
     return len(sent)
 
 
