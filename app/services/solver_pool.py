@@ -221,18 +221,20 @@ def _worker_main(conn, warm: bool, nice: int, server_pid: int, forked: bool = Fa
         if message[0] != "run":
             return
         _, fn, args = message
+        received_s = time.monotonic()         # the system's clock, the server's too: where the hand-over's time goes
         started_s = time.process_time()       # CPU time: what the job costs, however busy the host
         try:
             reply = ("done", True, fn(*args), resident_bytes(), time.process_time() - started_s)
         except BaseException as exc:          # noqa: BLE001 - every failure goes back to the caller
             reply = ("done", False, exc, resident_bytes(), time.process_time() - started_s)
+        ran = (received_s, time.monotonic())
         try:
-            conn.send(reply)
+            conn.send(reply + ran)
         except OSError:                       # the server is gone (its fork server is going too): nothing to tell
             return
         except Exception as exc:              # noqa: BLE001 - an answer that does not pickle
             conn.send(("done", False, RuntimeError(f"the job's answer could not be sent: {exc}"), resident_bytes(),
-                       reply[4]))
+                       reply[4], *ran))
 
 
 # -- in the server ----------------------------------------------------------------------------------------------
@@ -264,6 +266,8 @@ class _Job:
     started_s: float | None = None
     #: Filled in when it ends: the CPU time the function took in the worker [s].
     solve_s: float | None = None
+    #: In a worker process: when it took the job, when it was done, when the server read its answer (monotonic) [s].
+    ran_s: tuple[float, float, float] | None = None
     worker: "_Worker | None" = None
     abandoned: bool = False
     timers: list[asyncio.TimerHandle] = field(default_factory=list)
@@ -378,7 +382,8 @@ class _Worker:
             if message[0] == "ready":
                 pool._checked_in(self, message[1], message[2], message[3])
             else:
-                pool._job_done(self, message[1], message[2], message[3], message[4])
+                ran = (*message[5:7], time.monotonic()) if len(message) >= 7 else None
+                pool._job_done(self, message[1], message[2], message[3], message[4], ran)
 
     def kill(self) -> None:
         """Stop at once (a job past its deadline): SIGKILL the process; in thread mode, abandon the thread."""
@@ -677,6 +682,10 @@ class SolverPool:
         arrival.note("worker", time.monotonic() - job.started_s)     # hand-over to the worker and back included
         if job.solve_s is not None:
             arrival.note("solve-cpu", job.solve_s)
+        if job.ran_s is not None:            # a worker process's instants: taken, done, and its answer read here
+            taken_s, done_s, read_s = job.ran_s
+            arrival.note("solve-wall", done_s - taken_s)
+            arrival.note("answer-wait", read_s - done_s)
         arrival.note("reserve" if job.worker is not None and job.worker.reserve else "general", 0.0)
 
     def _loop_time(self, monotonic_s: float) -> float:
@@ -747,11 +756,11 @@ class SolverPool:
         self._schedule()
 
     def _job_done(self, worker: _Worker, ok: bool, payload: Any, rss_bytes: int | None,
-                  solve_s: float | None = None) -> None:
+                  solve_s: float | None = None, ran_s: tuple[float, float, float] | None = None) -> None:
         job = worker.job
         if job is None or worker.state != "busy":
             return
-        job.solve_s = solve_s
+        job.solve_s, job.ran_s = solve_s, ran_s
         for timer in job.timers:
             timer.cancel()
         worker.job, worker.state = None, "idle"

@@ -10,6 +10,7 @@ import pytest
 import uvloop
 from numpy.testing import assert_allclose
 
+from app.core import arrival
 from app.core.errors import Problem
 from app.services import jobs
 from app.services.solver_pool import FORKSERVER, INHERITED, SELF, SPAWN, SolverPool, default_start_method
@@ -50,6 +51,28 @@ def test_process_pool_solves_in_other_processes_and_survives_a_crash():
             await pool.close()
 
     run(scenario())
+
+
+def test_a_worker_process_job_says_how_long_it_ran_there_and_how_long_its_answer_waited():
+    """In process mode Server-Timing splits the hand-over: ``solve-wall`` is the job's wall time in the worker (a
+    sleep's length, whatever its CPU time), ``answer-wait`` the time from its answer to the server's read of it;
+    together they fit inside ``worker``."""
+    async def scenario():
+        pool = SolverPool(worker_processes=1, warm_up=False, reserve_workers=0)
+        await pool.start()
+        try:
+            assert await pool.wait_ready(60)
+            arrival.stamp(time.monotonic(), "192.0.2.8")
+            await pool.run(time.sleep, 0.2, timeout_s=20)
+            phases = dict(arrival._timings.get())
+        finally:
+            await pool.close()
+        return phases
+
+    phases = run(scenario())
+    assert 0.2 <= phases["solve-wall"] < 0.2 + 0.15
+    assert phases["solve-cpu"] < 0.05                               # it slept: little CPU time
+    assert 0 <= phases["answer-wait"] <= phases["worker"] - phases["solve-wall"]
 
 
 def test_a_job_past_its_deadline_is_a_504():
