@@ -25,11 +25,12 @@ import threading
 import weakref
 from collections.abc import Iterable, Iterator
 from contextlib import closing, contextmanager, nullcontext
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from sqlalchemy import JSON, Engine, Insert, Table, create_engine, event, insert, inspect
-from sqlalchemy.engine import make_url
+from sqlalchemy.engine import Dialect, make_url
 from sqlalchemy.exc import OperationalError
 from sqlalchemy.orm import Session, sessionmaker
 
@@ -87,36 +88,62 @@ _MAX_PARAMETERS_PER_STATEMENT = 999
 _PLACEHOLDERS = {"qmark": "?", "format": "%s", "pyformat": "%s"}
 
 
-def insert_rows(session: Session, table: Table, rows: list[dict[str, Any]]) -> None:
-    """INSERT many new rows (each a dict of every column ``rows[0]`` names) in the session's transaction, as a few
-    multi-row ``VALUES`` statements rather than one statement per row.
+@dataclass(frozen=True)
+class PreparedInsert:
+    """New rows of a table as multi-row INSERT statements whose values are converted already (:func:`prepare_insert`),
+    for :func:`run_insert` to send in a write transaction."""
 
-    A statement per row (``executemany``) hands the interpreter lock back and forth at every row while the
-    database steps it, and on a busy server each hand-back waits for another thread: 200 batch items took
-    15-37 ms of the write lock, against 4.5 ms alone. The values go through each column's own type (JSON
+    table: Table
+    rows: list[dict[str, Any]]
+    #: (SQL, values) per statement; None for a driver with named parameters (SQLAlchemy's own statement runs then).
+    statements: tuple[tuple[str, tuple[Any, ...]], ...] | None
+
+
+def prepare_insert(dialect: Dialect, table: Table, rows: list[dict[str, Any]]) -> PreparedInsert:
+    """The INSERT statements of many new rows (each a dict of every column ``rows[0]`` names), a few multi-row
+    ``VALUES`` statements rather than one per row, with the values already through each column's own type (JSON
     encoding, timestamps) as SQLAlchemy's insert would convert them.
+
+    Made before the write transaction: under load the conversion of a 200-case batch's values, each step of which
+    waits for the interpreter lock, held the write lock that every other writer waits for.
     """
-    if not rows:
-        return
-    connection = session.connection()
-    dialect = connection.dialect
     placeholder = _PLACEHOLDERS.get(dialect.paramstyle)
-    if placeholder is None:                    # a driver with named parameters: SQLAlchemy's own statement
-        session.execute(_insert_into(table), rows)
-        return
+    if not rows or placeholder is None:
+        return PreparedInsert(table, rows, None if rows else ())
     names = list(rows[0])
     columns = [table.c[name] for name in names]
     convert = [column.type.dialect_impl(dialect).bind_processor(dialect) for column in columns]
     per_statement = max(1, _MAX_PARAMETERS_PER_STATEMENT // len(names))
     quoted = ", ".join(dialect.identifier_preparer.quote(column.name) for column in columns)
     one_row = "(" + ", ".join([placeholder] * len(names)) + ")"
+    into = f"INSERT INTO {dialect.identifier_preparer.format_table(table)} ({quoted}) VALUES "
+    statements = []
     for start in range(0, len(rows), per_statement):
         chunk = rows[start:start + per_statement]
         values = [value if process is None else process(value)
                   for row in chunk for value, process in zip((row[name] for name in names), convert)]
-        sql = (f"INSERT INTO {dialect.identifier_preparer.format_table(table)} ({quoted}) VALUES "
-               + ", ".join([one_row] * len(chunk)))
-        connection.exec_driver_sql(sql, tuple(values))
+        statements.append((into + ", ".join([one_row] * len(chunk)), tuple(values)))
+    return PreparedInsert(table, rows, tuple(statements))
+
+
+def run_insert(session: Session, prepared: PreparedInsert) -> None:
+    """Send a :func:`prepare_insert`'s statements in the session's transaction."""
+    if prepared.statements is None:
+        session.execute(_insert_into(prepared.table), prepared.rows)
+        return
+    connection = session.connection()
+    for sql, values in prepared.statements:
+        connection.exec_driver_sql(sql, values)
+
+
+def insert_rows(session: Session, table: Table, rows: list[dict[str, Any]]) -> None:
+    """INSERT many new rows in the session's transaction, as a few multi-row statements (:func:`prepare_insert`).
+
+    A statement per row (``executemany``) hands the interpreter lock back and forth at every row while the
+    database steps it, and on a busy server each hand-back waits for another thread: 200 batch items took
+    15-37 ms of the write lock, against 4.5 ms alone.
+    """
+    run_insert(session, prepare_insert(session.get_bind().dialect, table, rows))
 
 
 def is_sqlite(url: str) -> bool:

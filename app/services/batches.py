@@ -16,7 +16,8 @@ from catalog.loader import Catalog
 from sqlalchemy import func, select, update
 from sqlalchemy.orm import Session
 
-from app.core.db import insert_rows, read_transaction, write_transaction
+from app.core.auth import current_actor
+from app.core.db import PreparedInsert, prepare_insert, read_transaction, run_insert, write_transaction
 from app.core.errors import Problem, launch_problem, not_found
 from app.models import Batch, BatchItem, DesignCase, new_id, utc_now
 from app.schemas.batches import BatchRequest
@@ -58,8 +59,9 @@ def create(session: Session, catalog: Catalog, request: BatchRequest, max_cases:
                            + "; ".join(f"{e['field']}: {e['reason']}" for e in errors[:5]),
                       slug="validation-error", title="The request is not valid", errors=errors)
     new = new_batch(request.name, [case.request for case in prepared])
-    with write_transaction(session, new.documents()):
-        store_batch(session, new)
+    inserts = new.inserts(session.get_bind().dialect)      # the rows' values converted before the write lock
+    with write_transaction(session):
+        store_batch(session, inserts)
     # As accepted: the dispatcher may claim an item the moment this commits, but the answer is the state stored.
     return _document(new.batch, [_item_entry(row, None) for row in new.rows], accepted(new.batch.total))
 
@@ -68,35 +70,38 @@ def create(session: Session, catalog: Catalog, request: BatchRequest, max_cases:
 class NewBatch:
     """A batch and its queued items, ids and timestamps filled in, not yet stored (:func:`new_batch`)."""
 
+    #: The batch as its document reads it (not in any session: its row is inserted as :meth:`inserts` says).
     batch: Batch
     #: The items' rows as inserted (plain rows, not ORM objects: building 200 of those took a quarter of a batch's
     #: acceptance).
     rows: list[dict[str, Any]]
 
-    def documents(self) -> list[dict[str, Any]]:
-        """What it writes to JSON columns (for :func:`~app.core.db.write_transaction` to encode beforehand)."""
-        return [row["request"] for row in self.rows]
+    def inserts(self, dialect) -> tuple[PreparedInsert, PreparedInsert]:
+        """The batch's row and its items' rows as INSERT statements, values converted and JSON encoded: made before
+        the write transaction, for :func:`store_batch` to send in it."""
+        batch = {column.name: getattr(self.batch, column.name) for column in Batch.__table__.columns}
+        return (prepare_insert(dialect, Batch.__table__, [batch]),
+                prepare_insert(dialect, BatchItem.__table__, self.rows))
 
 
 def new_batch(name: str | None, requests: list[dict[str, Any]], batch_id: str | None = None) -> NewBatch:
     """A batch row and its queued items, ids and timestamps filled in, not yet in any session; every item's row
     is built here, before the write transaction."""
     now = utc_now()
-    batch = Batch(id=batch_id or new_id(), name=name, total=len(requests), created_at=now)
+    batch = Batch(id=batch_id or new_id(), name=name, total=len(requests), created_at=now, created_by=current_actor())
     rows = [{"id": new_id(), "batch_id": batch.id, "position": position, "status": "queued", "request": request,
              "attempts": 0, "created_at": now, "design_id": None, "error": None}
             for position, request in enumerate(requests)]
     return NewBatch(batch, rows)
 
 
-def store_batch(session: Session, new: NewBatch) -> None:
-    """Insert a :func:`new_batch` in the caller's write transaction (given ``new.documents()`` to encode first):
-    the items in a few multi-row statements of rows built beforehand (:func:`~app.core.db.insert_rows`), so the
-    write lock, which every other writer (a small design's store too) waits for, is held for a few statements, not
-    for the ORM's work, the JSON encoding of each item or a statement per item."""
-    session.add(new.batch)
-    session.flush()
-    insert_rows(session, BatchItem.__table__, new.rows)
+def store_batch(session: Session, inserts: tuple[PreparedInsert, ...]) -> None:
+    """Insert a :func:`new_batch` (its :meth:`NewBatch.inserts`, made beforehand) in the caller's write transaction:
+    the batch's row, then its items in a few multi-row statements, so the write lock, which every other writer (a
+    small design's store too) waits for, is held for a few statements, not for the ORM's work, the conversion and
+    JSON encoding of each item's values or a statement per item."""
+    for prepared in inserts:
+        run_insert(session, prepared)
 
 
 def status_of(counts: Counter, total: int) -> str:

@@ -263,9 +263,11 @@ class BatchDispatcher:
                     return []
                 owner = min(owners, key=lambda row: (self._owner_turns.get(row[0], -1), row[2]))[0]
                 size = limit or self.group_size(sum(row[1] for row in owners))
+                # The write lock is held for the claim alone: the items' requests (JSON to decode) are read after it,
+                # once they are ours and nothing else changes them.
                 with write_transaction(session):
                     rows = session.execute(
-                        select(BatchItem.id, BatchItem.request, BatchItem.attempts)
+                        select(BatchItem.id, BatchItem.attempts)
                         .join(Batch, BatchItem.batch_id == Batch.id)
                         .where(BatchItem.status == "queued", Batch.created_by == owner)
                         .order_by(BatchItem.created_at, BatchItem.position).limit(size)
@@ -283,10 +285,13 @@ class BatchDispatcher:
                     ours = set(session.scalars(select(BatchItem.id).where(
                         BatchItem.id.in_(ids), BatchItem.claimed_by == self.server_id,
                         BatchItem.started_at == now, BatchItem.status == "running")).all())
-                    if ours:
-                        self._owner_turns[owner] = next(self._turns)
-                        return [ClaimedItem(row.id, row.request, row.attempts + 1, owner)
-                                for row in rows if row.id in ours]
+                if ours:
+                    self._owner_turns[owner] = next(self._turns)
+                    with read_transaction(session):
+                        requests = dict(session.execute(
+                            select(BatchItem.id, BatchItem.request).where(BatchItem.id.in_(ours))).all())
+                    return [ClaimedItem(row.id, requests[row.id], row.attempts + 1, owner)
+                            for row in rows if row.id in requests]
             return []                             # lost every race: try again on the next tick
 
     def _still_owned(self, item: BatchItem | None, item_id: str) -> bool:

@@ -90,8 +90,9 @@ def create(session: Session, catalog: Catalog, request: SweepRequest, max_points
     axes, prepared = prepare_points(request, catalog, time_limit_s, max_points)
     new = batches.new_batch(request.name, [case.request for case in prepared])
     sweep = Sweep(id=new.batch.id, base=request.base.model_dump(mode="json"), axes=axes)
-    with write_transaction(session, [*new.documents(), *json_documents(sweep)]):
-        batches.store_batch(session, new)            # the batch row before the sweep row that refers to it
+    inserts = new.inserts(session.get_bind().dialect)
+    with write_transaction(session, json_documents(sweep)):
+        batches.store_batch(session, inserts)        # the batch row before the sweep row that refers to it
         session.add(sweep)
         session.flush()
     # As accepted: the dispatcher may claim a point the moment this commits, but the answer is the state stored.

@@ -1,4 +1,5 @@
-"""Storing a batch: its items in a few multi-row statements, so the write lock is held briefly whatever its size."""
+"""Storing a batch: its items in a few multi-row statements, their values converted before the write transaction,
+so the write lock is held briefly whatever its size."""
 
 from __future__ import annotations
 
@@ -14,8 +15,10 @@ def stored(sessions, size: int) -> tuple[int, str]:
     new = new_batch(f"{size} cases", [{"case": k} for k in range(size)])
 
     def store() -> None:
-        with sessions() as session, write_transaction(session, new.documents()):
-            store_batch(session, new)
+        with sessions() as session:
+            inserts = new.inserts(session.get_bind().dialect)
+            with write_transaction(session):
+                store_batch(session, inserts)
 
     return statements_during(sessions, store), new.batch.id
 
@@ -34,20 +37,30 @@ def test_a_batch_is_stored_in_a_statement_per_999_parameters_not_one_per_item(se
         assert len({row.id for row in rows}) == 300
 
 
-def test_the_items_requests_are_encoded_before_the_write_transaction(sessions, monkeypatch):
-    """No request is encoded while the write lock is held: write_transaction encodes them before it begins."""
+def test_nothing_is_encoded_or_converted_while_the_write_transaction_is_open(sessions, monkeypatch):
+    """The items' requests are encoded, and the timestamps converted, when the statements are made, before the
+    write transaction: inside it only statements are sent."""
     from app.core import db
+    from app.models import UtcDateTime
 
     new = new_batch("encoded beforehand", [{"case": k, "name": "ü"} for k in range(50)])
     encode, encoded = db.json_values.dumps, []
     monkeypatch.setattr(db.json_values, "dumps", lambda document: encoded.append(document) or encode(document))
-    with sessions() as session, write_transaction(session, new.documents()):
-        began = len(encoded)
-        store_batch(session, new)
-    assert began == 50
-    assert not [document for document in encoded[began:] if isinstance(document, dict) and "case" in document]
+    convert, converted = UtcDateTime.process_bind_param, []
+    monkeypatch.setattr(UtcDateTime, "process_bind_param",
+                        lambda self, value, dialect: converted.append(value) or convert(self, value, dialect))
+    with sessions() as session:
+        inserts = new.inserts(session.get_bind().dialect)
+        made = len(encoded), len(converted)
+        with write_transaction(session):
+            store_batch(session, inserts)
+    requests = [document for document in encoded if isinstance(document, dict)]
+    assert len(requests) == 50 and len(converted) == 51    # every item's request; their and the batch's creation time
+    assert (len(encoded), len(converted)) == made
     monkeypatch.undo()
     with sessions() as session, read_transaction(session):
         rows = session.scalars(select(BatchItem.request).where(BatchItem.batch_id == new.batch.id)
                                .order_by(BatchItem.position)).all()
+        batch = session.get(Batch, new.batch.id)
     assert rows == [{"case": k, "name": "ü"} for k in range(50)]
+    assert (batch.name, batch.total, batch.created_by) == ("encoded beforehand", 50, "anonymous")
