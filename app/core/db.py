@@ -105,7 +105,9 @@ def prepare_insert(dialect: Dialect, table: Table, rows: list[dict[str, Any]]) -
     encoding, timestamps) as SQLAlchemy's insert would convert them.
 
     Made before the write transaction: under load the conversion of a 200-case batch's values, each step of which
-    waits for the interpreter lock, held the write lock that every other writer waits for.
+    waits for the interpreter lock, held the write lock that every other writer waits for. And a statement per row
+    (``executemany``) hands the interpreter lock back and forth at every row while the database steps it: 200
+    batch items took 15-37 ms of the write lock on a busy server, against 4.5 ms alone.
     """
     placeholder = _PLACEHOLDERS.get(dialect.paramstyle)
     if not rows or placeholder is None:
@@ -134,16 +136,6 @@ def run_insert(session: Session, prepared: PreparedInsert) -> None:
     connection = session.connection()
     for sql, values in prepared.statements:
         connection.exec_driver_sql(sql, values)
-
-
-def insert_rows(session: Session, table: Table, rows: list[dict[str, Any]]) -> None:
-    """INSERT many new rows in the session's transaction, as a few multi-row statements (:func:`prepare_insert`).
-
-    A statement per row (``executemany``) hands the interpreter lock back and forth at every row while the
-    database steps it, and on a busy server each hand-back waits for another thread: 200 batch items took
-    15-37 ms of the write lock, against 4.5 ms alone.
-    """
-    run_insert(session, prepare_insert(session.get_bind().dialect, table, rows))
 
 
 def is_sqlite(url: str) -> bool:

@@ -183,7 +183,7 @@ def test_insert_row_writes_the_given_values_and_the_defaults_of_the_rest(databas
             assert session.scalar(select(func.count()).select_from(DesignCase)) == 1
 
 
-def test_insert_rows_writes_what_sqlalchemys_insert_writes_in_few_statements(database):
+def test_prepared_inserts_write_what_sqlalchemys_insert_writes_in_few_statements(database):
     """Every column as SQLAlchemy's own executemany stores it (JSON, timestamps, nulls), in one statement per
     999 parameters rather than one per row, and nothing on a failed unit of work."""
     from datetime import datetime, timezone
@@ -211,7 +211,8 @@ def test_insert_rows_writes_what_sqlalchemys_insert_writes_in_few_statements(dat
         session.add_all([Batch(id="by-rows", total=250), Batch(id="by-sqlalchemy", total=250)])
         session.flush()
         with sent_statements(session.get_bind()) as statements:
-            db.insert_rows(session, BatchItem.__table__, rows("by-rows"))
+            db.run_insert(session, db.prepare_insert(session.get_bind().dialect, BatchItem.__table__,
+                                                     rows("by-rows")))
         session.execute(insert(BatchItem.__table__), rows("by-sqlalchemy"))
     assert len(statements) == -(-250 // (999 // 9)) == 3
     ours, theirs = stored("by-rows"), stored("by-sqlalchemy")
@@ -221,7 +222,8 @@ def test_insert_rows_writes_what_sqlalchemys_insert_writes_in_few_statements(dat
         with pytest.raises(RuntimeError), write_transaction(session):
             session.add(Batch(id="half", total=250))
             session.flush()
-            db.insert_rows(session, BatchItem.__table__, rows("half"))
+            db.run_insert(session, db.prepare_insert(session.get_bind().dialect, BatchItem.__table__,
+                                                     rows("half")))
             raise RuntimeError("the server failed half-way")
     assert stored("half") == []
 
