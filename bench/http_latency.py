@@ -68,6 +68,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
 import request_family  # noqa: E402
+from load import server_timing  # noqa: E402
 
 from app.core.strict_json import loads_strict  # noqa: E402
 from app.core.openapi import ServedJSON  # noqa: E402
@@ -226,13 +227,9 @@ def server(folder: Path, workers: int = 1, with_key: bool = False):
                 process.kill()
 
 
-def server_total_s(server_timing: str | None) -> float:
+def server_total_s(header: str | None) -> float:
     """The ``total`` of a ``Server-Timing`` header [s]: the request's time inside the server."""
-    for part in (server_timing or "").split(","):
-        name, _, duration = part.strip().partition(";dur=")
-        if name == "total":
-            return float(duration) / 1e3
-    return float("nan")
+    return server_timing(header or "").get("total", float("nan")) / 1e3
 
 
 def side_by_side(bodies: list[dict], prepared: list, rounds: int, http: bool, with_key: bool = False) -> dict:
