@@ -128,6 +128,14 @@ def prepare_insert(dialect: Dialect, table: Table, rows: list[dict[str, Any]]) -
     return PreparedInsert(table, rows, tuple(statements))
 
 
+@functools.lru_cache(maxsize=None)
+def offline_dialect(drivername: str) -> Dialect:
+    """The dialect of an engine on a ``drivername`` URL (``sqlite``, ``postgresql+psycopg``: ``engine.url.drivername``)
+    as far as :func:`prepare_insert` uses it, made without a database: for another process (a solver worker accepting
+    a batch) to make the statements the engine's process sends."""
+    return make_url(f"{drivername}://").get_dialect()(json_serializer=_json_serializer)
+
+
 def run_insert(session: Session, prepared: PreparedInsert) -> None:
     """Send a :func:`prepare_insert`'s statements in the session's transaction."""
     if prepared.statements is None:

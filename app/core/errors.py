@@ -32,6 +32,10 @@ PROBLEM_MEDIA_TYPE = "application/problem+json"
 PROBLEM_TYPE_PREFIX = "/problems/"
 
 
+def _rebuilt_problem(status: int, detail: str, members: dict[str, Any]) -> "Problem":
+    return Problem(status, detail, **members)
+
+
 class ProblemResponse(JSONResponse):
     media_type = PROBLEM_MEDIA_TYPE
 
@@ -55,6 +59,13 @@ class Problem(Exception):
         self.errors = errors
         self.headers = headers
         self.extensions = extensions
+
+    def __reduce__(self):
+        # Whole across a pickle (a problem raised in a solver worker reaches the server as raised): an exception
+        # pickles as its class and ``args`` by default, and this one's ``__init__`` takes more than the detail.
+        return _rebuilt_problem, (self.status, self.detail, {"slug": self.slug, "title": self.title,
+                                                             "errors": self.errors, "headers": self.headers,
+                                                             **self.extensions})
 
     def document(self, instance: str | None = None) -> dict[str, Any]:
         body: dict[str, Any] = {

@@ -8,16 +8,21 @@
 * A text body (``text/csv``, ``image/svg+xml``, any ``text/*``) is declared
   with ``schema: {type: string}`` even where a route lists only the media
   type: :func:`declare_text_bodies`.
+* A request body validated elsewhere than in the route (a batch's cases, in
+  a worker process) is still documented as its model: :func:`body_documented_as`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from dataclasses import dataclass
+from typing import Annotated, Any
 
-from fastapi import FastAPI
+from fastapi import Body, FastAPI
 from fastapi.responses import PlainTextResponse, Response
 from fastapi.routing import APIRoute
+from pydantic import BaseModel
+from pydantic_core import core_schema
 
 from app.core import json_values
 
@@ -38,6 +43,28 @@ class ServedJSON(Response):
 
     def render(self, content: Any) -> bytes:
         return json_values.dumps(content).encode()
+
+
+@dataclass(frozen=True)
+class _DocumentedAs:
+    model: type[BaseModel]
+
+    def __get_pydantic_core_schema__(self, source: Any, handler: Any) -> core_schema.CoreSchema:
+        # Validates anything; holds the model's schema as a definition, so that the document refers to it by name
+        # as it refers to a body of the model's own type.
+        model = self.model.__pydantic_core_schema__
+        return core_schema.definitions_schema(core_schema.any_schema(), [model])
+
+    def __get_pydantic_json_schema__(self, schema: core_schema.CoreSchema, handler: Any) -> dict[str, Any]:
+        handler(schema)                               # generates the definition (the body itself: any JSON)
+        return handler(core_schema.definition_reference_schema(self.model.__pydantic_core_schema__["ref"]))
+
+
+def body_documented_as(model: type[BaseModel]) -> Any:
+    """A request body's type: the OpenAPI document (and so a generated client) shows ``model``, the route gets the
+    JSON as parsed, unvalidated, and has it validated elsewhere. For a body whose validation is too much work for the
+    event loop (a 200-case batch: 7-14 ms on a busy server, in which no other request moves)."""
+    return Annotated[Any, Body(), _DocumentedAs(model)]
 
 
 def operation_id(route: APIRoute) -> str:

@@ -13,14 +13,17 @@ from dataclasses import dataclass
 from typing import Any
 
 from catalog.loader import Catalog
+from pydantic import ValidationError
 from sqlalchemy import func, select, update
 from sqlalchemy.orm import Session
 
-from app.core.auth import current_actor
-from app.core.db import PreparedInsert, prepare_insert, read_transaction, run_insert, write_transaction
-from app.core.errors import Problem, launch_problem, not_found
+from app.core.db import (PreparedInsert, offline_dialect, prepare_insert, read_transaction, run_insert,
+                         write_transaction)
+from app.core.errors import Problem, launch_problem, not_found, validation_problem
+from app.core.strict_json import loads_strict
 from app.models import Batch, BatchItem, DesignCase, new_id, utc_now
-from app.schemas.batches import BatchRequest
+from app.schemas.base import as_served, served_instant
+from app.schemas.batches import BatchRequest, BatchResponse
 from app.services import designs, sweeps
 from solver.domain import LaunchError
 
@@ -44,9 +47,21 @@ def _case_errors(request: BatchRequest, catalog: Catalog, time_limit_s: float) -
     return prepared, errors
 
 
-def create(session: Session, catalog: Catalog, request: BatchRequest, max_cases: int,
-           time_limit_s: float) -> dict[str, Any]:
-    """Validate every case up front, then store the batch and its items in one transaction."""
+def accept(body: bytes, is_json: bool, catalog: Catalog, max_cases: int, time_limit_s: float, created_by: str,
+           drivername: str) -> AcceptedBatch:
+    """All the work of accepting a batch but its write: validate the body (a :class:`BatchRequest`) and every case,
+    and make the rows' INSERT statements for the database driver ``drivername`` (``sqlite``,
+    ``postgresql+psycopg``). Pure: a solver worker runs it, off the server's event loop (POST /api/v1/batches);
+    :func:`store_accepted` writes what it answers.
+
+    ``body``: the request's bytes, JSON text if ``is_json`` (parsed before, so well formed), else as they came (not
+    a batch, then). A body or case that is not valid raises the 422 problem the route's own validation would.
+    """
+    try:
+        request = BatchRequest.model_validate(loads_strict(body) if is_json else body, from_attributes=True)
+    except ValidationError as exc:                  # located as FastAPI locates a body's errors
+        raise validation_problem([{**e, "loc": ("body", *e["loc"])} for e in exc.errors(include_url=False)]) \
+            from None
     if len(request.cases) > max_cases:
         raise Problem(422, f"a batch holds at most {max_cases} cases, this one has {len(request.cases)}: split it",
                       slug="validation-error", title="The request is not valid",
@@ -58,12 +73,37 @@ def create(session: Session, catalog: Catalog, request: BatchRequest, max_cases:
         raise Problem(422, f"{len(errors)} problem(s) in the batch's cases; nothing was queued: "
                            + "; ".join(f"{e['field']}: {e['reason']}" for e in errors[:5]),
                       slug="validation-error", title="The request is not valid", errors=errors)
-    new = new_batch(request.name, [case.request for case in prepared])
-    inserts = new.inserts(session.get_bind().dialect)      # the rows' values converted before the write lock
+    new = new_batch(request.name, [case.request for case in prepared], created_by)
+    document = _document(new.batch, [_item_entry(row, None) for row in new.rows], accepted(new.batch.total))
+    document["created_at"] = served_instant(new.batch.created_at)
+    return AcceptedBatch.of(as_served(BatchResponse, document), new.inserts(offline_dialect(drivername)))
+
+
+@dataclass(frozen=True)
+class AcceptedBatch:
+    """A batch (or sweep) validated in a worker (:func:`accept`): the document that answers its POST, and its INSERT
+    statements, in the order they are sent."""
+
+    document: dict[str, Any]
+    #: (table name, rows, statements) per table, as :class:`~app.core.db.PreparedInsert` holds them.
+    inserts: tuple[tuple[str, list[dict[str, Any]], tuple[tuple[str, tuple[Any, ...]], ...] | None], ...]
+
+    @classmethod
+    def of(cls, document: dict[str, Any], inserts: tuple[PreparedInsert, ...]) -> AcceptedBatch:
+        # A table travels by its name (it does not pickle); its rows only for a driver that takes SQLAlchemy's own
+        # statement (no SQL made).
+        return cls(document, tuple((p.table.name, p.rows if p.statements is None else [], p.statements)
+                                   for p in inserts))
+
+
+def store_accepted(session: Session, batch: AcceptedBatch) -> dict[str, Any]:
+    """Write an :func:`accept`-ed batch (or sweep) in one transaction (the statements only: nothing is converted
+    here); its document, as accepted: the dispatcher may claim an item the moment this commits."""
+    tables = Batch.metadata.tables
+    inserts = tuple(PreparedInsert(tables[name], rows, statements) for name, rows, statements in batch.inserts)
     with write_transaction(session):
         store_batch(session, inserts)
-    # As accepted: the dispatcher may claim an item the moment this commits, but the answer is the state stored.
-    return _document(new.batch, [_item_entry(row, None) for row in new.rows], accepted(new.batch.total))
+    return batch.document
 
 
 @dataclass(frozen=True)
@@ -84,11 +124,12 @@ class NewBatch:
                 prepare_insert(dialect, BatchItem.__table__, self.rows))
 
 
-def new_batch(name: str | None, requests: list[dict[str, Any]], batch_id: str | None = None) -> NewBatch:
+def new_batch(name: str | None, requests: list[dict[str, Any]], created_by: str,
+              batch_id: str | None = None) -> NewBatch:
     """A batch row and its queued items, ids and timestamps filled in, not yet in any session; every item's row
     is built here, before the write transaction."""
     now = utc_now()
-    batch = Batch(id=batch_id or new_id(), name=name, total=len(requests), created_at=now, created_by=current_actor())
+    batch = Batch(id=batch_id or new_id(), name=name, total=len(requests), created_at=now, created_by=created_by)
     rows = [{"id": new_id(), "batch_id": batch.id, "position": position, "status": "queued", "request": request,
              "attempts": 0, "created_at": now, "design_id": None, "error": None}
             for position, request in enumerate(requests)]

@@ -273,6 +273,8 @@ class _Job:
     timers: list[asyncio.TimerHandle] = field(default_factory=list)
     #: Called on the event loop when a worker takes the job (a batch item's run starts there, not when queued).
     on_start: Callable[[], None] | None = None
+    #: Whether the reserve may take it (see :meth:`SolverPool.run`).
+    reserve_ok: bool = True
 
 
 class _Worker:
@@ -628,13 +630,15 @@ class SolverPool:
 
     async def run(self, fn: Callable[..., Any], *args: Any, timeout_s: float | None, kind: str = INTERACTIVE,
                   caller: str | None = None, arrived_s: float | None = None,
-                  on_start: Callable[[], None] | None = None) -> Any:
+                  on_start: Callable[[], None] | None = None, reserve: bool = True) -> Any:
         """``fn(*args)`` in a worker. Raises 503 (queue full, worker died, stopping) / 504 (deadline) problems.
 
         ``timeout_s`` counts from ``arrived_s``, by default the arrival of the request in hand
         (:mod:`app.core.arrival`); without one (batch items), from the moment a worker takes the job.
         ``caller``: whose fair share the job takes (default: the request's key or address).
         ``on_start``: called (on the event loop) when a worker takes the job.
+        ``reserve``: whether the reserve may take it, if its caller is light; False for work that is the first step
+        of something heavy (a batch's acceptance), however short itself.
         """
         if self._loop is None or self._closing:
             raise self._unavailable()
@@ -646,7 +650,7 @@ class SolverPool:
             self._note_overlap(caller)
         deadline_s = arrived_s + timeout_s if arrived_s is not None and timeout_s is not None else None
         job = _Job(fn, args, kind, caller, timeout_s, deadline_s, self._loop.create_future(), next(self._sequence),
-                   on_start=on_start)
+                   on_start=on_start, reserve_ok=reserve)
         self._queues[kind].setdefault(caller, deque()).append(job)
         if deadline_s is not None:
             job.timers.append(self._loop.call_at(self._loop_time(deadline_s), self._expire, job))
@@ -809,7 +813,8 @@ class SolverPool:
         """The job a free worker takes: interactive before batch; the caller served longest ago first (the reserve:
         the lightest caller)."""
         for kind in ((INTERACTIVE,) if worker.reserve else KINDS):
-            callers = [c for c, q in self._queues[kind].items() if q and (not worker.reserve or self._light(c))]
+            callers = [c for c, q in self._queues[kind].items()
+                       if q and (not worker.reserve or (q[0].reserve_ok and self._light(c)))]
             if not callers:
                 continue
             if worker.reserve:                 # the reserve serves the lightest caller waiting

@@ -14,11 +14,12 @@ from catalog.loader import Catalog
 from pydantic import ValidationError
 from sqlalchemy.orm import Session
 
-from app.core.db import json_documents, read_transaction, write_transaction
+from app.core.db import offline_dialect, prepare_insert, read_transaction
 from app.core.errors import Problem, launch_problem, not_found, validation_errors
 from app.models import Batch, Sweep
+from app.schemas.base import as_served, served_instant
 from app.schemas.designs import DesignRequest
-from app.schemas.sweeps import SweepRequest
+from app.schemas.sweeps import SweepRequest, SweepResponse
 from app.services import batches, designs, sweeps
 from solver.domain import LaunchError
 
@@ -84,19 +85,23 @@ def prepare_points(request: SweepRequest, catalog: Catalog, time_limit_s: float,
     return axes, prepared
 
 
-def create(session: Session, catalog: Catalog, request: SweepRequest, max_points: int,
-           time_limit_s: float) -> dict[str, Any]:
-    """Validate every point, then store the sweep, its batch and the batch's items in one transaction."""
+def accept(request: SweepRequest, catalog: Catalog, max_points: int, time_limit_s: float, created_by: str,
+           drivername: str) -> batches.AcceptedBatch:
+    """Validate every point and make the INSERT statements of the sweep, its batch and the batch's items: a solver
+    worker's part of accepting a sweep, as :func:`app.services.batches.accept` is a batch's (a 10 000-point grid
+    takes about a second to validate); :func:`app.services.batches.store_accepted` writes them."""
     axes, prepared = prepare_points(request, catalog, time_limit_s, max_points)
-    new = batches.new_batch(request.name, [case.request for case in prepared])
-    sweep = Sweep(id=new.batch.id, base=request.base.model_dump(mode="json"), axes=axes)
-    inserts = new.inserts(session.get_bind().dialect)
-    with write_transaction(session, json_documents(sweep)):
-        batches.store_batch(session, inserts)        # the batch row before the sweep row that refers to it
-        session.add(sweep)
-        session.flush()
-    # As accepted: the dispatcher may claim a point the moment this commits, but the answer is the state stored.
-    return _document(sweep, new.batch, batches.accepted(new.batch.total))
+    new = batches.new_batch(request.name, [case.request for case in prepared], created_by)
+    sweep = Sweep(id=new.batch.id, created_at=new.batch.created_at, base=request.base.model_dump(mode="json"),
+                  axes=axes)
+    dialect = offline_dialect(drivername)
+    batch_row, items = new.inserts(dialect)
+    sweep_row = prepare_insert(dialect, Sweep.__table__,
+                               [{column.name: getattr(sweep, column.name) for column in Sweep.__table__.columns}])
+    document = _document(sweep, new.batch, batches.accepted(new.batch.total))
+    document["created_at"] = served_instant(sweep.created_at)
+    # The batch row before the sweep row that refers to it, and before its items.
+    return batches.AcceptedBatch.of(as_served(SweepResponse, document), (batch_row, sweep_row, items))
 
 
 def links(sweep_id: str, axes: list[dict[str, Any]]) -> dict[str, str]:

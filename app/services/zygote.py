@@ -36,6 +36,9 @@ _error: str | None = None
 
 try:                                        # the imports every job needs, once for every worker
     from app.services import jobs as _jobs   # noqa: F401 - imported for the forked workers
+    # A batch's or sweep's acceptance (the request schemas and the services: 1.1 s to import in a worker without).
+    from app.services import batches as _batches   # noqa: F401 - imported for the forked workers
+    from app.services import sweep_store as _sweep_store   # noqa: F401 - imported for the forked workers
 except Exception as exc:                    # noqa: BLE001 - the workers import (and fail) on their own
     _error = f"the solver modules did not import: {exc!r}"
 

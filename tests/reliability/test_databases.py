@@ -142,6 +142,38 @@ def test_a_batch_runs_to_completion(backend, database_url):
     assert count_rows(database_url, BatchItem) == 8 and count_rows(database_url, Batch) == 1
 
 
+def test_a_dialect_made_without_the_database_makes_the_engines_statements(backend, database_url):
+    """What a solver worker accepting a batch makes its INSERT statements with: the same SQL and values (JSON
+    encoded, timestamps converted) as the server's connected engine would make, and they store the rows."""
+    from datetime import datetime, timezone
+
+    from app.core.db import offline_dialect, prepare_insert, run_insert
+
+    now = datetime(2026, 12, 23, 18, 30, 5, 123456, tzinfo=timezone.utc)
+    rows = [{"id": f"item-{k}", "batch_id": "offline", "position": k, "status": "queued", "attempts": 0,
+             "request": {"name": "é", "uav": {"mass_kg": 20.5 + k}}, "created_at": now, "design_id": None,
+             "error": None} for k in range(3)]
+    migrate.upgrade(database_url)
+    engine = create_db_engine(database_url)
+    try:
+        with session_factory(engine)() as session, write_transaction(session):
+            session.add(Batch(id="offline", total=3))
+            session.flush()
+            ours = prepare_insert(offline_dialect(engine.url.drivername), BatchItem.__table__, rows)
+            assert ours.statements is not None       # the SQL is made there, not left to SQLAlchemy here
+            engines = prepare_insert(session.connection().dialect, BatchItem.__table__, rows)
+            assert [(sql, [str(v) for v in values]) for sql, values in ours.statements] == \
+                [(sql, [str(v) for v in values]) for sql, values in engines.statements]
+            run_insert(session, ours)
+        with session_factory(engine)() as session, read_transaction(session):
+            stored = session.scalars(select(BatchItem).where(BatchItem.batch_id == "offline")
+                                     .order_by(BatchItem.position)).all()
+        assert [(item.request, item.created_at.replace(tzinfo=timezone.utc)) for item in stored] == \
+            [(row["request"], now) for row in rows]
+    finally:
+        engine.dispose()
+
+
 def test_concurrent_claims_take_each_item_exactly_once(backend, database_url):
     """Four dispatchers (as four servers would) claim from one queue at the same time."""
     migrate.upgrade(database_url)

@@ -2,15 +2,17 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-from fastapi import APIRouter, Query, Response
+from fastapi import APIRouter, Query, Request, Response
 from fastapi.responses import PlainTextResponse
+from starlette.concurrency import run_in_threadpool
 
-from app.api.deps import BaseCatalogDep, DispatcherDep, SessionDep, SettingsDep
+from app.api.deps import CatalogDep, DispatcherDep, PoolDep, SessionDep, SettingsDep
+from app.core.auth import current_actor
+from app.core.openapi import ServedJSON, body_documented_as
 from app.core.strict_json import StrictJSONRoute
 from app.schemas.batches import BatchPage, BatchRequest, BatchResponse, BatchResults
 from app.schemas.problem import problem_responses
 from app.services import batches, designs, sweeps
-from app.services.cords import catalog_for
 
 router = APIRouter(prefix="/batches", tags=["batches"], route_class=StrictJSONRoute)
 
@@ -29,18 +31,23 @@ def with_retry_after(document: dict[str, Any], response: Response, settings) -> 
     return document
 
 
-@router.post("", status_code=202, response_model=BatchResponse, responses=problem_responses(413, 422),
+@router.post("", status_code=202, response_model=BatchResponse, responses=problem_responses(413, 422, 503, 504),
              summary="Queue many design cases (202; Location names the batch)",
              description="Every case is validated first (cords resolved too); one bad case refuses the whole batch "
                          "with a 422 listing each bad field as cases.<i>.<field>. At most the service's "
                          "max_batch_cases cases (see the API description).")
-def create_batch(body: BatchRequest, response: Response, session: SessionDep, base: BaseCatalogDep,
-                 settings: SettingsDep, dispatcher: DispatcherDep) -> dict[str, Any]:
-    catalog = catalog_for(session, base)
-    batch = batches.create(session, catalog, body, settings.max_batch_cases, settings.solver_time_limit_s)
+async def create_batch(body: body_documented_as(BatchRequest), request: Request, session: SessionDep,
+                       catalog: CatalogDep, settings: SettingsDep, dispatcher: DispatcherDep,
+                       pool: PoolDep) -> ServedJSON:
+    # Validated, prepared and made into statements in a worker (the caller's fair share of the workers, never the
+    # reserve): on the event loop and its threads, a 200-case batch's 30-70 ms held up every other request.
+    is_json = not isinstance(body, bytes)             # FastAPI hands a body that is not JSON over as its bytes
+    accepted = await pool.run(batches.accept, await request.body() if is_json else body, is_json, catalog,
+                              settings.max_batch_cases, settings.solver_time_limit_s, current_actor(),
+                              session.get_bind().url.drivername, timeout_s=settings.solver_deadline_s, reserve=False)
+    document = await run_in_threadpool(batches.store_accepted, session, accepted)
     dispatcher.wake()
-    response.headers["Location"] = f"{batches.API_PREFIX}/{batch['id']}"
-    return batch
+    return ServedJSON(document, status_code=202, headers={"Location": document["links"]["self"]})
 
 
 @router.get("", response_model=BatchPage, summary="Batches (sweeps too), newest first, with their progress")

@@ -5,30 +5,34 @@ from typing import Any, Literal
 from fastapi import APIRouter, Query, Response
 from starlette.concurrency import run_in_threadpool
 
-from app.api.deps import CatalogDep, DispatcherDep, SessionDep, SettingsDep
+from app.api.deps import CatalogDep, DispatcherDep, PoolDep, SessionDep, SettingsDep
 from app.api.routes.batches import CSV_RESPONSE, csv_download, with_retry_after
+from app.core.auth import current_actor
 from app.core.errors import Problem
+from app.core.openapi import ServedJSON
 from app.core.strict_json import StrictJSONRoute
 from app.schemas.problem import problem_responses
 from app.schemas.sweeps import SweepRequest, SweepResponse, SweepResults
-from app.services import sweep_map, sweep_store
+from app.services import batches, sweep_map, sweep_store
 
 router = APIRouter(prefix="/sweeps", tags=["sweeps"], route_class=StrictJSONRoute)
 
 
-@router.post("", status_code=202, response_model=SweepResponse, responses=problem_responses(413, 422),
+@router.post("", status_code=202, response_model=SweepResponse, responses=problem_responses(413, 422, 503, 504),
              summary="Queue a design-space sweep: a base design request over a grid of axes (202; Location)",
              description="Each axis is a dotted field path of the design request with `values` or `start`, `stop` "
                          "(included) and `step`. Every point is validated first; a bad path, an empty axis or a "
                          "grid over the service's max_sweep_points is a 422 naming the axis. The points run as "
                          "the batch of the same id.")
-async def create_sweep(body: SweepRequest, response: Response, session: SessionDep, catalog: CatalogDep,
-                       settings: SettingsDep, dispatcher: DispatcherDep) -> dict[str, Any]:
-    sweep = await run_in_threadpool(sweep_store.create, session, catalog, body, settings.max_sweep_points,
-                                    settings.solver_time_limit_s)
+async def create_sweep(body: SweepRequest, session: SessionDep, catalog: CatalogDep, settings: SettingsDep,
+                       dispatcher: DispatcherDep, pool: PoolDep) -> ServedJSON:
+    # The points validated in a worker, as a batch's cases are (see create_batch).
+    accepted = await pool.run(sweep_store.accept, body, catalog, settings.max_sweep_points,
+                              settings.solver_time_limit_s, current_actor(), session.get_bind().url.drivername,
+                              timeout_s=settings.solver_deadline_s, reserve=False)
+    document = await run_in_threadpool(batches.store_accepted, session, accepted)
     dispatcher.wake()
-    response.headers["Location"] = sweep["links"]["self"]
-    return sweep
+    return ServedJSON(document, status_code=202, headers={"Location": document["links"]["self"]})
 
 
 @router.get("/{sweep_id}", response_model=SweepResponse, responses=problem_responses(404),

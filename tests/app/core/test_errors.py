@@ -80,3 +80,18 @@ def test_unhandled_errors_are_a_500_problem_without_traceback(tmp_path, caplog):
     document = assert_problem(response, 500)
     assert "secret" not in json.dumps(document) and "Traceback" not in response.text
     assert any("secret internals" in (r.exc_text or "") or r.exc_info for r in caplog.records)
+
+
+def test_a_problem_is_whole_across_a_pickle():
+    """As a problem raised in a solver worker reaches the server (a batch refused there)."""
+    import pickle
+
+    from app.core.errors import Problem
+
+    raised = Problem(422, "2 problem(s)", slug="validation-error", title="The request is not valid",
+                     errors=[{"field": "cases.0.uav.mass_kg", "reason": "too small"}], headers={"Retry-After": "1"},
+                     reason="invalid_input")
+    received = pickle.loads(pickle.dumps(raised))
+    assert type(received) is Problem
+    assert received.document("/api/v1/batches") == raised.document("/api/v1/batches")
+    assert (received.status, received.headers, str(received)) == (422, {"Retry-After": "1"}, "2 problem(s)")

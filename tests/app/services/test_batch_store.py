@@ -12,7 +12,7 @@ from tests.app.services.test_dispatcher import statements_during
 
 
 def stored(sessions, size: int) -> tuple[int, str]:
-    new = new_batch(f"{size} cases", [{"case": k} for k in range(size)])
+    new = new_batch(f"{size} cases", [{"case": k} for k in range(size)], "anonymous")
 
     def store() -> None:
         with sessions() as session:
@@ -43,7 +43,7 @@ def test_nothing_is_encoded_or_converted_while_the_write_transaction_is_open(ses
     from app.core import db
     from app.models import UtcDateTime
 
-    new = new_batch("encoded beforehand", [{"case": k, "name": "ü"} for k in range(50)])
+    new = new_batch("encoded beforehand", [{"case": k, "name": "ü"} for k in range(50)], "anonymous")
     encode, encoded = db.json_values.dumps, []
     monkeypatch.setattr(db.json_values, "dumps", lambda document: encoded.append(document) or encode(document))
     convert, converted = UtcDateTime.process_bind_param, []

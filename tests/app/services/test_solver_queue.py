@@ -275,6 +275,25 @@ def test_the_reserve_takes_only_light_callers_interactive_work():
         loop.close()
 
 
+def test_a_job_kept_off_the_reserve_waits_for_a_general_worker_though_its_caller_is_light():
+    from collections import deque
+
+    from app.services.solver_pool import INTERACTIVE, _Job
+
+    loop = asyncio.new_event_loop()
+    try:
+        pool, general, reserve, _ = pool_with_reserve(loop)
+        pool._mean_job_s["batch-poster"] = 0.05                   # short jobs, one at a time: light
+        acceptance = _Job(len, ((),), INTERACTIVE, "batch-poster", None, None, loop.create_future(), 0,
+                          reserve_ok=False)
+        pool._queues[INTERACTIVE].setdefault("batch-poster", deque()).append(acceptance)
+        assert pool._light("batch-poster")
+        assert pool._next_for(reserve) is None
+        assert pool._next_for(general) is acceptance
+    finally:
+        loop.close()
+
+
 def pool_with_reserve(loop):
     """A pool that is not started (no processes) with one general worker and the reserve, and ``enqueue(caller)``:
     what ``run()`` does when an interactive job arrives."""

@@ -96,6 +96,44 @@ def test_batch_size_limit(client, design_body, settings):
     assert_problem(client.post(URL, json={"cases": []}), 422)
 
 
+def pool_jobs(client, monkeypatch) -> list[tuple]:
+    """Each job the app's solver pool is given from now on, as (function, whether the reserve may take it)."""
+    pool, jobs = client.app.state.pool, []
+    run = pool.run
+
+    async def recorded(fn, *args, **kwargs):
+        jobs.append((fn, kwargs.get("reserve", True)))
+        return await run(fn, *args, **kwargs)
+
+    monkeypatch.setattr(pool, "run", recorded)
+    return jobs
+
+
+def test_a_batch_is_validated_in_the_solver_pool_never_on_the_reserve(client, design_body, monkeypatch):
+    from app.services import batches
+
+    jobs = pool_jobs(client, monkeypatch)
+    assert client.post(URL, json={"cases": stall_sweep(design_body, [18.7])}).status_code == 202
+    assert_problem(client.post(URL, json={"cases": [{"uav": {}}]}), 422)
+    assert [job for job in jobs if job[0] is batches.accept] == [(batches.accept, False)] * 2
+
+
+@pytest.mark.parametrize("content, media_type", [(b"[1, 2]", "application/json"), (b'"a batch"', "application/json"),
+                                                 (b"cases", "text/plain"), (b"", "application/json"),
+                                                 (b"{}", None)])   # no media type: not read as JSON
+def test_a_body_that_is_no_batch_is_refused_as_a_body_validated_by_the_route(client, content, media_type):
+    """The batch's body is validated in a worker, a design's by FastAPI in its route: the same refusals."""
+    headers = {"content-type": media_type} if media_type else {}
+    batch = assert_problem(client.post(URL, content=content, headers=headers), 422)
+    design = assert_problem(client.post("/api/v1/designs", content=content, headers=headers), 422)
+    batch.pop("instance"), design.pop("instance")
+    if media_type == "application/json" and content:     # a JSON value where an object belongs: the models' names
+        design["detail"] = design["detail"].replace("DesignRequest", "BatchRequest")
+        for error in design["errors"]:
+            error["reason"] = error["reason"].replace("DesignRequest", "BatchRequest")
+    assert batch == design
+
+
 def test_unknown_batch_is_404(client):
     assert_problem(client.get(f"{URL}/nope"), 404)
 

@@ -11,7 +11,7 @@ import re
 import pytest
 
 from app.services.sweeps import expand_axes
-from tests.app.api.routes.test_batches import wait_finished
+from tests.app.api.routes.test_batches import pool_jobs, wait_finished
 from tests.app.helpers import assert_problem
 
 URL = "/api/v1/sweeps"
@@ -167,6 +167,20 @@ def test_grid_over_the_limit_is_a_422(client):
     assert problem["errors"][0]["limit"] == {"max_length": 10_000}
     problem = assert_problem(client.post(URL, json={"base": base_design(), "axes": [axes[0], axes[0]]}), 422)
     assert problem["errors"][0]["field"] == "axes.1.path"
+
+
+def test_a_sweep_is_validated_in_the_solver_pool_never_on_the_reserve(client, design_body, monkeypatch):
+    from app.services import sweep_store
+
+    jobs = pool_jobs(client, monkeypatch)
+    axes = [{"path": "uav.mass_kg", "values": [60, 65]}]
+    accepted = client.post(URL, json={"base": design_body, "axes": axes})
+    assert accepted.status_code == 202, accepted.text
+    assert accepted.json()["total"] == 2 and client.get(accepted.headers["location"]).json()["axes"] == \
+        [{"path": "uav.mass_kg", "values": [60.0, 65.0]}]
+    assert_problem(client.post(URL, json={"base": design_body, "axes": [{"path": "uav.mass_kg", "values": [-1]}]}),
+                   422)
+    assert [job for job in jobs if job[0] is sweep_store.accept] == [(sweep_store.accept, False)] * 2
 
 
 def test_unknown_sweep_is_a_404(client):
