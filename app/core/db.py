@@ -31,7 +31,6 @@ from typing import Any
 
 from sqlalchemy import JSON, Engine, Insert, Table, create_engine, event, insert, inspect
 from sqlalchemy.engine import Dialect, make_url
-from sqlalchemy.exc import OperationalError
 from sqlalchemy.orm import Session, sessionmaker
 
 from app.core import json_values
@@ -40,8 +39,6 @@ SQLITE_BUSY_TIMEOUT_MS = 10_000
 _BEGIN_MODE = "catapult_sqlite_begin"
 #: Execution options of a connection or session that is about to write.
 WRITE_OPTIONS = {_BEGIN_MODE: "IMMEDIATE"}
-#: An execution option: SQLite's busy timeout is 0 while the transaction begins (:func:`write_transaction_now`).
-_NO_WAIT = "catapult_sqlite_no_wait"
 #: Each SQLite engine's writers' turn (see the module docstring).
 _WRITER_TURNS: weakref.WeakKeyDictionary[Engine, threading.RLock] = weakref.WeakKeyDictionary()
 
@@ -72,10 +69,16 @@ def insert_row(session: Session, row: Any) -> None:
     costs more than the write itself. Its columns get the values its attributes were given, and their defaults
     otherwise; the row stays out of the session, and the object is not given those defaults (set what is read back).
     """
+    table, values = _given_values(row)
+    session.execute(_insert_into(table), values)
+
+
+def _given_values(row: Any) -> tuple[Table, dict[str, Any]]:
+    """The table of the new ORM ``row`` and the column values its attributes were given."""
     state = inspect(row)
     given = state.dict
-    values = {prop.columns[0].key: given[prop.key] for prop in state.mapper.column_attrs if prop.key in given}
-    session.execute(_insert_into(state.mapper.local_table), values)
+    return state.mapper.local_table, {prop.columns[0].key: given[prop.key] for prop in state.mapper.column_attrs
+                                      if prop.key in given}
 
 
 @functools.cache
@@ -260,16 +263,7 @@ def _configure_sqlite(engine: Engine, checkpoints_in_background: bool) -> None:
 
     @event.listens_for(engine, "begin")
     def _on_begin(connection) -> None:
-        options = connection.get_execution_options()
-        mode = options.get(_BEGIN_MODE, "DEFERRED")
-        if not options.get(_NO_WAIT):
-            connection.exec_driver_sql(f"BEGIN {mode}")
-            return
-        connection.exec_driver_sql("PRAGMA busy_timeout=0")
-        try:
-            connection.exec_driver_sql(f"BEGIN {mode}")
-        finally:
-            connection.exec_driver_sql(f"PRAGMA busy_timeout={SQLITE_BUSY_TIMEOUT_MS}")
+        connection.exec_driver_sql(f"BEGIN {connection.get_execution_options().get(_BEGIN_MODE, 'DEFERRED')}")
 
 
 def create_db_engine(url: str, checkpoints_in_background: bool = False) -> Engine:
@@ -300,7 +294,7 @@ def read_transaction(session: Session) -> Iterator[Session]:
 
 
 class WriterBusy(Exception):
-    """Another writer has the database now (:func:`write_transaction_now`): nothing was written."""
+    """Another writer has the database now (:func:`insert_row_now`): nothing was written."""
 
 
 @contextmanager
@@ -315,28 +309,49 @@ def _encoded_ahead(documents: Iterable[Any]) -> Iterator[None]:
         _ENCODED_AHEAD.documents = outer
 
 
-@contextmanager
-def write_transaction_now(session: Session, documents: Iterable[Any] = ()) -> Iterator[Session]:
-    """:func:`write_transaction` that never waits, for the event loop: :class:`WriterBusy` at once, nothing
-    written, when another writer of this process has its turn, another process holds SQLite's write lock, or the
-    database is not SQLite (a write over the network would hold the loop).
+def insert_row_now(session: Session, row: Any) -> None:
+    """:func:`insert_row` in a write transaction of its own that never waits, for the event loop: :class:`WriterBusy`
+    at once, nothing written, when another writer of this process has its turn, another process holds SQLite's
+    write lock (asked with a busy timeout of 0), or the database is not SQLite (a write over the network would hold
+    the loop). The columns the row was not given get their defaults.
 
-    A small write on a free database takes about a millisecond, and on the loop it is spared two hand-overs of
-    the work to a thread and back, each a wake-up and a wait for the interpreter lock on a busy server.
+    On the loop a small write is spared two hand-overs to a thread and back, each a wake-up and a wait for the
+    interpreter lock on a busy server. It goes through the pool's own ``sqlite3`` connection, the statement made by
+    :func:`prepare_insert`: the session's transaction, events and execution contexts doubled the cost of a design
+    case's store (0.71-1.0 ms against 0.37-0.42 ms repeated back to back; 1.05-2.0 ms against 1.1-1.2 ms after
+    other work, as in the server).
     """
     engine = session.get_bind()
     turn = _WRITER_TURNS.get(engine)
     if turn is None or not getattr(engine.pool, "checkedin", lambda: 1)() or not turn.acquire(blocking=False):
         raise WriterBusy                       # (no idle connection: taking one could wait for a thread's)
     try:
-        with _encoded_ahead(documents), session.begin():
+        table, values = _given_values(row)
+        for column in table.columns:
+            if column.key not in values and column.default is not None:
+                default = column.default
+                values[column.key] = default.arg(None) if default.is_callable else default.arg
+        (statement,) = prepare_insert(engine.dialect, table, [values]).statements
+        pooled = engine.raw_connection()
+        try:
+            connection = pooled.driver_connection
+            connection.execute("PRAGMA busy_timeout=0")
             try:
-                session.connection(execution_options={**WRITE_OPTIONS, _NO_WAIT: True})
-            except OperationalError as exc:
-                if "locked" in str(exc.orig) or "busy" in str(exc.orig):
+                connection.execute("BEGIN IMMEDIATE")
+            except sqlite3.OperationalError as exc:
+                if "locked" in str(exc) or "busy" in str(exc):
                     raise WriterBusy from None
                 raise
-            yield session
+            finally:
+                connection.execute(f"PRAGMA busy_timeout={SQLITE_BUSY_TIMEOUT_MS}")
+            try:
+                connection.execute(*statement)
+                connection.commit()
+            except BaseException:
+                connection.rollback()
+                raise
+        finally:
+            pooled.close()                     # back to the pool
     finally:
         turn.release()
 

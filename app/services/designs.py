@@ -15,8 +15,8 @@ from starlette.concurrency import run_in_threadpool
 from app.core import arrival
 from app.core.auth import current_actor
 from app.core.config import Settings
-from app.core.db import (WriterBusy, insert_row, json_documents, read_transaction, write_transaction,
-                         write_transaction_now)
+from app.core.db import (WriterBusy, insert_row, insert_row_now, json_documents, read_transaction,
+                         write_transaction)
 from app.core.errors import Problem, launch_problem, not_found
 from app.models import BatchItem, DesignCase, FieldResult, new_id, utc_now
 from app.schemas.base import as_served, served_instant
@@ -166,10 +166,13 @@ def store(session: Session, case: DesignCase, now: bool = False) -> dict[str, An
     """Insert a new case (a design, a robust design...) and answer its response document.
 
     ``now``: on the event loop, :class:`~app.core.db.WriterBusy` rather than wait for another writer
-    (:func:`~app.core.db.write_transaction_now`).
+    (:func:`~app.core.db.insert_row_now`).
     """
-    with (write_transaction_now if now else write_transaction)(session, json_documents(case)):
-        insert_row(session, case)
+    if now:
+        insert_row_now(session, case)
+    else:
+        with write_transaction(session, json_documents(case)):
+            insert_row(session, case)
     return case.response
 
 

@@ -262,26 +262,31 @@ def test_background_checkpoints_copy_the_wal_that_the_writers_leave(tmp_path):
         engine.dispose()
 
 
-def test_write_transaction_now_writes_on_a_free_database_and_never_waits_for_a_busy_one(database):
-    """On the event loop: the write when no one else writes; WriterBusy, nothing written, when a writer of this
-    process has its turn or another connection holds SQLite's write lock, asked with a busy timeout of 0 (and the
-    connection's own timeout back afterwards)."""
+def test_insert_row_now_writes_on_a_free_database_and_never_waits_for_a_busy_one(database):
+    """On the event loop: the row when no one else writes, as insert_row writes it (the values given, the columns'
+    defaults for the others); WriterBusy, nothing written, when a writer of this process has its turn or another
+    connection holds SQLite's write lock, asked with a busy timeout of 0 (and the connection's own timeout back
+    afterwards)."""
     from app.core import db
+    from app.models import DesignCase
 
     path, sessions = database
     with sessions() as session, read_transaction(session):
         session.scalar(select(func.count()).select_from(Batch))          # an idle connection in the pool
-    with sessions() as session, sent_statements(session.get_bind()) as statements:
-        with db.write_transaction_now(session):
-            session.add(Batch(id="now", total=1))
-    assert statements[:3] == ["PRAGMA busy_timeout=0", "BEGIN IMMEDIATE",
-                              f"PRAGMA busy_timeout={db.SQLITE_BUSY_TIMEOUT_MS}"]
+
+    def case(name: str) -> DesignCase:
+        return DesignCase(name=name, status="infeasible", request={"uav": {"mass_kg": 25.0}, "name": "é"},
+                          response={"status": "infeasible", "design": None, "big": 2**40}, created_by="anonymous")
+
+    with sessions() as session:
+        db.insert_row_now(session, case("now"))
+    with sessions() as session, write_transaction(session):
+        db.insert_row(session, case("by-the-session"))
 
     other = sqlite3.connect(path, timeout=0, isolation_level=None)
     other.execute("BEGIN IMMEDIATE")                                     # another process's writer
-    with sessions() as session:
-        with pytest.raises(db.WriterBusy), db.write_transaction_now(session):
-            session.add(Batch(id="while-locked", total=1))
+    with sessions() as session, pytest.raises(db.WriterBusy):
+        db.insert_row_now(session, case("while-locked"))
     other.execute("ROLLBACK")
     other.close()
 
@@ -295,11 +300,16 @@ def test_write_transaction_now_writes_on_a_free_database_and_never_waits_for_a_b
     thread = threading.Thread(target=writer_of_this_process)
     thread.start()
     holding.wait(10)
-    with sessions() as session:
-        with pytest.raises(db.WriterBusy), db.write_transaction_now(session):
-            session.add(Batch(id="while-its-turn", total=1))
+    with sessions() as session, pytest.raises(db.WriterBusy):
+        db.insert_row_now(session, case("while-its-turn"))
     release.set()
     thread.join(10)
     with sessions() as session, read_transaction(session):
-        assert sorted(session.scalars(select(Batch.id))) == ["now"]
+        stored = {row.name: row for row in session.scalars(select(DesignCase))}
+        assert sorted(stored) == ["by-the-session", "now"]
+        now, theirs = stored["now"], stored["by-the-session"]
+        assert len(now.id) == 36 and now.id != theirs.id
+        assert abs((now.created_at - theirs.created_at).total_seconds()) < 5
+        columns = ("status", "request", "response", "trajectory", "created_by", "deleted_at", "deleted_by")
+        assert [getattr(now, c) for c in columns] == [getattr(theirs, c) for c in columns]
         assert session.connection().exec_driver_sql("PRAGMA busy_timeout").scalar() == db.SQLITE_BUSY_TIMEOUT_MS
