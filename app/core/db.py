@@ -7,6 +7,8 @@ writers), ``BEGIN`` for reads. PostgreSQL needs none of this.
 
 Sessions never begin by themselves (``autobegin=False``): code says whether
 it reads or writes with :func:`read_transaction` / :func:`write_transaction`.
+One write goes around the session: :func:`insert_row_now`, a single new row
+written from the event loop through the pool's own SQLite connection.
 
 The writers of one process take turns on a lock of the engine's before they
 ask SQLite for its write lock. SQLite makes a writer who finds the lock taken
