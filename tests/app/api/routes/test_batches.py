@@ -119,6 +119,7 @@ def test_a_batch_is_validated_in_the_solver_pool_never_on_the_reserve(client, de
 
 
 @pytest.mark.parametrize("content, media_type", [(b"[1, 2]", "application/json"), (b'"a batch"', "application/json"),
+                                                 (b"null", "application/json"),
                                                  (b"cases", "text/plain"), (b"", "application/json"),
                                                  (b"{}", None)])   # no media type: not read as JSON
 def test_a_body_that_is_no_batch_is_refused_as_a_body_validated_by_the_route(client, content, media_type):
