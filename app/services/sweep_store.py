@@ -89,7 +89,7 @@ def accept(request: SweepRequest, catalog: Catalog, max_points: int, time_limit_
            drivername: str) -> batches.AcceptedBatch:
     """Validate every point and make the INSERT statements of the sweep, its batch and the batch's items: a solver
     worker's part of accepting a sweep, as :func:`app.services.batches.accept` is a batch's (a 10 000-point grid
-    takes about a second to validate); :func:`app.services.batches.store_accepted` writes them."""
+    takes 3 s to validate); :func:`app.services.batches.store_accepted` writes them."""
     axes, prepared = prepare_points(request, catalog, time_limit_s, max_points)
     new = batches.new_batch(request.name, [case.request for case in prepared], created_by)
     sweep = Sweep(id=new.batch.id, created_at=new.batch.created_at, base=request.base.model_dump(mode="json"),
