@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any, Literal
 
 from fastapi import APIRouter, Query, Request, Response
@@ -39,12 +40,19 @@ def with_retry_after(document: dict[str, Any], response: Response, settings) -> 
 async def create_batch(body: body_documented_as(BatchRequest), request: Request, session: SessionDep,
                        catalog: CatalogDep, settings: SettingsDep, dispatcher: DispatcherDep,
                        pool: PoolDep) -> ServedJSON:
-    # Validated, prepared and made into statements in a worker (the caller's fair share of the workers, never the
-    # reserve): on the event loop and its threads, a 200-case batch's 30-70 ms held up every other request.
     is_json = not isinstance(body, bytes)             # FastAPI hands a body that is not JSON over as its bytes
-    accepted = await pool.run(batches.accept, await request.body() if is_json else body, is_json, catalog,
-                              settings.max_batch_cases, settings.solver_time_limit_s, current_actor(),
-                              session.get_bind().url.drivername, timeout_s=settings.solver_deadline_s, reserve=False)
+    return await queue_accepted(batches.accept, (await request.body() if is_json else body, is_json, catalog,
+                                                 settings.max_batch_cases, settings.solver_time_limit_s),
+                                session, settings, dispatcher, pool)
+
+
+async def queue_accepted(accept: Callable[..., batches.AcceptedBatch], args: tuple[Any, ...], session, settings,
+                         dispatcher, pool) -> ServedJSON:
+    """The 202 of a batch or sweep: ``accept(*args, created_by, drivername)`` (validation, preparation, the rows'
+    statements) in a worker, in the caller's fair share and never on the reserve, since on the event loop and its
+    threads a 200-case batch's 30-70 ms held up every other request; then its rows written, the dispatcher woken."""
+    accepted = await pool.run(accept, *args, current_actor(), session.get_bind().url.drivername,
+                              timeout_s=settings.solver_deadline_s, reserve=False)
     document = await run_in_threadpool(batches.store_accepted, session, accepted)
     dispatcher.wake()
     return ServedJSON(document, status_code=202, headers={"Location": document["links"]["self"]})

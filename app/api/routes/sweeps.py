@@ -6,14 +6,13 @@ from fastapi import APIRouter, Query, Response
 from starlette.concurrency import run_in_threadpool
 
 from app.api.deps import CatalogDep, DispatcherDep, PoolDep, SessionDep, SettingsDep
-from app.api.routes.batches import CSV_RESPONSE, csv_download, with_retry_after
-from app.core.auth import current_actor
+from app.api.routes.batches import CSV_RESPONSE, csv_download, queue_accepted, with_retry_after
 from app.core.errors import Problem
 from app.core.openapi import ServedJSON
 from app.core.strict_json import StrictJSONRoute
 from app.schemas.problem import problem_responses
 from app.schemas.sweeps import SweepRequest, SweepResponse, SweepResults
-from app.services import batches, sweep_map, sweep_store
+from app.services import sweep_map, sweep_store
 
 router = APIRouter(prefix="/sweeps", tags=["sweeps"], route_class=StrictJSONRoute)
 
@@ -26,13 +25,8 @@ router = APIRouter(prefix="/sweeps", tags=["sweeps"], route_class=StrictJSONRout
                          "the batch of the same id.")
 async def create_sweep(body: SweepRequest, session: SessionDep, catalog: CatalogDep, settings: SettingsDep,
                        dispatcher: DispatcherDep, pool: PoolDep) -> ServedJSON:
-    # The points validated in a worker, as a batch's cases are (see create_batch).
-    accepted = await pool.run(sweep_store.accept, body, catalog, settings.max_sweep_points,
-                              settings.solver_time_limit_s, current_actor(), session.get_bind().url.drivername,
-                              timeout_s=settings.solver_deadline_s, reserve=False)
-    document = await run_in_threadpool(batches.store_accepted, session, accepted)
-    dispatcher.wake()
-    return ServedJSON(document, status_code=202, headers={"Location": document["links"]["self"]})
+    return await queue_accepted(sweep_store.accept, (body, catalog, settings.max_sweep_points,
+                                                     settings.solver_time_limit_s), session, settings, dispatcher, pool)
 
 
 @router.get("/{sweep_id}", response_model=SweepResponse, responses=problem_responses(404),
