@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import gc
 import threading
 
 import casadi as ca
@@ -136,7 +137,13 @@ def test_the_estimate_is_near_what_malloc_counts_for_a_launch_function():
         info = mallinfo2()
         return info.uordblks + info.hblkhd
 
-    before = in_use()
-    function = launch_function.__wrapped__(60, 8)   # built here, not taken from the cache
-    measured = in_use() - before
+    # No collection in between: freeing earlier tests' garbage during the build made the difference negative once.
+    gc.collect()
+    gc.disable()
+    try:
+        before = in_use()
+        function = launch_function.__wrapped__(60, 8)   # built here, not taken from the cache
+        measured = in_use() - before
+    finally:
+        gc.enable()
     assert 0.6 * measured <= approximate_bytes(function) <= 1.6 * measured
