@@ -320,8 +320,9 @@ def breakdown(bodies: list[dict], answers: list[dict], rounds: int) -> dict[str,
             t, _ = timed(lambda: hop.submit(_round_trip, args, answer_blob).result(), rounds=rounds)
             steps["process round trip (args + answer)"].append(t)
             copy = pickle.loads(answer_blob)
+            request_document = prepared.request      # the route makes it while the worker solves
             t0 = time.perf_counter()
-            stored = designs.store(session, designs.new_case(prepared.request, copy, catalog))
+            stored = designs.store_now(session, designs.new_case_values(request_document, copy, catalog))
             steps["database write"].append(time.perf_counter() - t0)
             t, _ = timed(lambda: ServedJSON(stored, status_code=201).body, rounds=rounds)
             steps["encode response"].append(t)

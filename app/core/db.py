@@ -8,7 +8,8 @@ writers), ``BEGIN`` for reads. PostgreSQL needs none of this.
 Sessions never begin by themselves (``autobegin=False``): code says whether
 it reads or writes with :func:`read_transaction` / :func:`write_transaction`.
 One write goes around the session: :func:`insert_row_now`, a single new row
-written from the event loop through the pool's own SQLite connection.
+written from the event loop through an SQLite connection of the engine's
+kept out of its pool for that.
 
 The writers of one process take turns on a lock of the engine's before they
 ask SQLite for its write lock. SQLite makes a writer who finds the lock taken
@@ -43,6 +44,9 @@ _BEGIN_MODE = "catapult_sqlite_begin"
 WRITE_OPTIONS = {_BEGIN_MODE: "IMMEDIATE"}
 #: Each SQLite engine's writers' turn (see the module docstring).
 _WRITER_TURNS: weakref.WeakKeyDictionary[Engine, threading.RLock] = weakref.WeakKeyDictionary()
+#: Per engine on an SQLite file, the connection :func:`insert_row_now` writes through, with its pool wrapper (None
+#: until the first write).
+_LOOP_WRITERS: weakref.WeakKeyDictionary[Engine, Any] = weakref.WeakKeyDictionary()
 
 
 #: This thread's JSON documents encoded ahead of its write transaction: id -> (document, text).
@@ -114,16 +118,11 @@ def prepare_insert(dialect: Dialect, table: Table, rows: list[dict[str, Any]]) -
     (``executemany``) hands the interpreter lock back and forth at every row while the database steps it: 200
     batch items took 15-37 ms of the write lock on a busy server, against 4.5 ms alone.
     """
-    placeholder = _PLACEHOLDERS.get(dialect.paramstyle)
-    if not rows or placeholder is None:
+    plan = _insert_plan(dialect, table, tuple(rows[0])) if rows else None
+    if plan is None:
         return PreparedInsert(table, rows, None if rows else ())
-    names = list(rows[0])
-    columns = [table.c[name] for name in names]
-    convert = [column.type.dialect_impl(dialect).bind_processor(dialect) for column in columns]
+    into, one_row, names, convert = plan
     per_statement = max(1, _MAX_PARAMETERS_PER_STATEMENT // len(names))
-    quoted = ", ".join(dialect.identifier_preparer.quote(column.name) for column in columns)
-    one_row = "(" + ", ".join([placeholder] * len(names)) + ")"
-    into = f"INSERT INTO {dialect.identifier_preparer.format_table(table)} ({quoted}) VALUES "
     statements = []
     for start in range(0, len(rows), per_statement):
         chunk = rows[start:start + per_statement]
@@ -131,6 +130,29 @@ def prepare_insert(dialect: Dialect, table: Table, rows: list[dict[str, Any]]) -
                   for row in chunk for value, process in zip((row[name] for name in names), convert)]
         statements.append((into + ", ".join([one_row] * len(chunk)), tuple(values)))
     return PreparedInsert(table, rows, tuple(statements))
+
+
+@functools.lru_cache(maxsize=256)
+def _insert_plan(dialect: Dialect, table: Table, names: tuple[str, ...]
+                 ) -> tuple[str, str, tuple[str, ...], tuple[Any, ...]] | None:
+    """What :func:`prepare_insert` needs of a table's columns: the statement's head, one row's placeholders, and
+    each column's value converter; None for a driver with named parameters. Made once per table and columns: it
+    took 12 µs a time, against 69 µs for converting a design case's values (back to back; both about three times
+    that in the server, where every request's code runs cold)."""
+    placeholder = _PLACEHOLDERS.get(dialect.paramstyle)
+    if placeholder is None:
+        return None
+    columns = [table.c[name] for name in names]
+    convert = tuple(column.type.dialect_impl(dialect).bind_processor(dialect) for column in columns)
+    quoted = ", ".join(dialect.identifier_preparer.quote(column.name) for column in columns)
+    one_row = "(" + ", ".join([placeholder] * len(names)) + ")"
+    return f"INSERT INTO {dialect.identifier_preparer.format_table(table)} ({quoted}) VALUES ", one_row, names, convert
+
+
+@functools.cache
+def _column_defaults(table: Table) -> tuple[tuple[str, Any], ...]:
+    """The columns of ``table`` that have a Python-side default, with it."""
+    return tuple((column.key, column.default) for column in table.columns if column.default is not None)
 
 
 @functools.lru_cache(maxsize=None)
@@ -280,6 +302,9 @@ def create_db_engine(url: str, checkpoints_in_background: bool = False) -> Engin
                                json_serializer=_json_serializer)
         _configure_sqlite(engine, checkpoints_in_background)
         _WRITER_TURNS[engine] = threading.RLock()
+        if sqlite_file(url) is not None:       # (in memory, a connection out of the pool would be another database)
+            _LOOP_WRITERS[engine] = None
+            event.listen(engine, "engine_disposed", _close_loop_writer)
         return engine
     return create_engine(url, pool_pre_ping=True, json_serializer=_json_serializer)
 
@@ -311,51 +336,66 @@ def _encoded_ahead(documents: Iterable[Any]) -> Iterator[None]:
         _ENCODED_AHEAD.documents = outer
 
 
-def insert_row_now(session: Session, row: Any) -> None:
-    """:func:`insert_row` in a write transaction of its own that never waits, for the event loop: :class:`WriterBusy`
-    at once, nothing written, when another writer of this process has its turn, another process holds SQLite's
-    write lock (asked with a busy timeout of 0), or the database is not SQLite (a write over the network would hold
-    the loop). The columns the row was not given get their defaults.
+def insert_row_now(session: Session, table: Table, values: dict[str, Any]) -> None:
+    """A new row of ``table`` (``values`` by column key) in a write transaction of its own that never waits, for the
+    event loop: :class:`WriterBusy` at once, nothing written, when another writer of this process has its turn,
+    another process holds SQLite's write lock, or the database is not an SQLite file (a write over the network would
+    hold the loop). The columns not given get their defaults, as :func:`insert_row` gives them. Given as a dict, not
+    an ORM object: making the object and reading its values back took a fifth of the write.
 
     On the loop a small write is spared two hand-overs to a thread and back, each a wake-up and a wait for the
-    interpreter lock on a busy server. It goes through the pool's own ``sqlite3`` connection, the statement made by
-    :func:`prepare_insert`: the session's transaction, events and execution contexts doubled the cost of a design
-    case's store (0.71-1.0 ms against 0.37-0.42 ms repeated back to back; 1.05-2.0 ms against 1.1-1.2 ms after
-    other work, as in the server).
+    interpreter lock on a busy server. It goes through a connection of the engine's kept for it out of the pool
+    (:func:`_loop_writer`), the statement made by :func:`prepare_insert`: the session's transaction, events and
+    execution contexts doubled the cost of a design case's store (0.71-1.0 ms against 0.37-0.42 ms repeated back
+    to back; 1.05-2.0 ms against 1.1-1.2 ms after other work, as in the server).
     """
     engine = session.get_bind()
     turn = _WRITER_TURNS.get(engine)
-    if turn is None or not getattr(engine.pool, "checkedin", lambda: 1)() or not turn.acquire(blocking=False):
-        raise WriterBusy                       # (no idle connection: taking one could wait for a thread's)
+    if turn is None or engine not in _LOOP_WRITERS or not turn.acquire(blocking=False):
+        raise WriterBusy
     try:
-        table, values = _given_values(row)
-        for column in table.columns:
-            if column.key not in values and column.default is not None:
-                default = column.default
-                values[column.key] = default.arg(None) if default.is_callable else default.arg
+        values = dict(values)
+        for key, default in _column_defaults(table):
+            if key not in values:
+                values[key] = default.arg(None) if default.is_callable else default.arg
         (statement,) = prepare_insert(engine.dialect, table, [values]).statements
-        pooled = engine.raw_connection()
+        connection = _loop_writer(engine)
         try:
-            connection = pooled.driver_connection
-            connection.execute("PRAGMA busy_timeout=0")
-            try:
-                connection.execute("BEGIN IMMEDIATE")
-            except sqlite3.OperationalError as exc:
-                if "locked" in str(exc) or "busy" in str(exc):
-                    raise WriterBusy from None
-                raise
-            finally:
-                connection.execute(f"PRAGMA busy_timeout={SQLITE_BUSY_TIMEOUT_MS}")
-            try:
-                connection.execute(*statement)
-                connection.commit()
-            except BaseException:
-                connection.rollback()
-                raise
-        finally:
-            pooled.close()                     # back to the pool
+            connection.execute("BEGIN IMMEDIATE")
+        except sqlite3.OperationalError as exc:
+            if "locked" in str(exc) or "busy" in str(exc):
+                raise WriterBusy from None
+            raise
+        try:
+            connection.execute(*statement)
+            connection.commit()
+        except BaseException:
+            connection.rollback()
+            raise
     finally:
         turn.release()
+
+
+def _loop_writer(engine: Engine) -> sqlite3.Connection:
+    """The engine's connection for :func:`insert_row_now` (used with the engine's writer turn held): one of its
+    own, set up as every connection of the engine is, but with a busy timeout of 0 for good. Setting the timeout
+    to 0 and back around each write, on a connection of the pool, cost a fifth of the write. Closed when the
+    engine is disposed."""
+    writer = _LOOP_WRITERS[engine]
+    if writer is None:
+        pooled = engine.raw_connection()
+        writer = pooled.driver_connection, pooled
+        pooled.detach()                        # out of the pool: no session ever gets its busy timeout of 0
+        writer[0].execute("PRAGMA busy_timeout=0")
+        _LOOP_WRITERS[engine] = writer
+    return writer[0]
+
+
+def _close_loop_writer(engine: Engine) -> None:
+    writer = _LOOP_WRITERS.get(engine)
+    if writer is not None:
+        _LOOP_WRITERS[engine] = None           # a disposed engine may still be used: it opens a new one then
+        writer[1].close()
 
 
 @contextmanager

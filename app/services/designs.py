@@ -125,11 +125,11 @@ async def create_case(session: Session, request: DesignRequest, catalog: Catalog
         outcome["calibration_check"] = await calibrations.check_design(
             pool, prepared.problem, outcome, calibration, base_derating, settings.solver_deadline_s)
     storing_s = time.monotonic()
-    case = new_case(prepared.request, solved, catalog)
+    values = new_case_values(prepared.request, solved, catalog)
     try:
-        return store(session, case, now=True)
+        return store_now(session, values)
     except WriterBusy:
-        return await run_in_threadpool(store, session, case)
+        return await run_in_threadpool(store, session, DesignCase(**values))
     finally:
         arrival.note("store", time.monotonic() - storing_s)
 
@@ -139,6 +139,12 @@ def new_case(request: dict[str, Any], solved: dict[str, Any], catalog: Catalog |
 
     ``catalog``: the catalogue it was sized from, to name the origin of each cord the answer uses.
     """
+    return DesignCase(**new_case_values(request, solved, catalog))
+
+
+def new_case_values(request: dict[str, Any], solved: dict[str, Any], catalog: Catalog | None = None
+                    ) -> dict[str, Any]:
+    """:func:`new_case`'s columns as a dict, for a write that needs no ORM object (:func:`create_case`'s)."""
     design_id, created_at, actor = new_id(), utc_now(), current_actor()
     outcome = solved["outcome"]
     response = {"id": design_id, "kind": "design", "name": request.get("name"),
@@ -150,9 +156,9 @@ def new_case(request: dict[str, Any], solved: dict[str, Any], catalog: Catalog |
         response["links"]["cord"] = f"{API_PREFIX}/{design_id}/cord.svg"
     if outcome.get("pareto_front"):
         response["links"]["pareto"] = f"{API_PREFIX}/{design_id}/pareto.svg"
-    return DesignCase(id=design_id, created_at=created_at, name=request.get("name"), status=outcome["status"],
-                      request=request, response=as_served(DesignResponse, response), trajectory=solved["trajectory"],
-                      created_by=actor)
+    return {"id": design_id, "created_at": created_at, "name": request.get("name"), "status": outcome["status"],
+            "request": request, "response": as_served(DesignResponse, response), "trajectory": solved["trajectory"],
+            "created_by": actor}
 
 
 def cord_origins(outcome: dict[str, Any], catalog: Catalog) -> dict[str, str]:
@@ -162,18 +168,18 @@ def cord_origins(outcome: dict[str, Any], catalog: Catalog) -> dict[str, str]:
     return {cord_id: cords.provenance(catalog, cord_id) for cord_id in sorted(used) if cord_id in catalog}
 
 
-def store(session: Session, case: DesignCase, now: bool = False) -> dict[str, Any]:
-    """Insert a new case (a design, a robust design...) and answer its response document.
-
-    ``now``: on the event loop, :class:`~app.core.db.WriterBusy` rather than wait for another writer
-    (:func:`~app.core.db.insert_row_now`).
-    """
-    if now:
-        insert_row_now(session, case)
-    else:
-        with write_transaction(session, json_documents(case)):
-            insert_row(session, case)
+def store(session: Session, case: DesignCase) -> dict[str, Any]:
+    """Insert a new case (a design, a robust design...) and answer its response document."""
+    with write_transaction(session, json_documents(case)):
+        insert_row(session, case)
     return case.response
+
+
+def store_now(session: Session, values: dict[str, Any]) -> dict[str, Any]:
+    """:func:`store` on the event loop, of a design case's :func:`new_case_values`: :class:`~app.core.db.WriterBusy`,
+    nothing written, rather than wait for another writer (:func:`~app.core.db.insert_row_now`)."""
+    insert_row_now(session, DesignCase.__table__, values)
+    return values["response"]
 
 
 def list_cases(session: Session, limit: int, offset: int, batch_id: str | None = None,

@@ -265,28 +265,30 @@ def test_background_checkpoints_copy_the_wal_that_the_writers_leave(tmp_path):
 def test_insert_row_now_writes_on_a_free_database_and_never_waits_for_a_busy_one(database):
     """On the event loop: the row when no one else writes, as insert_row writes it (the values given, the columns'
     defaults for the others); WriterBusy, nothing written, when a writer of this process has its turn or another
-    connection holds SQLite's write lock, asked with a busy timeout of 0 (and the connection's own timeout back
-    afterwards)."""
+    connection holds SQLite's write lock, asked with a busy timeout of 0 on a connection of its own (the sessions'
+    keep theirs), closed with the engine; WriterBusy too for a database in memory, which another connection would
+    not see."""
     from app.core import db
     from app.models import DesignCase
 
     path, sessions = database
-    with sessions() as session, read_transaction(session):
-        session.scalar(select(func.count()).select_from(Batch))          # an idle connection in the pool
+    def values(name: str) -> dict:
+        return {"name": name, "status": "infeasible", "request": {"uav": {"mass_kg": 25.0}, "name": "é"},
+                "response": {"status": "infeasible", "design": None, "big": 2**40}, "created_by": "anonymous"}
 
     def case(name: str) -> DesignCase:
-        return DesignCase(name=name, status="infeasible", request={"uav": {"mass_kg": 25.0}, "name": "é"},
-                          response={"status": "infeasible", "design": None, "big": 2**40}, created_by="anonymous")
+        return DesignCase(**values(name))
 
+    table = DesignCase.__table__
     with sessions() as session:
-        db.insert_row_now(session, case("now"))
+        db.insert_row_now(session, table, values("now"))
     with sessions() as session, write_transaction(session):
         db.insert_row(session, case("by-the-session"))
 
     other = sqlite3.connect(path, timeout=0, isolation_level=None)
     other.execute("BEGIN IMMEDIATE")                                     # another process's writer
     with sessions() as session, pytest.raises(db.WriterBusy):
-        db.insert_row_now(session, case("while-locked"))
+        db.insert_row_now(session, table, values("while-locked"))
     other.execute("ROLLBACK")
     other.close()
 
@@ -301,7 +303,7 @@ def test_insert_row_now_writes_on_a_free_database_and_never_waits_for_a_busy_one
     thread.start()
     holding.wait(10)
     with sessions() as session, pytest.raises(db.WriterBusy):
-        db.insert_row_now(session, case("while-its-turn"))
+        db.insert_row_now(session, table, values("while-its-turn"))
     release.set()
     thread.join(10)
     with sessions() as session, read_transaction(session):
@@ -313,3 +315,15 @@ def test_insert_row_now_writes_on_a_free_database_and_never_waits_for_a_busy_one
         columns = ("status", "request", "response", "trajectory", "created_by", "deleted_at", "deleted_by")
         assert [getattr(now, c) for c in columns] == [getattr(theirs, c) for c in columns]
         assert session.connection().exec_driver_sql("PRAGMA busy_timeout").scalar() == db.SQLITE_BUSY_TIMEOUT_MS
+    engine = sessions.kw["bind"]
+    writer = db._loop_writer(engine)
+    assert writer.execute("PRAGMA busy_timeout").fetchone() == (0,)
+    engine.dispose()
+    with pytest.raises(sqlite3.ProgrammingError):
+        writer.execute("SELECT 1")
+    with sessions() as session:                                          # a disposed engine writes on a new one
+        db.insert_row_now(session, table, values("after-dispose"))
+    in_memory = create_db_engine("sqlite://")
+    with session_factory(in_memory)() as session, pytest.raises(db.WriterBusy):
+        db.insert_row_now(session, table, values("in-memory"))
+    in_memory.dispose()
