@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass
 from typing import Any, Callable
@@ -37,15 +38,25 @@ MAX_OFFSET = 2**62
 
 @dataclass(frozen=True)
 class PreparedDesign:
-    """A validated design request: the solver's problem and the request with its defaults filled."""
+    """A validated design request: the solver's problem, and the request with its defaults filled (:attr:`request`)."""
 
     problem: DesignProblem
-    request: dict[str, Any]
+    source: DesignRequest
+    #: The cords searched, as the stored request names them.
+    cord_ids: tuple[str, ...]
     #: The catalogue's cords as searched, and the ids sized on a conservative launch branch (none measured).
     cords: tuple[Cord, ...] = ()
     hysteresis_reduced: frozenset[str] = frozenset()
     #: The request's requirements sheet (None: size for the single values alone).
     sheet: RequirementsSheet | None = None
+
+    @functools.cached_property
+    def request(self) -> dict[str, Any]:
+        """The request as stored and answered: every default filled, the cords searched named. Made when first
+        asked, so that the design route makes it while the worker solves."""
+        filled = self.source.model_dump(mode="json")
+        filled["search"]["cord_ids"] = list(self.cord_ids)
+        return filled
 
 
 def prepare(request: DesignRequest, catalog: Catalog, time_limit_s: float,
@@ -69,15 +80,17 @@ def prepare(request: DesignRequest, catalog: Catalog, time_limit_s: float,
     cords = solver_inputs.catalog_cords(catalog, cord_ids, [*location, "search", "cord_ids"])
     sized_cords, reduced = cord_quality.launch_cords(cords)
     problem = solver_inputs.design_problem(request, sized_cords, time_limit_s)
-    filled = request.model_dump(mode="json")
-    filled["search"]["cord_ids"] = cord_ids
-    return PreparedDesign(problem, filled, cords, reduced, solver_inputs.requirements_sheet(request))
+    return PreparedDesign(problem, request, tuple(cord_ids), cords, reduced, solver_inputs.requirements_sheet(request))
 
 
-async def run_job(pool: SolverPool, job: Callable[..., Any], *args: Any, timeout_s: float) -> Any:
-    """A :mod:`~app.services.jobs` function in the pool; the solver's rejection becomes a 422 problem."""
+async def run_job(pool: SolverPool, job: Callable[..., Any], *args: Any, timeout_s: float,
+                  meanwhile: Callable[[], object] | None = None) -> Any:
+    """A :mod:`~app.services.jobs` function in the pool; the solver's rejection becomes a 422 problem.
+
+    ``meanwhile``: work of the caller's that needs no answer, done while the worker solves (:meth:`SolverPool.run`).
+    """
     try:
-        return await pool.run(job, *args, timeout_s=timeout_s)
+        return await pool.run(job, *args, timeout_s=timeout_s, meanwhile=meanwhile)
     except LaunchError as exc:
         raise launch_problem(exc.reason, exc.message, exc.details) from None
 
@@ -88,14 +101,15 @@ def job_for(prepared: PreparedDesign) -> tuple[Callable[..., dict[str, Any]], tu
     cords, reduced = prepared.cords, prepared.hysteresis_reduced
     if prepared.sheet is not None:
         return jobs.run_sheet_design, (prepared.problem, prepared.sheet, cords, reduced)
-    job = jobs.run_pareto if prepared.request["search"]["objective"] == "pareto" else jobs.run_design
+    job = jobs.run_pareto if prepared.source.search.objective == "pareto" else jobs.run_design
     return job, (prepared.problem, cords, reduced)
 
 
 async def solve(pool: SolverPool, prepared: PreparedDesign, timeout_s: float) -> dict[str, Any]:
-    """Run the sizing in the pool (:func:`job_for`)."""
+    """Run the sizing in the pool (:func:`job_for`); the stored request (:attr:`PreparedDesign.request`) is made
+    meanwhile."""
     job, args = job_for(prepared)
-    return await run_job(pool, job, *args, timeout_s=timeout_s)
+    return await run_job(pool, job, *args, timeout_s=timeout_s, meanwhile=lambda: prepared.request)
 
 
 def links(design_id: str, has_design: bool = True) -> dict[str, str]:

@@ -630,7 +630,8 @@ class SolverPool:
 
     async def run(self, fn: Callable[..., Any], *args: Any, timeout_s: float | None, kind: str = INTERACTIVE,
                   caller: str | None = None, arrived_s: float | None = None,
-                  on_start: Callable[[], None] | None = None, reserve: bool = True) -> Any:
+                  on_start: Callable[[], None] | None = None, reserve: bool = True,
+                  meanwhile: Callable[[], object] | None = None) -> Any:
         """``fn(*args)`` in a worker. Raises 503 (queue full, worker died, stopping) / 504 (deadline) problems.
 
         ``timeout_s`` counts from ``arrived_s``, by default the arrival of the request in hand
@@ -639,6 +640,8 @@ class SolverPool:
         ``on_start``: called (on the event loop) when a worker takes the job.
         ``reserve``: whether the reserve may take it, if its caller is light; False for work that is the first step
         of something heavy (a batch's acceptance), however short itself.
+        ``meanwhile``: called (on the event loop) once the job is queued, and handed to a worker if one was free: the
+        caller's own work that needs no answer, done while the worker solves rather than before or after.
         """
         if self._loop is None or self._closing:
             raise self._unavailable()
@@ -659,6 +662,12 @@ class SolverPool:
             arrival.note("before-queue", job.queued_s - arrived_s)
             arrival.note("caller-mean-job", self._mean_job_s.get(caller, 0.0))   # what the reserve looks at
         try:
+            if meanwhile is not None:
+                try:
+                    meanwhile()
+                except Exception:
+                    self._abandon(job)         # the caller has failed: its job is not wanted
+                    raise
             return await asyncio.shield(job.future)
         except asyncio.CancelledError:
             self._abandon(job)                 # the caller went away: a queued job never runs

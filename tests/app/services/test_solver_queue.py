@@ -1,5 +1,5 @@
 """The solver pool's scheduling: a bounded queue, interactive work first, fair shares, deadlines from arrival,
-stuck workers killed, workers recycled past a memory limit."""
+stuck workers killed, workers recycled past a memory limit, the caller's own work done while its job runs."""
 
 from __future__ import annotations
 
@@ -91,6 +91,34 @@ def test_one_caller_cannot_fill_the_queue_alone():
             gate.opened.set()
             await asyncio.gather(held, first, other)
             assert gate.order == ["a1", "b1"]
+        finally:
+            gate.opened.set()
+            await pool.close()
+
+    run(scenario())
+
+
+def test_the_callers_meanwhile_runs_while_its_job_runs_and_one_that_fails_drops_its_job():
+    async def scenario():
+        pool = await thread_pool()
+        gate = Gate()
+        try:
+            seen = []
+            running = asyncio.create_task(pool.run(gate.hold, timeout_s=None, caller="a",
+                                                   meanwhile=lambda: seen.append(gate.entered.wait(10))))
+            await asyncio.to_thread(gate.entered.wait, 10)
+            assert seen == [True] and not running.done()        # the job was in the worker, still running
+
+            def failing() -> None:
+                raise ValueError("the caller's own work failed")
+
+            with pytest.raises(ValueError):
+                await pool.run(gate.record, "dropped", timeout_s=None, caller="b", meanwhile=failing)
+            assert pool.queued() == 0
+            gate.opened.set()
+            await running
+            assert await pool.run(gate.record, "next", timeout_s=None, caller="b") == "next"
+            assert gate.order == ["next"]
         finally:
             gate.opened.set()
             await pool.close()
