@@ -1,15 +1,18 @@
-"""What the server spends to accept one batch of worst-case designs, phase by phase, in process.
+"""What it takes to accept one batch of worst-case designs, phase by phase, in process.
 
 Run: .venv/bin/python bench/batch_acceptance.py [--batches 30] [--cases 200]
 
-A batch's acceptance runs in the web server's process, whose one interpreter
-lock every other request shares: the JSON parse and the request model's
-validation on its event loop, then (in a thread) the cords' resolution, every
-case's checks and the insert of the batch and its items. This times each
-phase on a scratch SQLite database, for ``--batches`` batches of ``--cases``
-of bench/load.py's worst designs (the first two are a warm-up), and prints
-the median per phase [ms] and per case [µs]. Compare two trees by running it
-in each, alternately, on a quiet machine.
+POST /api/v1/batches parses the body on the server's event loop (FastAPI's
+own parse, so that a malformed body gets its 422) and reads the caller's
+catalogue; a solver worker then accepts it (``batches.accept``: the request
+model's validation, every case's checks and preparation, the rows' INSERT
+statements); the server writes those in one transaction
+(``batches.store_accepted``, in a thread). This times each phase on a scratch
+SQLite database, for ``--batches`` batches of ``--cases`` of bench/load.py's
+worst designs (the first two are a warm-up), and prints the median per phase
+[ms] and per case [µs]; the server's own share (parse, catalogue, write) is
+what every other request waits behind. Compare two trees by running it in
+each, alternately, on a quiet machine.
 """
 
 from __future__ import annotations
@@ -31,13 +34,12 @@ from load import worst_design  # noqa: E402
 from app.core.db import create_db_engine, session_factory  # noqa: E402
 from app.core.migrate import upgrade  # noqa: E402
 from app.core.strict_json import loads_strict  # noqa: E402
-from app.schemas.batches import BatchRequest  # noqa: E402
 from app.services import batches  # noqa: E402
 from app.services.cords import catalog_for  # noqa: E402
 from catalog.loader import load_catalog  # noqa: E402
 
 WARM_UP_BATCHES = 2
-PHASES = ("parse (loop)", "validate (loop)", "catalogue (thread)", "checks + insert (thread)")
+PHASES = ("parse (server, loop)", "catalogue (server)", "accept (worker)", "write (server, thread)")
 
 
 def main() -> None:
@@ -57,14 +59,14 @@ def main() -> None:
         times: dict[str, list[float]] = {phase: [] for phase in PHASES}
         for number, body in enumerate(bodies):
             t0 = time.perf_counter()
-            document = loads_strict(body)
+            loads_strict(body)
             t1 = time.perf_counter()
-            request = BatchRequest.model_validate(document)
-            t2 = time.perf_counter()
             with sessions() as session:
                 catalog = catalog_for(session, base)
+                t2 = time.perf_counter()
+                accepted = batches.accept(body, True, catalog, args.cases, 30.0, "bench", engine.url.drivername)
                 t3 = time.perf_counter()
-                batches.create(session, catalog, request, args.cases, 30.0)
+                batches.store_accepted(session, accepted)
             t4 = time.perf_counter()
             if number >= WARM_UP_BATCHES:
                 for phase, start, end in zip(PHASES, (t0, t1, t2, t3), (t1, t2, t3, t4)):
@@ -77,6 +79,8 @@ def main() -> None:
         total += median
         print(f"  {phase:26s} {median:7.2f} ms   {median / args.cases * 1e3:6.1f} µs per case")
     print(f"  {'total':26s} {total:7.2f} ms   {total / args.cases * 1e3:6.1f} µs per case")
+    server = sum(statistics.median(times[phase]) for phase in PHASES if "server" in phase)
+    print(f"  {'of it in the server':26s} {server:7.2f} ms   (what its other requests wait behind)")
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-"""The HTTP benches that ``make bench`` runs still run: each starts the real server and drives it end to end.
+"""The benches that ``make bench`` runs still run: the HTTP ones start the real server and drive it end to end.
 
 Their figures are timings, which tests never assert on; what is asserted is that every request they send is
 answered as the API promises (a sweep's 200 cases all succeed; every design is a 201, which the bench itself
@@ -32,3 +32,8 @@ def test_the_http_latency_bench_runs_on_an_open_server_and_on_one_with_a_key(wit
     out = _run("bench/http_latency.py", "--rounds", "1", "--requests", "6", *(["--with-key"] if with_key else []),
                timeout_s=600)
     assert "HTTP p50 / in-process p50" in out and "rest: HTTP, event loop, threads" in out, out
+
+
+def test_the_batch_acceptance_bench_runs_the_services_acceptance_phase_by_phase():
+    out = _run("bench/batch_acceptance.py", "--batches", "1", "--cases", "20", timeout_s=300)
+    assert "accept (worker)" in out and "of it in the server" in out, out
