@@ -379,10 +379,13 @@ def insert_row_now(session: Session, table: Table, values: dict[str, Any]) -> No
 def _loop_writer(engine: Engine) -> sqlite3.Connection:
     """The engine's connection for :func:`insert_row_now` (used with the engine's writer turn held): one of its
     own, set up as every connection of the engine is, but with a busy timeout of 0 for good. Setting the timeout
-    to 0 and back around each write, on a connection of the pool, cost a fifth of the write. Closed when the
-    engine is disposed."""
+    to 0 and back around each write, on a connection of the pool, cost a fifth of the write. Taken out of the pool
+    on the first write that finds one idle there (:class:`WriterBusy` until then); closed when the engine is
+    disposed."""
     writer = _LOOP_WRITERS[engine]
     if writer is None:
+        if not engine.pool.checkedin():
+            raise WriterBusy                   # taking one from a pool with none idle could wait for a thread's
         pooled = engine.raw_connection()
         writer = pooled.driver_connection, pooled
         pooled.detach()                        # out of the pool: no session ever gets its busy timeout of 0

@@ -266,8 +266,8 @@ def test_insert_row_now_writes_on_a_free_database_and_never_waits_for_a_busy_one
     """On the event loop: the row when no one else writes, as insert_row writes it (the values given, the columns'
     defaults for the others); WriterBusy, nothing written, when a writer of this process has its turn or another
     connection holds SQLite's write lock, asked with a busy timeout of 0 on a connection of its own (the sessions'
-    keep theirs), closed with the engine; WriterBusy too for a database in memory, which another connection would
-    not see."""
+    keep theirs), taken from the pool only when one is idle there, closed with the engine; WriterBusy too for a
+    database in memory, which another connection would not see."""
     from app.core import db
     from app.models import DesignCase
 
@@ -279,7 +279,14 @@ def test_insert_row_now_writes_on_a_free_database_and_never_waits_for_a_busy_one
     def case(name: str) -> DesignCase:
         return DesignCase(**values(name))
 
+    def an_idle_connection_in_the_pool():
+        with sessions() as session, read_transaction(session):
+            session.scalar(select(func.count()).select_from(Batch))
+
     table = DesignCase.__table__
+    with sessions() as session, pytest.raises(db.WriterBusy):
+        db.insert_row_now(session, table, values("before-any-connection"))   # taking one could wait
+    an_idle_connection_in_the_pool()
     with sessions() as session:
         db.insert_row_now(session, table, values("now"))
     with sessions() as session, write_transaction(session):
@@ -321,8 +328,11 @@ def test_insert_row_now_writes_on_a_free_database_and_never_waits_for_a_busy_one
     engine.dispose()
     with pytest.raises(sqlite3.ProgrammingError):
         writer.execute("SELECT 1")
+    an_idle_connection_in_the_pool()
     with sessions() as session:                                          # a disposed engine writes on a new one
         db.insert_row_now(session, table, values("after-dispose"))
+    with sessions() as session, read_transaction(session):
+        assert session.scalar(select(func.count()).select_from(DesignCase)) == 3
     in_memory = create_db_engine("sqlite://")
     with session_factory(in_memory)() as session, pytest.raises(db.WriterBusy):
         db.insert_row_now(session, table, values("in-memory"))
