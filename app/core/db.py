@@ -75,16 +75,10 @@ def insert_row(session: Session, row: Any) -> None:
     costs more than the write itself. Its columns get the values its attributes were given, and their defaults
     otherwise; the row stays out of the session, and the object is not given those defaults (set what is read back).
     """
-    table, values = _given_values(row)
-    session.execute(_insert_into(table), values)
-
-
-def _given_values(row: Any) -> tuple[Table, dict[str, Any]]:
-    """The table of the new ORM ``row`` and the column values its attributes were given."""
     state = inspect(row)
     given = state.dict
-    return state.mapper.local_table, {prop.columns[0].key: given[prop.key] for prop in state.mapper.column_attrs
-                                      if prop.key in given}
+    values = {prop.columns[0].key: given[prop.key] for prop in state.mapper.column_attrs if prop.key in given}
+    session.execute(_insert_into(state.mapper.local_table), values)
 
 
 @functools.cache
