@@ -113,6 +113,9 @@ class DesignCase(StoredCase, Base):
     __table_args__ = (Index("ix_designs_created_at_id", "created_at", "id"),)
 
     trajectory: Mapped[dict[str, Any] | None]
+    #: The fingerprint of the response model ``response`` was stored under (:func:`app.schemas.base.served_form`):
+    #: a read sends the stored JSON as it is when it is the current one. None: stored before it was kept.
+    served_form: Mapped[str | None] = mapped_column(String(32))
 
 
 class Batch(Base):

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import copy
 import functools
+import hashlib
+import json
 import types
 from datetime import datetime
 from typing import Annotated, Any, Union, get_args, get_origin
@@ -236,6 +238,16 @@ def as_served(model: type[ResponseModel], document: dict[str, Any]) -> dict[str,
                 if isinstance(item, dict):
                     as_served(inner, item)
     return document
+
+
+@functools.cache
+def served_form(model: type[ResponseModel]) -> str:
+    """A fingerprint of the documents ``model`` serves: the digest of its JSON schema as served (its members, their
+    types and defaults, in the nested models too). A document :func:`as_served` made under a model of the same
+    fingerprint is what that model serves, so a stored one can be sent as stored; the fingerprint changes with
+    any change to the model, and documents stored before then go through the model again."""
+    schema = json.dumps(model.model_json_schema(mode="serialization"), sort_keys=True)
+    return hashlib.sha256(schema.encode()).hexdigest()[:32]
 
 
 def served_instant(instant: datetime) -> str:

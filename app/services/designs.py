@@ -3,24 +3,26 @@
 from __future__ import annotations
 
 import functools
+import json
 import time
 from dataclasses import dataclass
 from typing import Any, Callable
 
 from catalog.cord import Cord
 from catalog.loader import Catalog
-from sqlalchemy import delete, func, select
+from pydantic import TypeAdapter
+from sqlalchemy import Text, cast, delete, func, select
 from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
 
-from app.core import arrival
+from app.core import arrival, json_values
 from app.core.auth import current_actor
 from app.core.config import Settings
 from app.core.db import (WriterBusy, insert_row, insert_row_now, json_documents, read_transaction,
                          write_transaction)
 from app.core.errors import Problem, launch_problem, not_found
 from app.models import BatchItem, DesignCase, FieldResult, new_id, utc_now
-from app.schemas.base import as_served, served_instant
+from app.schemas.base import as_served, served_form, served_instant
 from app.schemas.designs import DesignRequest, DesignResponse
 from app.services import calibrations, cord_quality, cords, jobs, keys, solver_inputs
 from app.services.solver_pool import SolverPool
@@ -148,6 +150,10 @@ async def create_case(session: Session, request: DesignRequest, catalog: Catalog
         arrival.note("store", time.monotonic() - storing_s)
 
 
+#: The form the stored answers of design cases are served in (:func:`app.schemas.base.served_form`).
+SERVED_FORM = served_form(DesignResponse)
+
+
 def new_case(request: dict[str, Any], solved: dict[str, Any], catalog: Catalog | None = None) -> DesignCase:
     """The row of a solved case; its ``response`` is the document the API answers, stored as answered.
 
@@ -171,8 +177,8 @@ def new_case_values(request: dict[str, Any], solved: dict[str, Any], catalog: Ca
     if outcome.get("pareto_front"):
         response["links"]["pareto"] = f"{API_PREFIX}/{design_id}/pareto.svg"
     return {"id": design_id, "created_at": created_at, "name": request.get("name"), "status": outcome["status"],
-            "request": request, "response": as_served(DesignResponse, response), "trajectory": solved["trajectory"],
-            "created_by": actor}
+            "request": request, "response": as_served(DesignResponse, response), "served_form": SERVED_FORM,
+            "trajectory": solved["trajectory"], "created_by": actor}
 
 
 def cord_origins(outcome: dict[str, Any], catalog: Catalog) -> dict[str, str]:
@@ -196,24 +202,66 @@ def store_now(session: Session, values: dict[str, Any]) -> dict[str, Any]:
     return values["response"]
 
 
-def list_cases(session: Session, limit: int, offset: int, batch_id: str | None = None,
-               status: str | None = None) -> dict[str, Any]:
-    """Stored cases newest first; only those of one batch (or sweep) and/or of one status when asked."""
-    conditions = []
+def _page_of(session: Session, columns: list[Any], limit: int, offset: int, batch_id: str | None,
+             status: str | None) -> tuple[list[Any], dict[str, Any]]:
+    """(the page's rows of ``columns``, newest first; the page's other members): the stored cases, only those of
+    one batch (or sweep) and/or of one status when asked."""
+    conditions = [DesignCase.deleted_at.is_(None)]
     if batch_id is not None:
         conditions.append(DesignCase.id.in_(select(BatchItem.design_id).where(BatchItem.batch_id == batch_id)))
     if status is not None:
         conditions.append(DesignCase.status == status)
     with read_transaction(session):
-        total = session.scalar(select(func.count()).select_from(DesignCase).where(DesignCase.deleted_at.is_(None),
-                                                                                   *conditions))
-        rows = session.scalars(select(DesignCase.response).where(DesignCase.deleted_at.is_(None), *conditions)
+        total = session.scalar(select(func.count()).select_from(DesignCase).where(*conditions))
+        rows = session.execute(select(*columns).where(*conditions)
                                .order_by(DesignCase.created_at.desc(), DesignCase.id.desc())
                                .limit(limit).offset(offset)).all()
     following = offset + limit
     filters = "".join(f"&{name}={value}" for name, value in (("batch_id", batch_id), ("status", status)) if value)
-    return {"items": list(rows), "total": total, "limit": limit, "offset": offset,
-            "next": f"{API_PREFIX}?limit={limit}&offset={following}{filters}" if following < total else None}
+    return rows, {"total": total, "limit": limit, "offset": offset,
+                  "next": f"{API_PREFIX}?limit={limit}&offset={following}{filters}" if following < total else None}
+
+
+def list_cases(session: Session, limit: int, offset: int, batch_id: str | None = None,
+               status: str | None = None) -> dict[str, Any]:
+    """A page of stored cases (:func:`_page_of`), their answers as documents (the web pages')."""
+    rows, page = _page_of(session, [DesignCase.response], limit, offset, batch_id, status)
+    return {"items": [row[0] for row in rows], **page}
+
+
+def served_page(session: Session, limit: int, offset: int, batch_id: str | None = None,
+                status: str | None = None) -> str:
+    """:func:`list_cases` as the API serves it: its JSON, each answer's as stored (:func:`served_answer`)."""
+    rows, page = _page_of(session, [cast(DesignCase.response, Text), DesignCase.served_form], limit, offset,
+                          batch_id, status)
+    items = ",".join(served_answer(stored, form) for stored, form in rows)
+    return f'{{"items":[{items}],{json_values.dumps(page)[1:]}'
+
+
+def served_case(session: Session, design_id: str) -> str:
+    """The JSON of a stored case's answer as the API serves it (:func:`served_answer`); 404 if there is none."""
+    with read_transaction(session):
+        row = session.execute(select(cast(DesignCase.response, Text), DesignCase.served_form, DesignCase.deleted_at)
+                              .where(DesignCase.id == design_id)).first()
+    if row is None or row[2] is not None:
+        raise not_found("design case", design_id)
+    return served_answer(row[0], row[1])
+
+
+def served_answer(stored: str, form: str | None) -> str:
+    """A stored answer's JSON as its response model serves it. Stored in the current form (:data:`SERVED_FORM`),
+    it is sent as it is: decoding it, validating it and encoding it again took most of a read (a page of 20
+    answers: 4.4 ms to decode and 7.5 ms to validate and encode, back to back, of 17 ms in the server). Stored in another form, or before the form was kept, it goes through the
+    model, which fills in what an answer of an earlier version lacks."""
+    if form == SERVED_FORM:
+        return stored
+    adapter = _response_adapter()
+    return adapter.dump_json(adapter.validate_python(json.loads(stored)), by_alias=True).decode()
+
+
+@functools.cache
+def _response_adapter() -> TypeAdapter[DesignResponse]:
+    return TypeAdapter(DesignResponse)
 
 
 def get_case(session: Session, design_id: str) -> DesignCase:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -61,12 +62,14 @@ def sent_statements(engine) -> Iterator[list[str]]:
 
 
 def check_served_as_model(response: httpx.Response) -> None:
-    """An httpx response hook: an answer a route sends without validating it (``ServedJSON``) must be what its
-    response model would have served (as FastAPI serializes it: by alias), member for member, nulls and defaults
-    included."""
+    """An httpx response hook: an answer a route sends without validating it (``ServedJSON``, a stored answer sent
+    as stored) must be what its response model would have served (as FastAPI serializes it: by alias), member for
+    member, nulls and defaults included."""
     request = response.request
-    adapter = _served_as_is().get((request.method, request.url.path))
-    if adapter is None or response.status_code != 201:
+    adapter = next((adapter for (method, path, status), adapter in _served_as_is().items()
+                    if method == request.method and status == response.status_code
+                    and path.fullmatch(request.url.path)), None)
+    if adapter is None:
         return
     response.read()
     sent = response.json()
@@ -75,13 +78,17 @@ def check_served_as_model(response: httpx.Response) -> None:
 
 
 @functools.cache
-def _served_as_is() -> dict[tuple[str, str], Any]:
-    """The routes that send their answer without validating it, and their response model's adapter."""
+def _served_as_is() -> dict[tuple[str, re.Pattern[str], int], Any]:
+    """The routes that send their answer without validating it: (method, path, status) → their response model's
+    adapter."""
     from pydantic import TypeAdapter
 
-    from app.schemas.designs import DesignResponse
+    from app.schemas.designs import DesignPage, DesignResponse
 
-    return {("POST", "/api/v1/designs"): TypeAdapter(DesignResponse)}
+    design = TypeAdapter(DesignResponse)
+    return {("POST", re.compile("/api/v1/designs"), 201): design,
+            ("GET", re.compile("/api/v1/designs/[0-9a-f-]{36}"), 200): design,
+            ("GET", re.compile("/api/v1/designs"), 200): TypeAdapter(DesignPage)}
 
 
 def error_fields(document: dict[str, Any]) -> set[str]:

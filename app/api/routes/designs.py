@@ -31,14 +31,14 @@ def list_designs(session: SessionDep, limit: int = Query(20, ge=1, le=designs.MA
                  batch_id: str | None = Query(None, max_length=36, description="Only the cases of this batch or "
                                                                                "sweep"),
                  status: DesignStatus | None = Query(None, description="Only the cases of this status")
-                 ) -> dict[str, Any]:
-    return designs.list_cases(session, limit, offset, batch_id, status)
+                 ) -> Response:
+    return Response(designs.served_page(session, limit, offset, batch_id, status), media_type="application/json")
 
 
 @router.get("/{design_id}", response_model=DesignResponse, responses=problem_responses(404),
             summary="One stored design case")
-def get_design(design_id: str, session: SessionDep) -> dict[str, Any]:
-    return designs.get_case(session, design_id).response
+def get_design(design_id: str, session: SessionDep) -> Response:
+    return Response(designs.served_case(session, design_id), media_type="application/json")
 
 
 @router.delete("/{design_id}", status_code=204, responses=problem_responses(404), summary="Delete a design case")

@@ -111,6 +111,48 @@ def test_listing_is_newest_first_and_paginated(client, design_body):
     assert_problem(client.get(URL, params={"limit": 10_000}), 422)
 
 
+def test_a_stored_answer_is_sent_as_stored_and_one_stored_earlier_goes_through_the_model(client, settings,
+                                                                                          design_body):
+    """A case's answer is stored in its served form and read back as stored; a case stored before that form was
+    kept (or under an earlier model) is served by the model, with what that version lacked filled in."""
+    from sqlalchemy import update
+
+    from app.core.db import create_db_engine
+    from app.models import DesignCase
+    from app.services.designs import SERVED_FORM
+
+    design_body["name"] = "served as stored"
+    posted = client.post(URL, json=design_body)
+    case_id = posted.json()["id"]
+    assert client.get(f"{URL}/{case_id}").json() == posted.json()
+    # An answer of an earlier version: members added since are missing from it.
+    earlier = {key: value for key, value in posted.json().items()
+               if key not in ("engine_out", "sensitivities", "compliance", "pareto_front")}
+    engine = create_db_engine(settings.database_url)
+    try:
+        for form in (SERVED_FORM, "an earlier model", None):
+            with engine.begin() as connection:
+                connection.execute(update(DesignCase).where(DesignCase.id == case_id)
+                                   .values(response=earlier, served_form=form))
+            hooks = client.event_hooks
+            if form == SERVED_FORM:        # a stamp that lies, so that the hook checking served answers objects
+                client.event_hooks = {"response": []}
+            try:
+                served = client.get(f"{URL}/{case_id}").json()
+                listed = next(item for item in client.get(URL, params={"limit": 100}).json()["items"]
+                              if item["id"] == case_id)
+            finally:
+                client.event_hooks = hooks
+            if form == SERVED_FORM:                        # taken at its word: sent as stored
+                assert served == listed == earlier
+            else:
+                assert served == listed == {**earlier, "engine_out": None, "sensitivities": None,
+                                            "compliance": None, "pareto_front": None}
+    finally:
+        engine.dispose()
+    assert client.delete(f"{URL}/{case_id}").status_code == 204     # out of the other tests' listings
+
+
 def test_delete(client, design_body):
     location = client.post(URL, json=design_body).headers["location"]
     assert client.delete(location).status_code == 204

@@ -152,7 +152,8 @@ def test_a_case_stored_before_the_checks_still_renders_and_computes_them(client,
     with client.app.state.sessions() as session, session.begin():
         stored = session.get(DesignCase, design["id"])
         old = {k: v for k, v in stored.response.items() if k not in ("engine_out", "sensitivities")}
-        session.execute(update(DesignCase).where(DesignCase.id == design["id"]).values(response=old))
+        # Stored then, it has no served form either (the column came later too).
+        session.execute(update(DesignCase).where(DesignCase.id == design["id"]).values(response=old, served_form=None))
     again = client.get(design["links"]["self"])
     assert again.status_code == 200 and again.json()["engine_out"] is None
     computed = client.get(design["links"]["engine_out"])
