@@ -85,7 +85,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         pool = SolverPool.from_settings(settings)
         await pool.start()
         dispatcher = BatchDispatcher(app.state.sessions, pool, app.state.base_catalog, settings,
-                                     app.state.catalog_reader)
+                                     app.state.loop_reader)
         await dispatcher.start()
         app.state.pool, app.state.dispatcher = pool, dispatcher
         # What start-up built (routes, schemas, the catalogue) lives as long as the process: out of the collector's
@@ -121,7 +121,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.sessions = session_factory(engine)
     app.state.access = AccessGate(app.state.sessions, settings.host, settings.database_url)
     app.state.base_catalog = base_catalog(settings.user_cords)
-    app.state.catalog_reader = LoopReader.for_url(settings.database_url)   # the stored cords, read on the loop
+    # The stored cords and answers, read on the loop (an SQLite file; None otherwise).
+    app.state.loop_reader = LoopReader.for_url(settings.database_url)
     install_problem_handlers(app)
     document_access(app)
     openapi.install(app)

@@ -17,6 +17,7 @@ from sqlalchemy.orm import Session
 
 from app.api.access import PrincipalDep
 from app.core.config import Settings
+from app.core.db import LoopReader
 from app.services.cords import catalog_now
 from app.services.dispatcher import BatchDispatcher
 from app.services.solver_pool import SolverPool
@@ -42,7 +43,12 @@ async def get_base_catalog(request: Request) -> Catalog:
 async def get_catalog(request: Request, session: Annotated[Session, Depends(get_session)],
                       base: Annotated[Catalog, Depends(get_base_catalog)], _: PrincipalDep) -> Catalog:
     """The catalogue as the caller sees it (whose own cords: hence after :func:`app.api.access.authorize`)."""
-    return await catalog_now(session, base, request.app.state.catalog_reader)
+    return await catalog_now(session, base, request.app.state.loop_reader)
+
+
+async def get_loop_reader(request: Request) -> LoopReader | None:
+    """The database's reader on the event loop (:class:`app.core.db.LoopReader`); None unless an SQLite file."""
+    return request.app.state.loop_reader
 
 
 async def get_dispatcher(request: Request) -> BatchDispatcher:
@@ -55,3 +61,4 @@ PoolDep = Annotated[SolverPool, Depends(get_pool)]
 BaseCatalogDep = Annotated[Catalog, Depends(get_base_catalog)]
 CatalogDep = Annotated[Catalog, Depends(get_catalog)]
 DispatcherDep = Annotated[BatchDispatcher, Depends(get_dispatcher)]
+LoopReaderDep = Annotated[LoopReader | None, Depends(get_loop_reader)]

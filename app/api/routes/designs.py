@@ -4,7 +4,7 @@ from typing import Any, Literal
 
 from fastapi import APIRouter, Query, Response
 
-from app.api.deps import CatalogDep, PoolDep, SessionDep, SettingsDep
+from app.api.deps import CatalogDep, LoopReaderDep, PoolDep, SessionDep, SettingsDep
 from app.core.openapi import CSV_MEDIA_TYPE, SVG_MEDIA_TYPE, CSVResponse, ServedJSON, text_response
 from app.core.strict_json import StrictJSONRoute
 from app.schemas.designs import DesignPage, DesignRequest, DesignResponse, DesignStatus, Trajectory
@@ -37,8 +37,8 @@ def list_designs(session: SessionDep, limit: int = Query(20, ge=1, le=designs.MA
 
 @router.get("/{design_id}", response_model=DesignResponse, responses=problem_responses(404),
             summary="One stored design case")
-def get_design(design_id: str, session: SessionDep) -> Response:
-    return Response(designs.served_case(session, design_id), media_type="application/json")
+async def get_design(design_id: str, session: SessionDep, reader: LoopReaderDep) -> Response:
+    return Response(await designs.served_case_now(session, design_id, reader), media_type="application/json")
 
 
 @router.delete("/{design_id}", status_code=204, responses=problem_responses(404), summary="Delete a design case")

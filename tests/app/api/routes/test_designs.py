@@ -153,6 +153,34 @@ def test_a_stored_answer_is_sent_as_stored_and_one_stored_earlier_goes_through_t
     assert client.delete(f"{URL}/{case_id}").status_code == 204     # out of the other tests' listings
 
 
+def test_a_case_is_read_on_the_event_loop_and_from_a_thread_when_the_loop_cannot_read_it(client, paper_design):
+    """GET of one case reads it with the database's loop reader (an SQLite file); a read that reader cannot make now
+    (None: the file busy) goes through a session in a thread, with the same answer."""
+    reader = client.app.state.loop_reader
+    location = paper_design.headers["location"]
+    if reader is None:
+        pytest.skip("no loop reader: the database is not an SQLite file")
+    asked = []
+
+    class Recording:
+        def __init__(self, answer_none: bool) -> None:
+            self.answer_none = answer_none
+
+        def rows(self, sql, parameters=()):
+            asked.append(parameters)
+            return None if self.answer_none else reader.rows(sql, parameters)
+
+    try:
+        for answer_none in (False, True):
+            client.app.state.loop_reader = Recording(answer_none)
+            assert client.get(location).json() == paper_design.json()
+            assert_problem(client.get(f"{URL}/no-such-case"), 404)
+    finally:
+        client.app.state.loop_reader = reader
+    case_id = paper_design.json()["id"]
+    assert asked == [(case_id,), ("no-such-case",)] * 2
+
+
 def test_delete(client, design_body):
     location = client.post(URL, json=design_body).headers["location"]
     assert client.delete(location).status_code == 204
