@@ -14,6 +14,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from catalog.bounded_cache import BoundedCache
 from catalog.loader import Catalog
 from catalog.quality import ESTIMATE_FORCE_BAND_SOURCE, force_band
 from catalog.schema import (
@@ -188,9 +189,27 @@ def _api_points(curve_spec: PointsCurveSpec | LinearCurveSpec, curve) -> tuple[l
 
 def cord_api_dict(catalog: Catalog, cord_id: str) -> dict[str, Any]:
     """A catalogue's cord as ``GET /api/v1/cords/{id}`` shows it (see :func:`cord_spec_to_api_dict`), with its
-    data quality, why, and (estimated cords) the factors on its force that bracket the real cord's."""
+    data quality, why, and (estimated cords) the factors on its force that bracket the real cord's.
+
+    Made once per entry and kept (:data:`_API_FORMS`); each call answers a copy of its own."""
     spec = catalog.spec(cord_id)
-    out = cord_spec_to_api_dict(spec, builtin=catalog.get(cord_id).builtin)
+    builtin = catalog.get(cord_id).builtin
+    key = (id(spec), builtin)
+    held = _API_FORMS.get(key)
+    if held is None or held[0] is not spec:
+        held = (spec, _api_form(spec, builtin))
+        _API_FORMS.put(key, held)
+    return dict(held[1])
+
+
+#: The HTTP form of each catalogue entry, by (spec, builtin), with the spec itself (so that its id names no other
+#: while kept). A catalogue's specs are validated once and never changed; building each one's curves again for
+#: every cord of every listing took most of a GET /api/v1/cords (13 ms for 24 cords).
+_API_FORMS: BoundedCache[tuple[int, bool], tuple[CordSpec, dict[str, Any]]] = BoundedCache(4096)
+
+
+def _api_form(spec: CordSpec, builtin: bool) -> dict[str, Any]:
+    out = cord_spec_to_api_dict(spec, builtin=builtin)
     out["data_quality"], out["data_quality_source"] = spec.data_quality()
     band = force_band(out["data_quality"])
     out["force_uncertainty"] = None if band is None else {

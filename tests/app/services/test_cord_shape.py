@@ -6,7 +6,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from app.services.cord_shape import cord_api_dict, cord_spec_from_api_dict, cord_spec_to_api_dict
-from catalog.loader import builtin_catalog, load_catalog
+from catalog.loader import Catalog, builtin_catalog, load_catalog
 from catalog.schema import CordSpec, CordSpecError
 from tests.catalog.test_schema_validation import src, valid
 from tests.catalog.test_user_catalog import TWO_CORDS_TOML
@@ -123,3 +123,18 @@ def test_api_dict_of_a_user_cord(toml_file):
     assert body["unloading_force_n"] == [380.0, 600.0, 860.0] and body["unloading_elongation"] is None
     assert body["sources"]["unloading_force_n"]["status"] == "published"
     assert body["temperature_coefficient_per_k"] == 0.0034
+
+
+def test_an_entrys_http_form_is_made_once_per_spec_and_each_caller_gets_its_own_copy():
+    """The form is kept per spec: a second listing answers the same figures in a dict of its own, and another
+    spec under the same id (a cord deleted and added again with other figures) shows its own."""
+    first = cord_spec_from_api_dict(CONTRACT_BODY)
+    again = cord_spec_from_api_dict({**CONTRACT_BODY, "force_n": [400, 640, 900]})
+    one, other = Catalog([first]), Catalog([again])
+    answered = cord_api_dict(one, "acme-16")
+    answered["origin"] = "changed by its caller"
+    second = cord_api_dict(one, "acme-16")
+    assert "origin" not in second and second == cord_api_dict(one, "acme-16")
+    assert second["force_n"] == [420, 650, 880]
+    assert cord_api_dict(other, "acme-16")["force_n"] == [400, 640, 900]
+    assert cord_api_dict(builtin_catalog(), "sandow-18")["builtin"] is True
