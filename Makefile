@@ -43,6 +43,7 @@ bench: install
 	$(BIN)/python bench/design_family.py --passes 3
 	$(BIN)/python bench/http_latency.py
 	$(BIN)/python bench/http_latency.py --with-key
+	$(BIN)/python bench/read_latency.py
 	$(BIN)/python bench/sweep_throughput.py
 	$(BIN)/python bench/batch_acceptance.py
 	$(BIN)/python bench/load.py --starvation --samples 30

@@ -37,3 +37,8 @@ def test_the_http_latency_bench_runs_on_an_open_server_and_on_one_with_a_key(wit
 def test_the_batch_acceptance_bench_runs_the_services_acceptance_phase_by_phase():
     out = _run("bench/batch_acceptance.py", "--batches", "1", "--cases", "20", timeout_s=300)
     assert "accept (worker)" in out and "of it in the server" in out, out
+
+
+def test_the_read_bench_reads_cases_of_both_forms_pages_and_the_catalogue():
+    out = _run("bench/read_latency.py", "--samples", "5", timeout_s=300)
+    assert "page of 20: stored earlier / current form" in out and "GET /api/v1/cords" in out, out

@@ -1,0 +1,124 @@
+"""Reads of stored cases and of the catalogue over HTTP: a case stored in the current served form against one
+stored earlier, side by side.
+
+Run: .venv/bin/python bench/read_latency.py [--samples 100]
+
+The real server (``python -m app``, one solver worker, a temporary SQLite
+database, loopback) stores the first 20 requests of ``bench/request_family.py``
+over its six cords. Then 20 more copies of those cases are made as an
+earlier version stored them: the same answers without the fingerprint of
+the response model they were stored under (``designs.served_form`` NULL),
+so that they are read through the model. One client then reads, in turn,
+each sample after 25 ms idle (as a design tool's reads come):
+
+- one case in the current form, and one stored earlier;
+- a page of 20 cases in the current form, and a page of 20 stored earlier;
+- ``GET /api/v1/cords`` (the six cords and the built-in catalogue);
+- ``GET /health``.
+
+Each line gives the client's p50 and the server's own (its ``Server-Timing``
+total), and the pairs their ratio.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import httpx
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "bench"))
+
+import request_family  # noqa: E402
+from http_latency import server  # noqa: E402
+from load import server_timing  # noqa: E402
+
+CASES = 20
+IDLE_S = 0.025
+
+
+def store_earlier_copies(database: Path) -> list[str]:
+    """A copy of every stored case as an earlier version wrote it, without its served form, stored an hour later
+    (so that they fill the listing's first page); their ids."""
+    from datetime import timedelta
+
+    from sqlalchemy import insert, select
+
+    from app.core.db import create_db_engine
+    from app.models import DesignCase, new_id
+
+    engine = create_db_engine(f"sqlite:///{database}")
+    ids = []
+    try:
+        with engine.begin() as connection:
+            for row in connection.execute(select(DesignCase)).mappings().all():
+                copy, case_id = dict(row), new_id()
+                links = {name: link and link.replace(row["id"], case_id)
+                         for name, link in row["response"]["links"].items()}
+                copy.update(id=case_id, created_at=row["created_at"] + timedelta(hours=1), served_form=None,
+                            response={**row["response"], "id": case_id, "links": links})
+                connection.execute(insert(DesignCase).values(**copy))
+                ids.append(case_id)
+    finally:
+        engine.dispose()
+    return ids
+
+
+def timed_reads(client: httpx.Client, path: str, samples: int, params: dict | None = None) -> tuple[list, list, int]:
+    """(client seconds, server seconds, bytes of the last answer) of ``samples`` GETs, each after :data:`IDLE_S`."""
+    client_s, server_s, size = [], [], 0
+    for _ in range(samples):
+        time.sleep(IDLE_S)
+        t0 = time.perf_counter()
+        response = client.get(path, params=params)
+        client_s.append(time.perf_counter() - t0)
+        assert response.status_code == 200, response.text
+        server_s.append(server_timing(response.headers.get("server-timing") or "").get("total", float("nan")) / 1e3)
+        size = len(response.content)
+    return client_s, server_s, size
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--samples", type=int, default=100, help="reads of each kind")
+    args = parser.parse_args()
+    samples = max(5, args.samples)
+    bodies = [{**body, "name": f"read bench {i}"} for i, body in enumerate(request_family.family()[:CASES])]
+    with tempfile.TemporaryDirectory(prefix="catapult-bench-") as folder:
+        with server(Path(folder)) as (base_url, headers), \
+                httpx.Client(base_url=base_url, headers=headers, timeout=120) as client:
+            for cord in request_family.family_cords():
+                assert client.post("/api/v1/cords", json=cord).status_code == 201
+            current = [client.post("/api/v1/designs", json=body).json()["id"] for body in bodies]
+            earlier = store_earlier_copies(Path(folder) / "bench.sqlite3")
+            newest = [item["id"] for item in client.get("/api/v1/designs", params={"limit": CASES}).json()["items"]]
+            assert set(newest) == set(earlier) and len(earlier) == CASES       # the first page: the earlier copies
+            kinds = {
+                "one case, current form": (f"/api/v1/designs/{current[0]}", None),
+                "one case, stored earlier": (f"/api/v1/designs/{earlier[0]}", None),
+                "page of 20, current form": ("/api/v1/designs", {"limit": CASES, "offset": CASES}),
+                "page of 20, stored earlier": ("/api/v1/designs", {"limit": CASES, "offset": 0}),
+                "GET /api/v1/cords": ("/api/v1/cords", None),
+                "GET /health": ("/health", None),
+            }
+            figures = {name: timed_reads(client, path, samples, params) for name, (path, params) in kinds.items()}
+    print(f"reads over HTTP: python -m app, SQLite, loopback; {samples} reads each, {1e3 * IDLE_S:.0f} ms idle "
+          f"before each")
+    for name, (client_s, server_s, size) in figures.items():
+        print(f"  {name:<28} {size / 1024:7.1f} kB   client p50 {1e3 * statistics.median(client_s):6.2f} ms   "
+              f"in the server p50 {1e3 * statistics.median(server_s):6.2f} ms")
+    for what in ("one case", "page of 20"):
+        now, then = figures[f"{what}, current form"], figures[f"{what}, stored earlier"]
+        print(f"  {what}: stored earlier / current form, in the server "
+              f"{statistics.median(then[1]) / statistics.median(now[1]):.2f}×, at the client "
+              f"{statistics.median(then[0]) / statistics.median(now[0]):.2f}×")
+
+
+if __name__ == "__main__":
+    main()
