@@ -13,6 +13,8 @@ each sample after 25 ms idle (as a design tool's reads come):
 
 - one case in the current form, and one stored earlier;
 - a page of 20 cases in the current form, and a page of 20 stored earlier;
+- one case's ``plot.svg``, drawn by a worker on its first read (before the
+  timing) and stored;
 - ``GET /api/v1/cords`` (the six cords and the built-in catalogue);
 - ``GET /health``.
 
@@ -95,7 +97,10 @@ def main() -> None:
                 httpx.Client(base_url=base_url, headers=headers, timeout=120) as client:
             for cord in request_family.family_cords():
                 assert client.post("/api/v1/cords", json=cord).status_code == 201
-            current = [client.post("/api/v1/designs", json=body).json()["id"] for body in bodies]
+            posted = [client.post("/api/v1/designs", json=body).json() for body in bodies]
+            current = [document["id"] for document in posted]
+            plot = next(document["links"]["plot"] for document in posted if "plot" in document["links"])
+            assert client.get(plot).status_code == 200          # drawn once by a worker and stored
             earlier = store_earlier_copies(Path(folder) / "bench.sqlite3")
             newest = [item["id"] for item in client.get("/api/v1/designs", params={"limit": CASES}).json()["items"]]
             assert set(newest) == set(earlier) and len(earlier) == CASES       # the first page: the earlier copies
@@ -104,6 +109,7 @@ def main() -> None:
                 "one case, stored earlier": (f"/api/v1/designs/{earlier[0]}", None),
                 "page of 20, current form": ("/api/v1/designs", {"limit": CASES, "offset": CASES}),
                 "page of 20, stored earlier": ("/api/v1/designs", {"limit": CASES, "offset": 0}),
+                "one case's plot.svg, stored": (plot, None),
                 "GET /api/v1/cords": ("/api/v1/cords", None),
                 "GET /health": ("/health", None),
             }

@@ -203,6 +203,21 @@ def run_setting_chart_svg(design, uav_masses_kg: Sequence[float], temperatures_c
     return {"svg": chart_svg(_chart(design, uav_masses_kg, temperatures_c), title)}
 
 
+def run_trajectory_svg(trajectory: dict[str, Any], title: str) -> dict[str, str]:
+    """A stored case's speed and acceleration plot (matplotlib: about a quarter of a second, which in a thread of
+    the server held its interpreter lock against the event loop)."""
+    from app.services.exports import trajectory_svg
+
+    return {"svg": trajectory_svg(trajectory, title).decode()}
+
+
+def run_pareto_svg(members: Sequence[dict[str, Any]], title: str) -> dict[str, str]:
+    """A stored case's Pareto front plot (matplotlib, as :func:`run_trajectory_svg`)."""
+    from app.services.pareto_results import pareto_svg
+
+    return {"svg": pareto_svg(members, title).decode()}
+
+
 def run_robust(problem) -> dict[str, Any]:
     """Robust sizing, and the engine-out check of the best design at each scenario that keeps its thrust."""
     from solver.field import size_robust

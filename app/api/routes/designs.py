@@ -3,13 +3,14 @@ from __future__ import annotations
 from typing import Any, Literal
 
 from fastapi import APIRouter, Query, Response
+from starlette.concurrency import run_in_threadpool
 
 from app.api.deps import CatalogDep, LoopReaderDep, PoolDep, SessionDep, SettingsDep
 from app.core.openapi import CSV_MEDIA_TYPE, SVG_MEDIA_TYPE, CSVResponse, ServedJSON, text_response
 from app.core.strict_json import StrictJSONRoute
 from app.schemas.designs import DesignPage, DesignRequest, DesignResponse, DesignStatus, Trajectory
 from app.schemas.problem import problem_responses
-from app.services import designs, exports
+from app.services import designs, exports, field, jobs
 
 router = APIRouter(prefix="/designs", tags=["designs"], route_class=StrictJSONRoute)
 
@@ -74,7 +75,9 @@ def get_trajectory_csv(design_id: str, session: SessionDep) -> CSVResponse:
 @router.get("/{design_id}/plot.svg", response_class=Response, responses={
     **problem_responses(404), 200: text_response(SVG_MEDIA_TYPE, "SVG")},
     summary="Speed and acceleration against time, with the required speed and the acceleration limit")
-def get_plot(design_id: str, session: SessionDep) -> Response:
-    case = designs.get_case(session, design_id)
-    return Response(exports.trajectory_svg(designs.trajectory_of(case), designs.plot_title(case)),
-                    media_type=SVG_MEDIA_TYPE)
+async def get_plot(design_id: str, session: SessionDep, pool: PoolDep, settings: SettingsDep) -> Response:
+    case = await run_in_threadpool(designs.get_case, session, design_id)
+    # Drawn in a solver worker on first read and stored: a case does not change.
+    stored = await field.computed(session, pool, settings.solver_deadline_s, case, "plot_svg", {},
+                                  jobs.run_trajectory_svg, designs.trajectory_of(case), designs.plot_title(case))
+    return Response(stored["svg"], media_type=SVG_MEDIA_TYPE)

@@ -97,6 +97,46 @@ def test_plot_is_an_svg_with_labelled_axes(client, paper_design):
         assert label in text
 
 
+def test_the_plot_is_drawn_in_a_worker_once_and_read_back_stored(client, design_body):
+    """The first read draws the plot in the solver pool (not in a thread of the route's) and stores it with the
+    case; later reads answer the stored plot; deleting the case deletes it."""
+    import threading
+
+    from sqlalchemy import func, select
+
+    from app.models import FieldResult
+    from app.services import exports
+
+    design_body["name"] = "plot stored"
+    location = client.post(URL, json=design_body).headers["location"]
+    case_id = location.rsplit("/", 1)[1]
+    drawn_here = []
+    original = exports.trajectory_svg
+
+    def watched(*args, **kwargs):
+        drawn_here.append(threading.current_thread().name)
+        return original(*args, **kwargs)
+
+    def stored_plots() -> int:
+        with client.app.state.sessions() as session, session.begin():
+            return session.scalar(select(func.count()).select_from(FieldResult).where(
+                FieldResult.design_id == case_id, FieldResult.kind == "plot_svg"))
+
+    exports.trajectory_svg = watched
+    try:
+        first = client.get(f"{location}/plot.svg")
+        assert first.status_code == 200 and stored_plots() == 1
+        again = client.get(f"{location}/plot.svg")
+    finally:
+        exports.trajectory_svg = original
+    assert again.content == first.content and "plot stored" in again.text
+    # Once, by the pool (this app's pool runs its worker as a thread: the server's run processes).
+    assert len(drawn_here) == 1 and drawn_here[0].startswith("solver")
+    assert client.delete(location).status_code == 204
+    assert stored_plots() == 0
+    assert_problem(client.get(f"{location}/plot.svg"), 404)
+
+
 def test_listing_is_newest_first_and_paginated(client, design_body):
     ids = []
     for margin in (0.10, 0.12, 0.14):
