@@ -15,6 +15,8 @@ from app.web import views
 router = APIRouter(prefix="/designs", tags=["designs"])
 
 SVG_RESPONSE = {**problem_responses(404), 200: {"content": {"image/svg+xml": {}}, "description": "SVG"}}
+#: A plot drawn by a solver worker on first read: the pool's answers too (full, past the deadline).
+DRAWN_SVG_RESPONSE = {**SVG_RESPONSE, **problem_responses(503, 504)}
 
 
 @router.get("/{design_id}/cord.svg", response_class=Response, responses=SVG_RESPONSE,
@@ -24,7 +26,7 @@ def get_cord_plot(design_id: str, session: SessionDep, base: BaseCatalogDep) -> 
     return Response(views.case_cord_svg(catalog_for(session, base), case), media_type="image/svg+xml")
 
 
-@router.get("/{design_id}/pareto.svg", response_class=Response, responses=SVG_RESPONSE,
+@router.get("/{design_id}/pareto.svg", response_class=Response, responses=DRAWN_SVG_RESPONSE,
             summary="The Pareto front (search.objective pareto): peak acceleration against stored energy")
 async def get_pareto_plot(design_id: str, session: SessionDep, pool: PoolDep, settings: SettingsDep) -> Response:
     case = await run_in_threadpool(designs.get_case, session, design_id)

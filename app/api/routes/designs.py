@@ -73,7 +73,7 @@ def get_trajectory_csv(design_id: str, session: SessionDep) -> CSVResponse:
 
 
 @router.get("/{design_id}/plot.svg", response_class=Response, responses={
-    **problem_responses(404), 200: text_response(SVG_MEDIA_TYPE, "SVG")},
+    **problem_responses(404, 503, 504), 200: text_response(SVG_MEDIA_TYPE, "SVG")},
     summary="Speed and acceleration against time, with the required speed and the acceleration limit")
 async def get_plot(design_id: str, session: SessionDep, pool: PoolDep, settings: SettingsDep) -> Response:
     case = await run_in_threadpool(designs.get_case, session, design_id)
