@@ -8,7 +8,8 @@ database, loopback) stores the first 20 requests of ``bench/request_family.py``
 over its six cords. Then 20 more copies of those cases are made as an
 earlier version stored them: the same answers without the fingerprint of
 the response model they were stored under (``designs.served_form`` NULL),
-so that they are read through the model. One client then reads, in turn,
+so that they are read through the model, stored an hour later, so that
+they fill the listing's first page. One client then reads, in turn,
 each sample after 25 ms idle (as a design tool's reads come):
 
 - one case in the current form, and one stored earlier;
@@ -38,8 +39,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
 import request_family  # noqa: E402
-from http_latency import server  # noqa: E402
-from load import server_timing  # noqa: E402
+from http_latency import server, server_total_s  # noqa: E402
 
 CASES = 20
 IDLE_S = 0.025
@@ -81,7 +81,7 @@ def timed_reads(client: httpx.Client, path: str, samples: int, params: dict | No
         response = client.get(path, params=params)
         client_s.append(time.perf_counter() - t0)
         assert response.status_code == 200, response.text
-        server_s.append(server_timing(response.headers.get("server-timing") or "").get("total", float("nan")) / 1e3)
+        server_s.append(server_total_s(response.headers.get("server-timing")))
         size = len(response.content)
     return client_s, server_s, size
 

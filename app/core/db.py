@@ -33,6 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from sqlalchemy import JSON, Engine, Insert, Table, create_engine, event, insert, inspect
+from sqlalchemy.dialects import sqlite as sqlite_dialect
 from sqlalchemy.engine import Dialect, make_url
 from sqlalchemy.orm import Session, sessionmaker
 
@@ -198,6 +199,11 @@ class LoopReader:
         """A reader of the database at ``url``; None unless it is an SQLite file."""
         database = sqlite_file(url) if url else None
         return None if database is None else cls(database)
+
+    @staticmethod
+    def sql(statement: Any) -> str:
+        """A SQLAlchemy statement as SQLite runs it (``?`` for each parameter, in order), for :meth:`rows`."""
+        return str(statement.compile(dialect=sqlite_dialect.dialect()))
 
     def rows(self, sql: str, parameters: tuple[Any, ...] = ()) -> list[tuple[Any, ...]] | None:
         """Every row of ``sql`` with its ``?`` ``parameters`` (read whole, so that no read transaction stays open),

@@ -19,7 +19,6 @@ from catalog.bounded_cache import BoundedCache
 from catalog.loader import Catalog, DuplicateCordError, load_catalog
 from catalog.schema import CordSpec, CordSpecError
 from sqlalchemy import Text, cast, select
-from sqlalchemy.dialects import sqlite
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
@@ -141,7 +140,7 @@ _STORED_ENTRIES = (select(UserCord.id, UserCord.created_by, UserCord.approved_at
 
 
 #: The same statement as SQLite runs it, for :class:`app.core.db.LoopReader` (it has no parameters).
-_STORED_ENTRIES_SQL = str(_STORED_ENTRIES.compile(dialect=sqlite.dialect()))
+_STORED_ENTRIES_SQL = LoopReader.sql(_STORED_ENTRIES)
 
 
 def _entries(rows) -> list[_StoredEntry]:

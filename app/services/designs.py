@@ -12,7 +12,6 @@ from catalog.cord import Cord
 from catalog.loader import Catalog
 from pydantic import TypeAdapter
 from sqlalchemy import Text, bindparam, cast, delete, func, select
-from sqlalchemy.dialects import sqlite
 from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
 
@@ -243,7 +242,7 @@ def served_page(session: Session, limit: int, offset: int, batch_id: str | None 
 _SERVED_CASE = (select(cast(DesignCase.response, Text), DesignCase.served_form, DesignCase.deleted_at)
                 .where(DesignCase.id == bindparam("design_id")))
 #: The same statement as SQLite runs it, for :class:`app.core.db.LoopReader` (its one parameter: the case's id).
-_SERVED_CASE_SQL = str(_SERVED_CASE.compile(dialect=sqlite.dialect()))
+_SERVED_CASE_SQL = LoopReader.sql(_SERVED_CASE)
 
 
 def served_case(session: Session, design_id: str) -> str:
@@ -255,7 +254,7 @@ def served_case(session: Session, design_id: str) -> str:
 
 async def served_case_now(session: Session, design_id: str, reader: LoopReader | None) -> str:
     """:func:`served_case` from the event loop: read there by ``reader`` (an SQLite file), a thread's hop and
-    back spared (with a session: 5.1 ms in the server, 3.1 ms without its validation, on the loop 1 ms); a read
+    back spared (with a session: 5.1 ms in the server, 3.1 ms without its validation, on the loop 1.2-1.4 ms); a read
     it cannot make now, or another database, goes to a thread."""
     rows = reader.rows(_SERVED_CASE_SQL, (design_id,)) if reader is not None else None
     if rows is None:
