@@ -13,7 +13,8 @@ passes call ``size_catapult`` on every request. Printed, with the targets:
 - the mean IPOPT solves (and KKT-certified vertices) per request of each group;
 - the brute-force ratio at the service's accuracy on bench/design_latency.py's
   reference request (its own machinery: the fastest brute force reaching
-  0.01 % of the service's objective, over the service's p50 on that request).
+  0.01 % of the service's objective, over the service's p50 on that request,
+  the two timed in turn).
 
 The process is pinned to ``--cores`` cores and BLAS/OpenMP to one thread.
 """
@@ -82,32 +83,45 @@ def time_family(problems: list, passes: int) -> dict:
     return out
 
 
-def brute_force_ratio(max_cords: int = 16, repeat: int = 20, brute_runs: int = 3, accuracy: float = 1e-4) -> dict:
-    """bench/design_latency.py's brute-force ratio at the service's accuracy, on its reference request."""
+def brute_force_ratio(max_cords: int = 16, repeat: int = 30, brute_runs: int = 3, accuracy: float = 1e-4) -> dict:
+    """bench/design_latency.py's brute-force ratio at the service's accuracy, on its reference request.
+
+    The ladders of resolutions find the coarsest brute force as accurate as the service; that one and the
+    service are then timed in turn (a brute-force run, then ``repeat // brute_runs`` service calls, ``brute_runs``
+    times), so that a slow spell of the host falls on both sides of the ratio rather than on one."""
     problem = design_latency.service_problem(max_cords)
     request = design_latency.reference_request(max_cords)
-    size_catapult(problem)
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        outcome = size_catapult(problem)
-        times.append(time.perf_counter() - t0)
-    p50 = float(np.percentile(times, 50))
+    outcome = size_catapult(problem)
     d = outcome.best.design
     target = bf.evaluate(request, d.cord_id, d.count, d.cord_length_m, d.roller_displacement_m).peak_acceleration_g
     root_levels = [(f"{nb} lengths, {z} zooms", dict(n_lengths=nb, zoom_levels=z))
                    for nb, z in ((3, 0), (5, 0), (9, 0), (17, 0), (9, 1), (9, 2), (17, 2), (17, 3), (25, 4))]
     grid_levels = [(f"{nb} lengths x {nd} rollers", dict(n_lengths=nb, n_rollers=nd))
                    for nb, nd in ((5, 5), (9, 9), (17, 17), (33, 33), (65, 65))]
-    t_root, _, _ = design_latency.time_brute_force(
-        "brute force, grid + roller root", root_levels, lambda **kw: bf.reference_optimum(request, **kw),
-        target, brute_runs, accuracy)
-    t_grid, _, _ = design_latency.time_brute_force(
-        "brute force, plain grid", grid_levels, lambda **kw: bf.grid_optimum(request, **kw),
-        target, brute_runs, accuracy)
-    fastest = min(t_root, t_grid)
-    return {"service_p50_ms": p50 * 1e3, "brute_force_s": fastest,
-            "ratio": fastest / p50 if math.isfinite(fastest) else None}
+    ladders = [("brute force, grid + roller root", root_levels, lambda **kw: bf.reference_optimum(request, **kw)),
+               ("brute force, plain grid", grid_levels, lambda **kw: bf.grid_optimum(request, **kw))]
+    found = []
+    for name, levels, run in ladders:
+        seconds, label, _ = design_latency.time_brute_force(name, levels, run, target, 1, accuracy)   # timed below
+        if label is not None:
+            found.append((seconds, name, label, run, dict(levels)[label]))
+    if not found:
+        return {"service_p50_ms": float("nan"), "brute_force_s": math.inf, "ratio": None}
+    _, name, label, run, kwargs = min(found, key=lambda item: item[0])
+    service_s, brute_s = [], []
+    for _ in range(max(1, brute_runs)):
+        t0 = time.perf_counter()
+        run(**kwargs)
+        brute_s.append(time.perf_counter() - t0)
+        for _ in range(max(1, repeat // max(1, brute_runs))):
+            t0 = time.perf_counter()
+            size_catapult(problem)
+            service_s.append(time.perf_counter() - t0)
+    p50, brute = float(np.percentile(service_s, 50)), float(np.median(brute_s))
+    print(f"\nside by side: {name} ({label}) median {1e3 * brute:.2f} ms over {len(brute_s)} runs, "
+          f"the service p50 {1e3 * p50:.2f} ms over {len(service_s)} calls between them")
+    return {"service_p50_ms": p50 * 1e3, "brute_force_s": brute, "brute_force": f"{name}, {label}",
+            "ratio": brute / p50}
 
 
 def _mark(ok: bool) -> str:

@@ -34,7 +34,10 @@ this one run, so the ratios compare like with like on the same load.
    and time, and a real process round trip carrying them), the database
    write (the case's row, its answer built as the response model serves it),
    the response's JSON encoding (sent without validation) — and what is left
-   (HTTP, event loop, scheduling).
+   (HTTP, event loop, scheduling). Then the server's own account of the same
+   requests, from its ``Server-Timing`` phases: arrival to the queue, the
+   hand-over to the worker and back, the worker's job against the same job in
+   process, storing the case, the rest inside the server, and outside it.
 """
 
 from __future__ import annotations
@@ -238,6 +241,7 @@ def side_by_side(bodies: list[dict], prepared: list, rounds: int, http: bool, wi
     turn so that both sides meet the same load [s]."""
     local = [[] for _ in bodies]
     remote, in_server = [[] for _ in bodies], [[] for _ in bodies]
+    phases: list[list[dict[str, float]]] = [[] for _ in bodies]
     answers: list = [None] * len(bodies)
     with tempfile.TemporaryDirectory(prefix="catapult-bench-") as folder, ExitStack() as stack:
         client = None
@@ -258,11 +262,39 @@ def side_by_side(bodies: list[dict], prepared: list, rounds: int, http: bool, wi
                     response = client.post("/api/v1/designs", json=body)
                     remote[i].append(time.perf_counter() - t0)
                     assert response.status_code == 201, response.text
-                    in_server[i].append(server_total_s(response.headers.get("server-timing")))
+                    header = response.headers.get("server-timing")
+                    in_server[i].append(server_total_s(header))
+                    phases[i].append(server_timing(header or ""))
     return {"times": [statistics.median(s) for s in local],
             "remote": [statistics.median(s) for s in remote] if http else None,
             "in_server": [statistics.median(s) for s in in_server] if http else None,
+            "server_phases": [server_account(p, t) for p, t in zip(phases, local)] if http else None,
             "feasible": [a["outcome"].get("design") is not None for a in answers], "answers": answers}
+
+
+#: The server's account of a design request, from its Server-Timing phases [ms]: (label, phase sum).
+SERVER_ACCOUNT = (
+    ("arrival to the queue: body, dependencies, validation, catalogue, prepare", lambda p: p["before-queue"]),
+    ("in the queue", lambda p: p["queue"]),
+    ("hand-over to the worker and back: pickles, pipes, wake-ups", lambda p: p["worker"] - p["solve-wall"]),
+    ("the job in the worker, less the same job in process", lambda p: p["solve-wall"] - p["local"]),
+    ("storing the case", lambda p: p["store"]),
+    ("the rest in the server: middleware, routing, the response",
+     lambda p: p["total"] - p["before-queue"] - p["queue"] - p["worker"] - p["store"]),
+)
+
+
+def server_account(samples: list[dict[str, float]], local_s: list[float]) -> dict[str, float]:
+    """Per request, the median over its rounds of each :data:`SERVER_ACCOUNT` line [s] (each round's Server-Timing
+    phases [ms], and the same round's job in process [s])."""
+    out: dict[str, list[float]] = {label: [] for label, _ in SERVER_ACCOUNT}
+    for phases, seconds in zip(samples, local_s):
+        phases = {"queue": 0.0, "store": 0.0, **phases, "local": 1e3 * seconds}
+        if not {"before-queue", "worker", "solve-wall", "total"} <= phases.keys():
+            continue                              # a job without a worker process (in-thread): nothing to split
+        for label, value in SERVER_ACCOUNT:
+            out[label].append(value(phases) / 1e3)
+    return {label: statistics.median(values) for label, values in out.items() if values}
 
 
 # -- 4: where the HTTP extra goes ------------------------------------------------------------------
@@ -394,6 +426,14 @@ def report(local: dict, shares: dict, remote: list[float] | None, parts: dict | 
     print(f"  {'rest: HTTP, event loop, threads':<40} {ms(extra - accounted)}")
     outside = statistics.median([h - t for h, t in zip(remote, local["in_server"])])
     print(f"  {'  of it outside the server (httpx, TCP)':<40} {ms(outside)}")
+    accounts = [a for a in local["server_phases"] if a]
+    if accounts:
+        print("  The server's own account (its Server-Timing phases, median per request):")
+        for label, _ in SERVER_ACCOUNT:
+            values = [a[label] for a in accounts if label in a]
+            if values:
+                print(f"    {label:<76} {ms(statistics.median(values))}")
+        print(f"    {'outside the server: the client, TCP':<76} {ms(outside)}")
 
 
 def main() -> None:

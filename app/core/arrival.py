@@ -46,8 +46,8 @@ def note(phase: str, seconds: float) -> None:
 
 def server_timing(timings: dict[str, float], total_s: float) -> bytes:
     """The ``Server-Timing`` header value: each phase and the total, in milliseconds."""
-    parts = [f"{phase};dur={1e3 * seconds:.1f}" for phase, seconds in timings.items()]
-    return ", ".join([*parts, f"total;dur={1e3 * total_s:.1f}"]).encode("latin-1")
+    parts = [f"{phase};dur={1e3 * seconds:.2f}" for phase, seconds in timings.items()]
+    return ", ".join([*parts, f"total;dur={1e3 * total_s:.2f}"]).encode("latin-1")
 
 
 class StampArrival:

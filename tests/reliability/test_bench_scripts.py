@@ -32,6 +32,13 @@ def test_the_http_latency_bench_runs_on_an_open_server_and_on_one_with_a_key(wit
     out = _run("bench/http_latency.py", "--rounds", "1", "--requests", "6", *(["--with-key"] if with_key else []),
                timeout_s=600)
     assert "HTTP p50 / in-process p50" in out and "rest: HTTP, event loop, threads" in out, out
+    assert "The server's own account" in out and "hand-over to the worker and back" in out, out
+
+
+@pytest.mark.slow
+def test_the_family_bench_times_the_brute_force_and_the_service_side_by_side():
+    out = _run("bench/design_family.py", "--passes", "1", timeout_s=600)
+    assert "feasible p50" in out and "side by side: brute force" in out and "brute-force ratio" in out, out
 
 
 def test_the_batch_acceptance_bench_runs_the_services_acceptance_phase_by_phase():
