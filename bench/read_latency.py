@@ -15,7 +15,9 @@ each sample after 25 ms idle (as a design tool's reads come):
 - one case in the current form, and one stored earlier;
 - a page of 20 cases in the current form, and a page of 20 stored earlier;
 - one case's ``plot.svg``, drawn by a worker on its first read (before the
-  timing) and stored;
+  timing) and stored; its trajectory (JSON and CSV); its engine-out check and
+  setting chart, computed on their first read (before the timing) and stored;
+  its sensitivities (a block of its answer);
 - ``GET /api/v1/cords`` (the six cords and the built-in catalogue);
 - ``GET /health``.
 
@@ -99,8 +101,10 @@ def main() -> None:
                 assert client.post("/api/v1/cords", json=cord).status_code == 201
             posted = [client.post("/api/v1/designs", json=body).json() for body in bodies]
             current = [document["id"] for document in posted]
-            plot = next(document["links"]["plot"] for document in posted if "plot" in document["links"])
-            assert client.get(plot).status_code == 200          # drawn once by a worker and stored
+            links = next(document["links"] for document in posted if "plot" in document["links"])
+            plot = links["plot"]
+            for first in (plot, links["engine_out"], links["setting_chart"]):
+                assert client.get(first).status_code == 200     # computed once by a worker and stored
             earlier = store_earlier_copies(Path(folder) / "bench.sqlite3")
             newest = [item["id"] for item in client.get("/api/v1/designs", params={"limit": CASES}).json()["items"]]
             assert set(newest) == set(earlier) and len(earlier) == CASES       # the first page: the earlier copies
@@ -110,6 +114,11 @@ def main() -> None:
                 "page of 20, current form": ("/api/v1/designs", {"limit": CASES, "offset": CASES}),
                 "page of 20, stored earlier": ("/api/v1/designs", {"limit": CASES, "offset": 0}),
                 "one case's plot.svg, stored": (plot, None),
+                "its trajectory": (links["trajectory"], None),
+                "its trajectory as CSV": (f"{links['trajectory']}.csv", None),
+                "its engine-out, stored": (links["engine_out"], None),
+                "its sensitivities": (links["sensitivities"], None),
+                "its setting chart, stored": (links["setting_chart"], None),
                 "GET /api/v1/cords": ("/api/v1/cords", None),
                 "GET /health": ("/health", None),
             }

@@ -293,6 +293,29 @@ def get_case(session: Session, design_id: str) -> DesignCase:
     return case
 
 
+#: What the field tools and the plots read of a case (:func:`case_now`), and whether it is deleted.
+_CASE_NOW_SQL = LoopReader.sql(
+    select(DesignCase.id, DesignCase.name, DesignCase.status, cast(DesignCase.request, Text),
+           cast(DesignCase.response, Text), cast(DesignCase.trajectory, Text), DesignCase.deleted_at)
+    .where(DesignCase.id == bindparam("design_id")))
+
+
+async def case_now(session: Session, design_id: str, reader: LoopReader | None) -> DesignCase:
+    """:func:`get_case` from the event loop, read there by ``reader`` (an SQLite file); a read it cannot make now,
+    or another database, goes to a thread. 404 if there is no such case.
+
+    Read on the loop, the case is a transient object holding its id, name, status, request, answer and trajectory
+    only: what the field tools and the plots read of it."""
+    rows = reader.rows(_CASE_NOW_SQL, (design_id,)) if reader is not None else None
+    if rows is None:
+        return await run_in_threadpool(get_case, session, design_id)
+    if not rows or rows[0][-1] is not None:
+        raise not_found("design case", design_id)
+    case_id, name, status, request, response, trajectory = rows[0][:-1]
+    return DesignCase(id=case_id, name=name, status=status, request=json.loads(request), response=json.loads(response),
+                      trajectory=None if trajectory is None else json.loads(trajectory))
+
+
 def delete_case(session: Session, design_id: str) -> None:
     """Soft delete: the case leaves every read; the row stays, and the audit log says who deleted it and when."""
     with write_transaction(session):

@@ -16,13 +16,13 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 from catalog.loader import Catalog
-from sqlalchemy import select
+from sqlalchemy import Text, bindparam, cast, select
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
 
 from app.core.auth import current_actor
-from app.core.db import read_transaction, write_transaction
+from app.core.db import LoopReader, read_transaction, write_transaction
 from app.core.errors import Problem, launch_problem, not_found
 from app.models import DesignCase, FieldResult, RobustDesignCase, new_id, utc_now
 from app.schemas.designs import DesignRequest
@@ -119,6 +119,12 @@ def _stored(session: Session, design_id: str, kind: str, key: str) -> dict[str, 
             FieldResult.design_id == design_id, FieldResult.kind == kind, FieldResult.params_key == key))
 
 
+#: :func:`_stored`'s read as the loop reader runs it (parameters: the case's id, the tool, the parameters' key).
+_STORED_SQL = LoopReader.sql(select(cast(FieldResult.result, Text)).where(
+    FieldResult.design_id == bindparam("design_id"), FieldResult.kind == bindparam("kind"),
+    FieldResult.params_key == bindparam("params_key")))
+
+
 def _store(session: Session, design_id: str, kind: str, key: str, params: dict[str, Any],
            result: dict[str, Any]) -> dict[str, Any]:
     """Write the row whole; if another request stored the same one meanwhile, answer that one."""
@@ -136,15 +142,24 @@ def _store(session: Session, design_id: str, kind: str, key: str, params: dict[s
     return result
 
 
-async def computed(session: Session, pool: SolverPool, timeout_s: float, case: DesignCase, kind: str,
-                   params: dict[str, Any], job: Callable[..., dict[str, Any]], *args: Any) -> dict[str, Any]:
-    """The stored result of ``kind`` with ``params`` for ``case``, else ``job(*args)`` in the pool, stored."""
+async def stored_now(session: Session, design_id: str, kind: str, params: dict[str, Any],
+                     reader: LoopReader | None) -> dict[str, Any] | None:
+    """The stored result of ``kind`` with ``params`` for the case, or None. Read on the event loop by ``reader``
+    (an SQLite file), else in a thread. A case's results go when it is deleted (:func:`designs.delete_case`), so
+    one found is of a case that is there: a stored read needs neither the case nor the catalogue."""
     key = params_key(params)
-    found = await run_in_threadpool(_stored, session, case.id, kind, key)
-    if found is not None:
-        return found
+    rows = reader.rows(_STORED_SQL, (design_id, kind, key)) if reader is not None else None
+    if rows is None:
+        return await run_in_threadpool(_stored, session, design_id, kind, key)
+    return json.loads(rows[0][0]) if rows else None
+
+
+async def compute_and_store(session: Session, pool: SolverPool, timeout_s: float, design_id: str, kind: str,
+                            params: dict[str, Any], job: Callable[..., dict[str, Any]], *args: Any) -> dict[str, Any]:
+    """``job(*args)`` in the pool, stored as the result of ``kind`` with ``params`` for the case (or the one another
+    request stored meanwhile). Ask :func:`stored_now` first."""
     result = await designs.run_job(pool, job, *args, timeout_s=timeout_s)
-    return await run_in_threadpool(_store, session, case.id, kind, key, params, result)
+    return await run_in_threadpool(_store, session, design_id, kind, params_key(params), params, result)
 
 
 def point_params(case: DesignCase, uav_mass_kg: float | None, temperature_c: float | None) -> dict[str, Any]:

@@ -185,3 +185,14 @@ def live_server(database_url: str, log: Path, workers: int = 2,
     finally:
         stop_server(process)
         output.close()
+
+
+class LoopReaderStandIn:
+    """The app's loop reader, recording what it is asked; ``answer_none``: it cannot read now (a busy file)."""
+
+    def __init__(self, reader, answer_none: bool) -> None:
+        self.reader, self.answer_none, self.asked = reader, answer_none, []
+
+    def rows(self, sql, parameters=()):
+        self.asked.append(parameters)
+        return None if self.answer_none else self.reader.rows(sql, parameters)

@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 from fastapi import APIRouter, Response
-from starlette.concurrency import run_in_threadpool
 
-from app.api.deps import BaseCatalogDep, PoolDep, SessionDep, SettingsDep
+from app.api.deps import BaseCatalogDep, LoopReaderDep, PoolDep, SessionDep, SettingsDep
 from app.core.errors import Problem
 from app.schemas.problem import problem_responses
 from app.services import designs, field, jobs
@@ -28,15 +27,17 @@ def get_cord_plot(design_id: str, session: SessionDep, base: BaseCatalogDep) -> 
 
 @router.get("/{design_id}/pareto.svg", response_class=Response, responses=DRAWN_SVG_RESPONSE,
             summary="The Pareto front (search.objective pareto): peak acceleration against stored energy")
-async def get_pareto_plot(design_id: str, session: SessionDep, pool: PoolDep, settings: SettingsDep) -> Response:
-    case = await run_in_threadpool(designs.get_case, session, design_id)
-    members = case.response.get("pareto_front")
-    if not members:
-        raise Problem(404, f"design case {design_id} has no Pareto front (it was not asked with search.objective "
-                           "pareto, or no design meets the requirements)", slug="no-pareto-front",
-                      title="No Pareto front")
-    title = case.name or f"design {case.id[:8]}"
+async def get_pareto_plot(design_id: str, session: SessionDep, reader: LoopReaderDep, pool: PoolDep,
+                          settings: SettingsDep) -> Response:
     # Drawn in a solver worker on first read and stored, as the trajectory's plot.
-    stored = await field.computed(session, pool, settings.solver_deadline_s, case, "pareto_svg", {},
-                                  jobs.run_pareto_svg, members, title)
+    stored = await field.stored_now(session, design_id, "pareto_svg", {}, reader)
+    if stored is None:
+        case = await designs.case_now(session, design_id, reader)
+        members = case.response.get("pareto_front")
+        if not members:
+            raise Problem(404, f"design case {design_id} has no Pareto front (it was not asked with "
+                               "search.objective pareto, or no design meets the requirements)",
+                          slug="no-pareto-front", title="No Pareto front")
+        stored = await field.compute_and_store(session, pool, settings.solver_deadline_s, case.id, "pareto_svg", {},
+                                               jobs.run_pareto_svg, members, case.name or f"design {case.id[:8]}")
     return Response(stored["svg"], media_type="image/svg+xml")

@@ -3,7 +3,6 @@ from __future__ import annotations
 from typing import Any, Literal
 
 from fastapi import APIRouter, Query, Response
-from starlette.concurrency import run_in_threadpool
 
 from app.api.deps import CatalogDep, LoopReaderDep, PoolDep, SessionDep, SettingsDep
 from app.core.openapi import CSV_MEDIA_TYPE, SVG_MEDIA_TYPE, CSVResponse, ServedJSON, text_response
@@ -48,36 +47,40 @@ def delete_design(design_id: str, session: SessionDep) -> Response:
     return Response(status_code=204)
 
 
-def _trajectory_csv(design_id: str, session) -> CSVResponse:
-    trajectory = designs.trajectory_of(designs.get_case(session, design_id))
-    return CSVResponse(exports.trajectory_csv(trajectory), headers={
-        "Content-Disposition": f'attachment; filename="design-{design_id}-trajectory.csv"'})
+def _trajectory_csv(case) -> CSVResponse:
+    return CSVResponse(exports.trajectory_csv(designs.trajectory_of(case)), headers={
+        "Content-Disposition": f'attachment; filename="design-{case.id}-trajectory.csv"'})
 
 
 @router.get("/{design_id}/trajectory", response_model=Trajectory, responses={
     **problem_responses(404), 200: text_response(CSV_MEDIA_TYPE, "JSON, or CSV with ?format=csv")},
     summary="Time histories of the best design",
     description="A generated client reads this operation as JSON; for the CSV it calls get_trajectory_csv.")
-def get_trajectory(design_id: str, session: SessionDep,
-                   format: Literal["json", "csv"] = Query("json", description="json or csv")) -> Any:
+async def get_trajectory(design_id: str, session: SessionDep, reader: LoopReaderDep,
+                         format: Literal["json", "csv"] = Query("json", description="json or csv")) -> Any:
+    case = await designs.case_now(session, design_id, reader)
     if format == "csv":
-        return _trajectory_csv(design_id, session)
-    return designs.trajectory_of(designs.get_case(session, design_id))
+        return _trajectory_csv(case)
+    return designs.trajectory_of(case)
 
 
 @router.get("/{design_id}/trajectory.csv", response_class=CSVResponse, responses={
     **problem_responses(404), 200: text_response(CSV_MEDIA_TYPE, "One row per time step, units in the header")},
     summary="Time histories of the best design as CSV (the same as trajectory?format=csv)")
-def get_trajectory_csv(design_id: str, session: SessionDep) -> CSVResponse:
-    return _trajectory_csv(design_id, session)
+async def get_trajectory_csv(design_id: str, session: SessionDep, reader: LoopReaderDep) -> CSVResponse:
+    return _trajectory_csv(await designs.case_now(session, design_id, reader))
 
 
 @router.get("/{design_id}/plot.svg", response_class=Response, responses={
     **problem_responses(404, 503, 504), 200: text_response(SVG_MEDIA_TYPE, "SVG")},
     summary="Speed and acceleration against time, with the required speed and the acceleration limit")
-async def get_plot(design_id: str, session: SessionDep, pool: PoolDep, settings: SettingsDep) -> Response:
-    case = await run_in_threadpool(designs.get_case, session, design_id)
+async def get_plot(design_id: str, session: SessionDep, reader: LoopReaderDep, pool: PoolDep,
+                   settings: SettingsDep) -> Response:
     # Drawn in a solver worker on first read and stored: a case does not change.
-    stored = await field.computed(session, pool, settings.solver_deadline_s, case, "plot_svg", {},
-                                  jobs.run_trajectory_svg, designs.trajectory_of(case), designs.plot_title(case))
+    stored = await field.stored_now(session, design_id, "plot_svg", {}, reader)
+    if stored is None:
+        case = await designs.case_now(session, design_id, reader)
+        stored = await field.compute_and_store(session, pool, settings.solver_deadline_s, case.id, "plot_svg", {},
+                                               jobs.run_trajectory_svg, designs.trajectory_of(case),
+                                               designs.plot_title(case))
     return Response(stored["svg"], media_type=SVG_MEDIA_TYPE)

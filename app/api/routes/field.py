@@ -9,7 +9,8 @@ from fastapi import APIRouter, Depends, Query, Request, Response
 from pydantic import Field
 from starlette.concurrency import run_in_threadpool
 
-from app.api.deps import BaseCatalogDep, CatalogDep, PoolDep, SessionDep, SettingsDep
+from app.api.deps import BaseCatalogDep, CatalogDep, LoopReaderDep, PoolDep, SessionDep, SettingsDep
+from app.core.db import LoopReader
 from app.core.errors import PROBLEM_MEDIA_TYPE, Problem
 from app.core.openapi import CSV_MEDIA_TYPE, SVG_MEDIA_TYPE, CSVResponse, text_response
 from app.core.strict_json import StrictJSONRoute
@@ -19,9 +20,8 @@ from app.schemas.inputs import MIN_UAV_MASS_KG
 from app.schemas.problem import ProblemDocument, problem_responses
 from app.schemas.robust import RobustDesignRequest, RobustDesignResponse
 from app.services import designs, field, jobs
-from app.services.cords import catalog_for
+from app.services.cords import catalog_now
 from app.services.solver_pool import SolverPool
-from solver.field import FieldDesign
 from solver.limits import MAX_CHART_CELLS as MAX_CELLS, TEMPERATURE_RANGE_C
 
 router = APIRouter(prefix="/designs", tags=["field tools"], route_class=StrictJSONRoute)
@@ -79,43 +79,43 @@ def _in_query(problem: Problem) -> Problem:
     return problem
 
 
-async def _computed(session, pool: SolverPool, timeout_s: float, case: DesignCase, kind: str, params, job,
-                    *args) -> dict[str, Any]:
+async def _result(session, reader: LoopReader | None, base, pool: SolverPool, timeout_s: float, case: DesignCase,
+                  kind: str, params: dict[str, Any], job, *args) -> dict[str, Any]:
+    """The tool's stored result for the case at ``params``; else ``job(design, *args)`` in the pool, stored. Only a
+    result to compute needs the design rebuilt with its cord from the catalogue."""
+    stored = await field.stored_now(session, case.id, kind, params, reader)
+    if stored is not None:
+        return stored
+    if case.response.get("design") is None:
+        raise field.no_design(case)
+    design = field.field_design(case, await catalog_now(session, base, reader))
     try:
-        return await field.computed(session, pool, timeout_s, case, kind, params, job, *args)
+        return await field.compute_and_store(session, pool, timeout_s, case.id, kind, params, job, design, *args)
     except Problem as problem:
         raise _in_query(problem) from None
 
 
-async def _field_design(session, base, case: DesignCase) -> FieldDesign:
-    if case.response.get("design") is None:
-        raise field.no_design(case)
-    catalog = await run_in_threadpool(catalog_for, session, base)
-    return field.field_design(case, catalog)
-
-
-async def _chart(design_id: str, query: dict[str, Any], session, base, pool: SolverPool, timeout_s: float,
-                 kind: str, job) -> tuple[DesignCase, dict[str, Any]]:
-    case = await run_in_threadpool(designs.get_case, session, design_id)
+async def _chart(design_id: str, query: dict[str, Any], session, reader: LoopReader | None, base, pool: SolverPool,
+                 timeout_s: float, kind: str, job) -> tuple[DesignCase, dict[str, Any]]:
+    case = await designs.case_now(session, design_id, reader)
     grid = field.chart_grid(case, query["mass_min_kg"], query["mass_max_kg"], query["steps"],
                             query["temperatures_c"])
-    design = await _field_design(session, base, case)
-    return case, await _computed(session, pool, timeout_s, case, kind, grid.params(), job, design,
-                                 grid.uav_masses_kg, grid.temperatures_c)
+    return case, await _result(session, reader, base, pool, timeout_s, case, kind, grid.params(), job,
+                               grid.uav_masses_kg, grid.temperatures_c)
 
 
-async def _point_tool(design_id: str, uav_mass_kg: float | None, temperature_c: float | None, session, base,
-                      pool: SolverPool, timeout_s: float, kind: str, job) -> dict[str, Any]:
+async def _point_tool(design_id: str, uav_mass_kg: float | None, temperature_c: float | None, session,
+                      reader: LoopReader | None, base, pool: SolverPool, timeout_s: float, kind: str,
+                      job) -> dict[str, Any]:
     """A one-launch tool: the block stored with the design where it is the design's own point and complete, else
-    computed (and stored)."""
-    case = await run_in_threadpool(designs.get_case, session, design_id)
+    the tool's stored result, else computed (and stored)."""
+    case = await designs.case_now(session, design_id, reader)
     params = field.point_params(case, uav_mass_kg, temperature_c)
     block = field.design_block(case, kind, params)
     if block is not None:
         return block
-    design = await _field_design(session, base, case)
-    return await _computed(session, pool, timeout_s, case, kind, params, job, design, params["uav_mass_kg"],
-                           params["temperature_c"])
+    return await _result(session, reader, base, pool, timeout_s, case, kind, params, job, params["uav_mass_kg"],
+                         params["temperature_c"])
 
 
 @router.post("/robust", status_code=201, response_model=RobustDesignResponse,
@@ -148,9 +148,9 @@ def get_robust_design(robust_id: str, session: SessionDep) -> dict[str, Any]:
                 "travel, speed) that makes the case impossible and by how much. Stored: the same query reads "
                 "back the same chart.")
 async def get_setting_chart(design_id: str, request: Request, query: ChartQuery, session: SessionDep,
-                            base: BaseCatalogDep, pool: PoolDep, settings: SettingsDep,
+                            reader: LoopReaderDep, base: BaseCatalogDep, pool: PoolDep, settings: SettingsDep,
                             format: Literal["json", "csv"] = Query("json", description="json or csv")) -> Any:
-    case, stored = await _chart(design_id, query, session, base, pool, settings.solver_deadline_s,
+    case, stored = await _chart(design_id, query, session, reader, base, pool, settings.solver_deadline_s,
                                 "setting_chart", jobs.run_setting_chart)
     if format == "csv":
         return _chart_csv(design_id, stored)
@@ -166,9 +166,9 @@ def _chart_csv(design_id: str, stored: dict[str, Any]) -> CSVResponse:
 @router.get("/{design_id}/setting-chart.csv", response_class=CSVResponse, responses={
     **TOOL_RESPONSES, 200: text_response(CSV_MEDIA_TYPE, "One row per mass × temperature, units in the header")},
     summary="The setting chart as CSV (the same as setting-chart?format=csv)")
-async def get_setting_chart_csv(design_id: str, query: ChartQuery, session: SessionDep, base: BaseCatalogDep,
-                                pool: PoolDep, settings: SettingsDep) -> CSVResponse:
-    _, stored = await _chart(design_id, query, session, base, pool, settings.solver_deadline_s,
+async def get_setting_chart_csv(design_id: str, query: ChartQuery, session: SessionDep, reader: LoopReaderDep,
+                                base: BaseCatalogDep, pool: PoolDep, settings: SettingsDep) -> CSVResponse:
+    _, stored = await _chart(design_id, query, session, reader, base, pool, settings.solver_deadline_s,
                              "setting_chart", jobs.run_setting_chart)
     return _chart_csv(design_id, stored)
 
@@ -177,9 +177,9 @@ async def get_setting_chart_csv(design_id: str, query: ChartQuery, session: Sess
     **TOOL_RESPONSES, 200: text_response(SVG_MEDIA_TYPE, "SVG")},
     summary="The setting chart to print: roller setting against mass, a line per temperature, impossible "
             "cases shaded", description="A5 landscape; the same query parameters as the JSON chart.")
-async def get_setting_chart_svg(design_id: str, query: ChartQuery, session: SessionDep, base: BaseCatalogDep,
-                                pool: PoolDep, settings: SettingsDep) -> Response:
-    _, stored = await _chart(design_id, query, session, base, pool, settings.solver_deadline_s,
+async def get_setting_chart_svg(design_id: str, query: ChartQuery, session: SessionDep, reader: LoopReaderDep,
+                                base: BaseCatalogDep, pool: PoolDep, settings: SettingsDep) -> Response:
+    _, stored = await _chart(design_id, query, session, reader, base, pool, settings.solver_deadline_s,
                              "setting_chart_svg", jobs.run_setting_chart_svg)
     return Response(stored["svg"], media_type=SVG_MEDIA_TYPE)
 
@@ -187,9 +187,10 @@ async def get_setting_chart_svg(design_id: str, query: ChartQuery, session: Sess
 def _add_point_tool(path: str, kind: str, job, response_model, summary: str, description: str) -> None:
     """GET /designs/{id}/<path>[?uav_mass_kg=&temperature_c=]: a tool of one launch (see :func:`_point_tool`)."""
 
-    async def tool(design_id: str, session: SessionDep, base: BaseCatalogDep, pool: PoolDep, settings: SettingsDep,
-                   uav_mass_kg: MassQuery = None, temperature_c: TemperatureQuery = None) -> dict[str, Any]:
-        return await _point_tool(design_id, uav_mass_kg, temperature_c, session, base, pool,
+    async def tool(design_id: str, session: SessionDep, reader: LoopReaderDep, base: BaseCatalogDep, pool: PoolDep,
+                   settings: SettingsDep, uav_mass_kg: MassQuery = None,
+                   temperature_c: TemperatureQuery = None) -> dict[str, Any]:
+        return await _point_tool(design_id, uav_mass_kg, temperature_c, session, reader, base, pool,
                                  settings.solver_deadline_s, kind, job)
 
     router.add_api_route(f"/{{design_id}}/{path}", tool, methods=["GET"], response_model=response_model,

@@ -20,7 +20,7 @@ from app.schemas.examples import DESIGN_EXAMPLE
 from catalog import builtin_catalog
 from solver.domain import CordSet, Launch, Rail, Thrust, Vehicle
 from solver.simulate import simulate
-from tests.app.helpers import assert_problem, error_fields
+from tests.app.helpers import LoopReaderStandIn, assert_problem, error_fields
 
 URL = "/api/v1/designs"
 ROBUST_URL = f"{URL}/robust"
@@ -99,6 +99,34 @@ def test_the_engine_out_setting_is_searched_on_the_tools_first_read_and_stored(c
     assert setting["roller_displacement_m"] < check["roller_displacement_m"]
     assert setting["exit_speed_m_s"] >= setting["required_speed_m_s"]
     assert client.get(paper["links"]["engine_out"]).json() == full              # stored on that first read
+
+
+def test_a_stored_tool_result_is_read_back_without_rebuilding_the_design(client, paper, monkeypatch):
+    """Once stored, a tool's result is read back as it is: the design is not rebuilt from its request and
+    cords, nor the catalogue read. That holds read on the event loop and through a thread alike."""
+    from app.api.routes import field as field_routes
+    from app.services import field as field_service
+
+    query = {"mass_steps": 3}
+    first = {link: client.get(paper["links"][link], params=query if link == "setting_chart" else None).json()
+             for link in ("engine_out", "setting_chart")}
+
+    def not_wanted(*_args, **_kwargs):
+        raise AssertionError("a stored result was computed again")
+
+    monkeypatch.setattr(field_service, "field_design", not_wanted)
+    monkeypatch.setattr(field_routes, "catalog_now", not_wanted)
+    reader = client.app.state.loop_reader        # None unless an SQLite file: then the thread's read alone
+    stand_ins = [None] if reader is None else [LoopReaderStandIn(reader, answer_none) for answer_none in (False, True)]
+    try:
+        for stand_in in stand_ins:
+            client.app.state.loop_reader = stand_in
+            for link, answer in first.items():
+                again = client.get(paper["links"][link], params=query if link == "setting_chart" else None)
+                assert again.status_code == 200 and again.json() == answer
+            assert stand_in is None or (stand_in.asked and all(p[0] == paper["id"] for p in stand_in.asked))
+    finally:
+        client.app.state.loop_reader = reader
 
 
 def test_the_checks_nominal_launch_is_the_designs_own(client, paper):
