@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 from catalog.loader import Catalog
-from sqlalchemy import Text, bindparam, cast, select
+from sqlalchemy import Select, Text, bindparam, cast, select
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
@@ -113,16 +113,21 @@ def params_key(params: dict[str, Any]) -> str:
     return hashlib.sha256(json.dumps(params, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
+def _stored_result(column: Any) -> Select:
+    """``column`` of the stored result of a case that is there (not deleted), by case, tool and parameters' key."""
+    return (select(column).join(DesignCase, DesignCase.id == FieldResult.design_id)
+            .where(FieldResult.design_id == bindparam("design_id"), FieldResult.kind == bindparam("kind"),
+                   FieldResult.params_key == bindparam("params_key"), DesignCase.deleted_at.is_(None)))
+
+
+_STORED = _stored_result(FieldResult.result)
+#: The same read as the loop reader runs it (its parameters: the case's id, the tool, the parameters' key).
+_STORED_SQL = LoopReader.sql(_stored_result(cast(FieldResult.result, Text)))
+
+
 def _stored(session: Session, design_id: str, kind: str, key: str) -> dict[str, Any] | None:
     with read_transaction(session):
-        return session.scalar(select(FieldResult.result).where(
-            FieldResult.design_id == design_id, FieldResult.kind == kind, FieldResult.params_key == key))
-
-
-#: :func:`_stored`'s read as the loop reader runs it (parameters: the case's id, the tool, the parameters' key).
-_STORED_SQL = LoopReader.sql(select(cast(FieldResult.result, Text)).where(
-    FieldResult.design_id == bindparam("design_id"), FieldResult.kind == bindparam("kind"),
-    FieldResult.params_key == bindparam("params_key")))
+        return session.scalar(_STORED, {"design_id": design_id, "kind": kind, "params_key": key})
 
 
 def _store(session: Session, design_id: str, kind: str, key: str, params: dict[str, Any],
@@ -144,9 +149,9 @@ def _store(session: Session, design_id: str, kind: str, key: str, params: dict[s
 
 async def stored_now(session: Session, design_id: str, kind: str, params: dict[str, Any],
                      reader: LoopReader | None) -> dict[str, Any] | None:
-    """The stored result of ``kind`` with ``params`` for the case, or None. Read on the event loop by ``reader``
-    (an SQLite file), else in a thread. A case's results go when it is deleted (:func:`designs.delete_case`), so
-    one found is of a case that is there: a stored read needs neither the case nor the catalogue."""
+    """The stored result of ``kind`` with ``params`` for the case, or None (also when the case is deleted). Read
+    on the event loop by ``reader`` (an SQLite file), else in a thread. A stored read needs neither the case's
+    document nor the catalogue."""
     key = params_key(params)
     rows = reader.rows(_STORED_SQL, (design_id, kind, key)) if reader is not None else None
     if rows is None:

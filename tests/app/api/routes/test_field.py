@@ -309,6 +309,25 @@ def test_deleting_a_design_deletes_its_field_results(client):
     assert_problem(client.get(design["links"]["setting_chart"]), 404)
 
 
+def test_a_stored_result_of_a_deleted_case_is_not_answered(client):
+    """A case's results are deleted with it; one left behind (here the case marked deleted under them) is not
+    answered either: the stored read asks for a case that is there, on the loop and through a thread."""
+    design = created(client, paper_body())
+    links = design["links"]
+    assert client.get(links["engine_out"]).status_code == 200 and client.get(links["plot"]).status_code == 200
+    with client.app.state.sessions() as session, session.begin():
+        session.execute(update(DesignCase).where(DesignCase.id == design["id"]).values(deleted_at=func.now()))
+    reader = client.app.state.loop_reader
+    stand_ins = [None] if reader is None else [LoopReaderStandIn(reader, answer_none) for answer_none in (False, True)]
+    try:
+        for stand_in in stand_ins:
+            client.app.state.loop_reader = stand_in
+            for link in ("engine_out", "plot"):
+                assert_problem(client.get(links[link]), 404)
+    finally:
+        client.app.state.loop_reader = reader
+
+
 # -- robust sizing ------------------------------------------------------------------------------------------------
 SCENARIOS = {"uav_mass_kg": [55, 75], "temperature_c": [-10, 30]}
 
