@@ -167,6 +167,18 @@ async def compute_and_store(session: Session, pool: SolverPool, timeout_s: float
     return await run_in_threadpool(_store, session, design_id, kind, params_key(params), params, result)
 
 
+async def stored_plot(session: Session, reader: LoopReader | None, pool: SolverPool, timeout_s: float,
+                      design_id: str, kind: str, job: Callable[..., dict[str, str]],
+                      args_of: Callable[[DesignCase], tuple[Any, ...]]) -> str:
+    """A case's plot of ``kind`` as SVG text: the stored drawing, else ``job(*args_of(case))`` in the pool, stored
+    (a case does not change). ``args_of`` may raise the route's problem (a case with nothing to draw)."""
+    stored = await stored_now(session, design_id, kind, {}, reader)
+    if stored is None:
+        case = await designs.case_now(session, design_id, reader)
+        stored = await compute_and_store(session, pool, timeout_s, case.id, kind, {}, job, *args_of(case))
+    return stored["svg"]
+
+
 def point_params(case: DesignCase, uav_mass_kg: float | None, temperature_c: float | None) -> dict[str, Any]:
     """One launch's parameters, defaults resolved (so the default and the same values explicitly share a row)."""
     mass = case.request["uav"]["mass_kg"] if uav_mass_kg is None else uav_mass_kg

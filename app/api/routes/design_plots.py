@@ -29,15 +29,16 @@ def get_cord_plot(design_id: str, session: SessionDep, base: BaseCatalogDep) -> 
             summary="The Pareto front (search.objective pareto): peak acceleration against stored energy")
 async def get_pareto_plot(design_id: str, session: SessionDep, reader: LoopReaderDep, pool: PoolDep,
                           settings: SettingsDep) -> Response:
-    # Drawn in a solver worker on first read and stored, as the trajectory's plot.
-    stored = await field.stored_now(session, design_id, "pareto_svg", {}, reader)
-    if stored is None:
-        case = await designs.case_now(session, design_id, reader)
-        members = case.response.get("pareto_front")
-        if not members:
-            raise Problem(404, f"design case {design_id} has no Pareto front (it was not asked with "
-                               "search.objective pareto, or no design meets the requirements)",
-                          slug="no-pareto-front", title="No Pareto front")
-        stored = await field.compute_and_store(session, pool, settings.solver_deadline_s, case.id, "pareto_svg", {},
-                                               jobs.run_pareto_svg, members, case.name or f"design {case.id[:8]}")
-    return Response(stored["svg"], media_type="image/svg+xml")
+    svg = await field.stored_plot(session, reader, pool, settings.solver_deadline_s, design_id, "pareto_svg",
+                                  jobs.run_pareto_svg, _pareto_args)
+    return Response(svg, media_type="image/svg+xml")
+
+
+def _pareto_args(case) -> tuple[list, str]:
+    """The Pareto plot's members and title; 404 for a case without a front."""
+    members = case.response.get("pareto_front")
+    if not members:
+        raise Problem(404, f"design case {case.id} has no Pareto front (it was not asked with search.objective "
+                           "pareto, or no design meets the requirements)", slug="no-pareto-front",
+                      title="No Pareto front")
+    return members, case.name or f"design {case.id[:8]}"

@@ -76,11 +76,7 @@ async def get_trajectory_csv(design_id: str, session: SessionDep, reader: LoopRe
     summary="Speed and acceleration against time, with the required speed and the acceleration limit")
 async def get_plot(design_id: str, session: SessionDep, reader: LoopReaderDep, pool: PoolDep,
                    settings: SettingsDep) -> Response:
-    # Drawn in a solver worker on first read and stored: a case does not change.
-    stored = await field.stored_now(session, design_id, "plot_svg", {}, reader)
-    if stored is None:
-        case = await designs.case_now(session, design_id, reader)
-        stored = await field.compute_and_store(session, pool, settings.solver_deadline_s, case.id, "plot_svg", {},
-                                               jobs.run_trajectory_svg, designs.trajectory_of(case),
-                                               designs.plot_title(case))
-    return Response(stored["svg"], media_type=SVG_MEDIA_TYPE)
+    svg = await field.stored_plot(session, reader, pool, settings.solver_deadline_s, design_id, "plot_svg",
+                                  jobs.run_trajectory_svg,
+                                  lambda case: (designs.trajectory_of(case), designs.plot_title(case)))
+    return Response(svg, media_type=SVG_MEDIA_TYPE)
