@@ -31,6 +31,7 @@ from app.core.errors import install_problem_handlers
 from app.core.head import HeadAsGet
 from app.services.cords import base_catalog
 from app.services.dispatcher import BatchDispatcher
+from app.services.drawn_plots import DrawnPlots
 from app.services.solver_pool import SolverPool
 from app.web import docs
 from app.web.routes import router as web_router
@@ -123,6 +124,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.base_catalog = base_catalog(settings.user_cords)
     # The stored cords and answers, read on the loop (an SQLite file; None otherwise).
     app.state.loop_reader = LoopReader.for_url(settings.database_url)
+    app.state.drawn_plots = DrawnPlots(settings.drawn_plot_cache_bytes)
     install_problem_handlers(app)
     document_access(app)
     openapi.install(app)

@@ -19,7 +19,12 @@ each sample after 25 ms idle (as a design tool's reads come):
   setting chart, computed on their first read (before the timing) and stored;
   its sensitivities (a block of its answer);
 - ``GET /api/v1/cords`` (the six cords and the built-in catalogue);
-- ``GET /health``.
+- ``GET /health``;
+- the plots drawn on read from stored documents, each read once before the
+  timing: the case's ``cord.svg``, a calibration's plot (the API's example),
+  a cord test's (three cycles of a synthetic cord), a trade study's chart
+  (the example) and a finished 2 × 2 sweep's map. The first read of each,
+  the one before the timing, is printed apart: it draws.
 
 Each line gives the client's p50 and the server's own (its ``Server-Timing``
 total), and the pairs their ratio.
@@ -45,6 +50,16 @@ from http_latency import server, server_total_s  # noqa: E402
 
 CASES = 20
 IDLE_S = 0.025
+#: A cord test's body: three triangle cycles 0 → 0.9 → 0 in strain of a made-up rubber cord (a cubic in strain,
+#: the unloading branch 20 % below), no noise. Only its plot is timed, so its figures need no source.
+_STRAINS = [0.9 * i / 60 for i in range(61)]
+CORD_TEST = {"cord": {"id": "read-bench-tested", "name": "read bench tested cord", "diameter_mm": 16.0},
+             "specimen": {"gauge_length_m": 0.5, "temperature_c": 20.0}, "discard_first_cycle": False,
+             "samples": [{"strain": e, "force_n": factor * (900 * e - 700 * e ** 2 + 450 * e ** 3), "cycle": c,
+                          "direction": direction}
+                         for c in (1, 2, 3)
+                         for direction, factor, strains in (("load", 1.0, _STRAINS), ("unload", 0.8, _STRAINS[::-1]))
+                         for e in strains]}
 
 
 def store_earlier_copies(database: Path) -> list[str]:
@@ -88,6 +103,31 @@ def timed_reads(client: httpx.Client, path: str, samples: int, params: dict | No
     return client_s, server_s, size
 
 
+def drawn_on_read(client: httpx.Client, case: str) -> dict[str, str]:
+    """The plots drawn on read from stored documents: the cord curve of the ``case`` (its path), and those of a
+    calibration, a cord test, a trade study and a finished sweep stored here (label: path)."""
+    from app.schemas.examples import CALIBRATION_EXAMPLE, DESIGN_EXAMPLE
+    from app.schemas.trade_studies import TRADE_STUDY_EXAMPLE
+
+    made = {}
+    for label, path, body in (("a calibration's plot", "/api/v1/calibrations", CALIBRATION_EXAMPLE),
+                              ("a cord test's plot", "/api/v1/cord-tests", CORD_TEST),
+                              ("a trade study's chart", "/api/v1/trade-studies", TRADE_STUDY_EXAMPLE)):
+        response = client.post(path, json=body)
+        assert response.status_code == 201, response.text
+        made[label] = response.json()["links"]["plot" if "chart" not in label else "chart"]
+    base = {**DESIGN_EXAMPLE, "search": {**DESIGN_EXAMPLE["search"], "alternatives": 0}}
+    response = client.post("/api/v1/sweeps", json={"base": base, "axes": [
+        {"path": "uav.mass_kg", "values": [60, 70]}, {"path": "uav.stall_speed_m_s", "values": [17, 18]}]})
+    assert response.status_code == 202, response.text
+    deadline = time.monotonic() + 120
+    while (status := client.get(response.headers["location"]).json())["done"] < status["total"]:
+        assert time.monotonic() < deadline, status
+        time.sleep(0.1)
+    return {"a case's cord.svg": f"{case}/cord.svg", **made,
+            "a sweep's map": f"{response.headers['location']}/map.svg"}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=100, help="reads of each kind")
@@ -122,12 +162,23 @@ def main() -> None:
                 "GET /api/v1/cords": ("/api/v1/cords", None),
                 "GET /health": ("/health", None),
             }
+            drawn = drawn_on_read(client, links["self"])
+            first_reads = {}
+            for name, path in drawn.items():
+                t0 = time.perf_counter()
+                response = client.get(path)
+                assert response.status_code == 200, response.text
+                first_reads[name] = (time.perf_counter() - t0, server_total_s(response.headers.get("server-timing")))
+                kinds[f"{name}, again"] = (path, None)
             figures = {name: timed_reads(client, path, samples, params) for name, (path, params) in kinds.items()}
     print(f"reads over HTTP: python -m app, SQLite, loopback; {samples} reads each, {1e3 * IDLE_S:.0f} ms idle "
           f"before each")
     for name, (client_s, server_s, size) in figures.items():
         print(f"  {name:<28} {size / 1024:7.1f} kB   client p50 {1e3 * statistics.median(client_s):6.2f} ms   "
               f"in the server p50 {1e3 * statistics.median(server_s):6.2f} ms")
+    print("  the first read of each plot drawn on read (the one before the timing):")
+    for name, (client_s, server_s) in first_reads.items():
+        print(f"    {name:<26} client {1e3 * client_s:7.1f} ms   in the server {1e3 * server_s:7.1f} ms")
     for what in ("one case", "page of 20"):
         now, then = figures[f"{what}, current form"], figures[f"{what}, stored earlier"]
         print(f"  {what}: stored earlier / current form, in the server "

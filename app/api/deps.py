@@ -1,5 +1,5 @@
 """What routes get injected: a database session (``yield`` dependency), the settings, the solver pool, the base
-catalogue, and the catalogue as the caller sees it.
+catalogue, the catalogue as the caller sees it, and the plots kept for their next read.
 
 Each is an ``async def``: none of them blocks (a session connects on its first statement, which the route runs in a
 thread), and FastAPI would run a plain ``def`` dependency in a worker thread, a hand-over per dependency that a
@@ -20,6 +20,7 @@ from app.core.config import Settings
 from app.core.db import LoopReader
 from app.services.cords import catalog_now
 from app.services.dispatcher import BatchDispatcher
+from app.services.drawn_plots import DrawnPlots
 from app.services.solver_pool import SolverPool
 
 
@@ -55,10 +56,16 @@ async def get_dispatcher(request: Request) -> BatchDispatcher:
     return request.app.state.dispatcher
 
 
+async def get_drawn_plots(request: Request) -> DrawnPlots:
+    """The plots drawn from stored documents, kept for their next read (:mod:`app.services.drawn_plots`)."""
+    return request.app.state.drawn_plots
+
+
 SessionDep = Annotated[Session, Depends(get_session)]
 SettingsDep = Annotated[Settings, Depends(get_settings)]
 PoolDep = Annotated[SolverPool, Depends(get_pool)]
 BaseCatalogDep = Annotated[Catalog, Depends(get_base_catalog)]
 CatalogDep = Annotated[Catalog, Depends(get_catalog)]
 DispatcherDep = Annotated[BatchDispatcher, Depends(get_dispatcher)]
+DrawnPlotsDep = Annotated[DrawnPlots, Depends(get_drawn_plots)]
 LoopReaderDep = Annotated[LoopReader | None, Depends(get_loop_reader)]

@@ -82,6 +82,11 @@ class Settings(BaseSettings):
         16, ge=1, le=1000, description="Most batch or sweep items one worker solves in one go (one catalogue read, "
                                        "one hand-over, one database transaction)")
     max_body_bytes: int = Field(1_048_576, ge=1024, description="Largest request body accepted [bytes]; more is 413")
+    drawn_plot_cache_bytes: int = Field(
+        32 * 1024 * 1024, ge=0, le=4 * 1024**3,
+        description="Memory for plots drawn from stored documents (calibrations, cord tests, trade studies, sweep "
+                    "maps, a case's cord curve), kept to answer their next read without drawing again [bytes]; 0 "
+                    "keeps none")
     max_batch_cases: int = Field(200, ge=1, le=100_000, description="Most design cases one batch may hold")
     max_sweep_points: int = Field(10_000, ge=1, le=100_000, description="Most grid points one sweep may hold")
     batch_poll_interval_s: float = Field(

@@ -12,6 +12,7 @@ from catalog.loader import Catalog
 
 from app.web.forms import CORD_IDS, FIELDS, GROUPS, OBJECTIVE_LABELS, THRUST_FIELDS, THRUST_KIND, lookup
 from app.core.errors import Problem
+from app.services.drawn_plots import DrawnPlots, content_key
 from app.web.plots import OperatingSpan, cord_force_svg
 
 CONSTRAINT_LABELS = {
@@ -112,15 +113,20 @@ def operating_span(case: dict[str, Any], cord: Cord) -> OperatingSpan:
         force_scale=cord.force_scale(request["environment"].get("temperature_c"), request["search"]["derating"]))
 
 
-def case_cord_svg(catalog: Catalog, case: dict[str, Any]) -> bytes:
-    """The force–elongation plot of a stored case's cord (its page and ``/api/v1/designs/{id}/cord.svg``)."""
+def case_cord_svg(catalog: Catalog, case: dict[str, Any], plots: DrawnPlots) -> bytes:
+    """The force–elongation plot of a stored case's cord (its page and ``/api/v1/designs/{id}/cord.svg``), drawn
+    once for the case and the cord's entry as ``catalog`` has it."""
     cord = case_cord(catalog, case)
     if cord is None:
         raise Problem(404, f"design case {case['id']} has no design, or its cord is no longer in the catalogue",
                       slug="not-found")
-    design = case["design"]
-    title = f"{cord.name or cord.id}: {design['count']} cords of b = {design['cord_length_m']:.2f} m"
-    return cord_force_svg(cord, operating_span(case, cord), title)
+
+    def draw() -> bytes:
+        design = case["design"]
+        title = f"{cord.name or cord.id}: {design['count']} cords of b = {design['cord_length_m']:.2f} m"
+        return cord_force_svg(cord, operating_span(case, cord), title)
+
+    return plots.get_or_draw(("cord.svg", case["id"], content_key(cord)), draw)
 
 
 def case_title(case: dict[str, Any]) -> str:

@@ -196,3 +196,19 @@ class LoopReaderStandIn:
     def rows(self, sql, parameters=()):
         self.asked.append(parameters)
         return None if self.answer_none else self.reader.rows(sql, parameters)
+
+
+def assert_read_again_without_drawing(client, url: str, monkeypatch, owner: Any, drawing: str) -> bytes:
+    """Read the plot at ``url``, make ``owner.drawing`` (the function that draws it) fail, and read it again: the
+    same bytes come back, from :class:`app.services.drawn_plots.DrawnPlots`. Returns them."""
+    first = client.get(url)
+    assert first.status_code == 200, first.text
+    assert first.headers["content-type"].startswith("image/svg+xml") and b"<svg" in first.content
+
+    def refuse(*args: Any, **kwargs: Any) -> bytes:
+        raise AssertionError(f"{url} was drawn again")
+
+    monkeypatch.setattr(owner, drawing, refuse)
+    again = client.get(url)
+    assert again.status_code == 200 and again.content == first.content
+    return first.content

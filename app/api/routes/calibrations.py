@@ -5,7 +5,7 @@ from typing import Any
 from fastapi import APIRouter, Response
 from starlette.concurrency import run_in_threadpool
 
-from app.api.deps import CatalogDep, PoolDep, SessionDep, SettingsDep
+from app.api.deps import CatalogDep, DrawnPlotsDep, PoolDep, SessionDep, SettingsDep
 from app.core.strict_json import StrictJSONRoute
 from app.schemas.calibrations import CalibrationRequest, CalibrationResponse
 from app.schemas.problem import problem_responses
@@ -38,5 +38,7 @@ def get_calibration(calibration_id: str, session: SessionDep) -> dict[str, Any]:
 @router.get("/{calibration_id}/plot.svg", response_class=Response, responses={
     **problem_responses(404), 200: {"content": {"image/svg+xml": {}}, "description": "SVG"}},
     summary="Measured against predicted: exit speeds, and any travel or acceleration series")
-def get_calibration_plot(calibration_id: str, session: SessionDep) -> Response:
-    return Response(calibrations.plot_svg(calibrations.get(session, calibration_id)), media_type="image/svg+xml")
+def get_calibration_plot(calibration_id: str, session: SessionDep, plots: DrawnPlotsDep) -> Response:
+    svg = plots.get_or_draw(("calibration", calibration_id),
+                            lambda: calibrations.plot_svg(calibrations.get(session, calibration_id)))
+    return Response(svg, media_type="image/svg+xml")

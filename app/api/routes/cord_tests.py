@@ -10,7 +10,7 @@ from pydantic import ValidationError
 from starlette.concurrency import run_in_threadpool
 from starlette.exceptions import HTTPException
 
-from app.api.deps import BaseCatalogDep, SessionDep
+from app.api.deps import BaseCatalogDep, DrawnPlotsDep, SessionDep
 from app.core.errors import Problem, validation_problem
 from app.core.strict_json import loads_strict
 from app.schemas.cord_tests import CordTestRequest, CordTestResponse
@@ -149,5 +149,6 @@ def get_cord_test(test_id: str, session: SessionDep, base: BaseCatalogDep) -> di
 
 @router.get("/{test_id}/plot.svg", responses={**problem_responses(404), 200: {"content": {"image/svg+xml": {}}}},
             response_class=Response, summary="The raw samples and both fitted branches")
-def get_cord_test_plot(test_id: str, session: SessionDep) -> Response:
-    return Response(cord_tests.plot_svg(cord_tests.get_test(session, test_id)), media_type="image/svg+xml")
+def get_cord_test_plot(test_id: str, session: SessionDep, plots: DrawnPlotsDep) -> Response:
+    svg = plots.get_or_draw(("cord-test", test_id), lambda: cord_tests.plot_svg(cord_tests.get_test(session, test_id)))
+    return Response(svg, media_type="image/svg+xml")

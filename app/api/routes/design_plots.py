@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Response
 
-from app.api.deps import BaseCatalogDep, LoopReaderDep, PoolDep, SessionDep, SettingsDep
+from app.api.deps import BaseCatalogDep, DrawnPlotsDep, LoopReaderDep, PoolDep, SessionDep, SettingsDep
 from app.core.errors import Problem
 from app.schemas.problem import problem_responses
 from app.services import designs, field, jobs
@@ -20,9 +20,9 @@ DRAWN_SVG_RESPONSE = {**SVG_RESPONSE, **problem_responses(503, 504)}
 
 @router.get("/{design_id}/cord.svg", response_class=Response, responses=SVG_RESPONSE,
             summary="Force against elongation of the chosen cord, with the working window and the operating span")
-def get_cord_plot(design_id: str, session: SessionDep, base: BaseCatalogDep) -> Response:
+def get_cord_plot(design_id: str, session: SessionDep, base: BaseCatalogDep, plots: DrawnPlotsDep) -> Response:
     case = designs.get_case(session, design_id).response
-    return Response(views.case_cord_svg(catalog_for(session, base), case), media_type="image/svg+xml")
+    return Response(views.case_cord_svg(catalog_for(session, base), case, plots), media_type="image/svg+xml")
 
 
 @router.get("/{design_id}/pareto.svg", response_class=Response, responses=DRAWN_SVG_RESPONSE,

@@ -5,7 +5,7 @@ from typing import Any, Literal
 from fastapi import APIRouter, Query, Response
 from starlette.concurrency import run_in_threadpool
 
-from app.api.deps import CatalogDep, DispatcherDep, PoolDep, SessionDep, SettingsDep
+from app.api.deps import CatalogDep, DispatcherDep, DrawnPlotsDep, PoolDep, SessionDep, SettingsDep
 from app.api.routes.batches import CSV_RESPONSE, csv_download, queue_accepted, with_retry_after
 from app.core.errors import Problem
 from app.core.openapi import ServedJSON
@@ -13,6 +13,7 @@ from app.core.strict_json import StrictJSONRoute
 from app.schemas.problem import problem_responses
 from app.schemas.sweeps import SweepRequest, SweepResponse, SweepResults
 from app.services import sweep_map, sweep_store
+from app.services.drawn_plots import DrawnPlots, content_key
 
 router = APIRouter(prefix="/sweeps", tags=["sweeps"], route_class=StrictJSONRoute)
 
@@ -49,7 +50,7 @@ def get_sweep_results(sweep_id: str, session: SessionDep,
 @router.get("/{sweep_id}/map.svg", response_class=Response, responses={
     **problem_responses(404, 422), 200: {"content": {"image/svg+xml": {}}, "description": "SVG"}},
     summary="Feasibility map over two axes: objective contours, infeasible regions labelled by what binds")
-async def get_sweep_map(sweep_id: str, session: SessionDep,
+async def get_sweep_map(sweep_id: str, session: SessionDep, plots: DrawnPlotsDep,
                         x: str | None = Query(None, max_length=200, description="Axis path across (default: the "
                                                                                 "first axis)"),
                         y: str | None = Query(None, max_length=200, description="Axis path up (default: the "
@@ -67,5 +68,11 @@ async def get_sweep_map(sweep_id: str, session: SessionDep,
                                    "reason": f"must be one of the sweep's axes ({', '.join(paths)}), other than x",
                                    "input": value}])
     title = f"{table['name'] or 'sweep ' + sweep_id[:8]}: {len(table['rows'])} points"
-    svg = await run_in_threadpool(sweep_map.sweep_map_svg, table["rows"], table["axes"], x, y, title)
+    svg = await run_in_threadpool(_map_svg, plots, (table["rows"], table["axes"], x, y, title))
     return Response(svg, media_type="image/svg+xml")
+
+
+def _map_svg(plots: DrawnPlots, drawing: tuple) -> bytes:
+    """The map of ``drawing`` (rows, axes, x, y, title), kept under its content: a sweep's table changes while it
+    runs and when one of its cases is deleted."""
+    return plots.get_or_draw(("sweep-map", content_key(drawing)), lambda: sweep_map.sweep_map_svg(*drawing))

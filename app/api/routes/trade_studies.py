@@ -7,7 +7,7 @@ from typing import Any, Literal
 from fastapi import APIRouter, Query, Response
 from fastapi.responses import PlainTextResponse
 
-from app.api.deps import SessionDep
+from app.api.deps import DrawnPlotsDep, SessionDep
 from app.core.strict_json import StrictJSONRoute
 from app.schemas.problem import problem_responses
 from app.schemas.trade_studies import TradeStudyRequest, TradeStudyResponse, TradeStudyTemplate
@@ -51,5 +51,6 @@ def get_trade_study(study_id: str, session: SessionDep,
 @router.get("/{study_id}/chart.svg", response_class=Response, responses={
     **problem_responses(404), 200: {"content": {"image/svg+xml": {}}, "description": "SVG"}},
     summary="Weighted totals as bars, stacked by requirement, with the maximum (like the paper's Fig. 1)")
-def get_trade_study_chart(study_id: str, session: SessionDep) -> Response:
-    return Response(study_svg(trade_studies.get(session, study_id)), media_type="image/svg+xml")
+def get_trade_study_chart(study_id: str, session: SessionDep, plots: DrawnPlotsDep) -> Response:
+    svg = plots.get_or_draw(("trade-study", study_id), lambda: study_svg(trade_studies.get(session, study_id)))
+    return Response(svg, media_type="image/svg+xml")

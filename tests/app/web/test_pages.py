@@ -7,6 +7,7 @@ Every figure a page shows is checked against the stored case's JSON
 from __future__ import annotations
 
 import copy
+import dataclasses
 import html
 import re
 import xml.etree.ElementTree as ET
@@ -16,7 +17,10 @@ import pytest
 from app.schemas.examples import DESIGN_EXAMPLE
 from app.schemas.inputs import LinearCord
 from app.services.solver_inputs import inline_cord
-from app.web import forms, plots
+from app.api.routes import design_plots
+from app.web import forms, plots, routes, views
+from catalog.loader import Catalog
+from tests.app.helpers import assert_read_again_without_drawing
 
 API = "/api/v1/designs"
 ROW = re.compile(r'<tr data-design-id="([0-9a-f-]+)"')
@@ -118,6 +122,25 @@ def test_cord_plot_marks_the_window_and_the_operating_span(client, feasible):
     assert f"operating span ε {performance['end_elongation']:.3f} … {performance['start_elongation']:.3f}" in svg
     assert f"F = {performance['max_cord_force_n']:.0f} N" in svg
     assert f"F = {feasible['design']['preload_force_n'] / feasible['design']['count']:.0f} N" in svg
+
+
+def test_the_cord_plot_is_drawn_once_per_cord_entry(client, feasible, monkeypatch):
+    """Both routes share one drawing; a change to the cord's entry (an operator's file, say) draws it anew."""
+    page_url, api_url = f"/designs/{feasible['id']}/cord.svg", f"{API}/{feasible['id']}/cord.svg"
+    draw = views.cord_force_svg
+    first = assert_read_again_without_drawing(client, page_url, monkeypatch, views, "cord_force_svg")
+    assert client.get(api_url).content == first
+    monkeypatch.setattr(views, "cord_force_svg", draw)
+    cord_id = feasible["design"]["cord_id"]
+
+    def renamed_catalog(session, base):
+        return Catalog([dataclasses.replace(c, name="renamed cord") if c.id == cord_id else c for c in base.all()])
+
+    for module in (routes, design_plots):
+        monkeypatch.setattr(module, "catalog_for", renamed_catalog)
+    for url in (page_url, api_url):
+        renamed = client.get(url)
+        assert renamed.status_code == 200 and b"renamed cord" in renamed.content and b"renamed cord" not in first
 
 
 def test_cord_plot_draws_an_inline_cord():

@@ -15,7 +15,8 @@ import math
 import numpy as np
 import pytest
 
-from tests.app.helpers import assert_problem, error_fields
+from app.services import calibrations
+from tests.app.helpers import assert_problem, assert_read_again_without_drawing, error_fields
 from tests.solver.test_reference_integration import Case, reference_launch
 
 TRUE_MU, TRUE_K = 0.16, 0.85
@@ -71,6 +72,11 @@ def test_stored_calibration_and_its_plot(client, calibration):
     assert plot.status_code == 200 and plot.headers["content-type"].startswith("image/svg+xml")
     assert b"<svg" in plot.content and b"exit speed" in plot.content
     assert_problem(client.get("/api/v1/calibrations/no-such-id"), 404)
+
+
+def test_the_plot_is_drawn_once(client, calibration, monkeypatch):
+    assert_read_again_without_drawing(client, calibration["links"]["plot"], monkeypatch, calibrations, "plot_svg")
+    assert_problem(client.get("/api/v1/calibrations/no-such-id/plot.svg"), 404)
 
 
 def test_calibrated_design_differs_in_the_direction_of_the_fit(client, calibration, design_body):

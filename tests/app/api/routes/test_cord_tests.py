@@ -8,8 +8,9 @@ import uuid
 import numpy as np
 import pytest
 
+from app.services import cord_tests
 from catalog.quality import ESTIMATE_FORCE_BAND, TYPICAL_HYSTERESIS_LOSS
-from tests.app.helpers import assert_problem
+from tests.app.helpers import assert_problem, assert_read_again_without_drawing
 from tests.catalog import tensile_data as data
 
 GAUGE_M = 0.5
@@ -70,6 +71,10 @@ def test_the_raw_test_and_its_plot_are_kept(client, tested):
     assert plot.status_code == 200 and plot.headers["content-type"].startswith("image/svg+xml")
     assert b"<svg" in plot.content and b"unloading fit" in plot.content
     assert client.get(f"/api/v1/cord-tests/{uuid.uuid4()}").status_code == 404
+
+
+def test_the_plot_is_drawn_once(client, tested, monkeypatch):
+    assert_read_again_without_drawing(client, tested.json()["links"]["plot"], monkeypatch, cord_tests, "plot_svg")
 
 
 def test_json_body_with_strain_samples(client):

@@ -10,9 +10,10 @@ import re
 
 import pytest
 
+from app.services import sweep_map
 from app.services.sweeps import expand_axes
 from tests.app.api.routes.test_batches import pool_jobs, wait_finished
-from tests.app.helpers import assert_problem
+from tests.app.helpers import assert_problem, assert_read_again_without_drawing
 
 URL = "/api/v1/sweeps"
 MASSES_KG = [40.0 + 3.0 * i for i in range(21)]            # 40 … 100 kg step 3: 21 values
@@ -122,6 +123,28 @@ def test_map_shows_contours_and_labels_the_infeasible_region(client, sweep):
     assert client.get(f"{URL}/{sweep_id}/map.svg?x=uav.stall_speed_m_s&y=uav.mass_kg").status_code == 200
     problem = assert_problem(client.get(f"{URL}/{sweep_id}/map.svg?x=uav.mass_kg&y=rail.stroke_m"), 422)
     assert problem["errors"][0]["field"] == "y"
+
+
+def test_the_map_is_drawn_once_and_again_when_its_table_changes(client, monkeypatch):
+    """Kept under its table's content: a case of the sweep deleted leaves the table, so the map is drawn anew."""
+    base = base_design()
+    base["search"]["alternatives"] = 0
+    response = client.post(URL, json={"base": base, "axes": [{"path": "uav.mass_kg", "values": [60, 70]},
+                                                             {"path": "uav.stall_speed_m_s", "values": [17, 18]}]})
+    assert response.status_code == 202, response.text
+    wait_finished(client, response.headers["location"])
+    sweep_id = response.json()["id"]
+    url = f"{URL}/{sweep_id}/map.svg"
+    draw = sweep_map.sweep_map_svg
+    first = assert_read_again_without_drawing(client, url, monkeypatch, sweep_map, "sweep_map_svg")
+    assert b"design found (4)" in first
+    monkeypatch.setattr(sweep_map, "sweep_map_svg", draw)
+    swapped = client.get(f"{url}?x=uav.stall_speed_m_s&y=uav.mass_kg")          # other axes: another map
+    assert swapped.status_code == 200 and swapped.content != first
+    case_id = client.get(f"{URL}/{sweep_id}/results").json()["rows"][0]["design_id"]
+    assert client.delete(f"/api/v1/designs/{case_id}").status_code == 204
+    again = client.get(url)
+    assert again.status_code == 200 and again.content != first and b"design found (3)" in again.content
 
 
 def test_sweep_points_are_the_batch_items_and_the_designs_filter(client, sweep):

@@ -13,7 +13,8 @@ from sqlalchemy import func, select
 
 from app.models import TradeStudy
 from app.schemas.examples import DESIGN_EXAMPLE
-from tests.app.helpers import assert_problem, error_fields
+from app.api.routes import trade_studies as trade_study_routes
+from tests.app.helpers import assert_problem, assert_read_again_without_drawing, error_fields
 
 URL = "/api/v1/trade-studies"
 MISSING = "00000000-0000-0000-0000-000000000000"
@@ -116,6 +117,10 @@ def test_a_weight_change_past_the_margin_swaps_the_first_two_over_http(client, d
         assert (totals[second] > totals[first]) is swapped
     drops = {d["requirement"]: d["ranking"] for d in robustness["drop_one"]}
     assert set(drops) == {SPEED, MASS, SETUP}
+
+
+def test_the_chart_is_drawn_once(client, study, monkeypatch):
+    assert_read_again_without_drawing(client, study["links"]["chart"], monkeypatch, trade_study_routes, "study_svg")
 
 
 def test_csv_and_chart(client, study):
