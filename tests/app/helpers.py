@@ -198,6 +198,25 @@ class LoopReaderStandIn:
         return None if self.answer_none else self.reader.rows(sql, parameters)
 
 
+@contextmanager
+def loop_reader_turns(app) -> Iterator[Iterator[LoopReaderStandIn | None]]:
+    """Turns of the app's loop reader: iterating sets a stand-in that reads, then one that cannot read now (a busy
+    file), as the app's reader, and yields it. Without a loop reader (not an SQLite file) the one turn is None, the
+    thread's read alone. The app's own reader is put back on exit, whatever the test asserted."""
+    reader = app.state.loop_reader
+    stand_ins = [None] if reader is None else [LoopReaderStandIn(reader, answer_none) for answer_none in (False, True)]
+
+    def turns() -> Iterator[LoopReaderStandIn | None]:
+        for stand_in in stand_ins:
+            app.state.loop_reader = stand_in
+            yield stand_in
+
+    try:
+        yield turns()
+    finally:
+        app.state.loop_reader = reader
+
+
 def assert_read_again_without_drawing(client, url: str, monkeypatch, owner: Any, drawing: str) -> bytes:
     """Read the plot at ``url``, make ``owner.drawing`` (the function that draws it) fail, and read it again: the
     same bytes come back, from :class:`app.services.drawn_plots.DrawnPlots`. Returns them."""

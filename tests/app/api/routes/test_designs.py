@@ -8,7 +8,7 @@ import xml.etree.ElementTree as ET
 
 import pytest
 
-from tests.app.helpers import LoopReaderStandIn, assert_problem, error_fields
+from tests.app.helpers import assert_problem, error_fields, loop_reader_turns
 
 URL = "/api/v1/designs"
 
@@ -196,19 +196,15 @@ def test_a_stored_answer_is_sent_as_stored_and_one_stored_earlier_goes_through_t
 def test_a_case_is_read_on_the_event_loop_and_from_a_thread_when_the_loop_cannot_read_it(client, paper_design):
     """GET of one case reads it with the database's loop reader (an SQLite file); a read that reader cannot make now
     (None: the file busy) goes through a session in a thread, with the same answer."""
-    reader = client.app.state.loop_reader
     location = paper_design.headers["location"]
-    if reader is None:
+    if client.app.state.loop_reader is None:
         pytest.skip("no loop reader: the database is not an SQLite file")
     asked = []
-    try:
-        for answer_none in (False, True):
-            client.app.state.loop_reader = stand_in = LoopReaderStandIn(reader, answer_none)
+    with loop_reader_turns(client.app) as turns:
+        for stand_in in turns:
             assert client.get(location).json() == paper_design.json()
             assert_problem(client.get(f"{URL}/no-such-case"), 404)
             asked += stand_in.asked
-    finally:
-        client.app.state.loop_reader = reader
     case_id = paper_design.json()["id"]
     assert asked == [(case_id,), ("no-such-case",)] * 2
 
@@ -217,24 +213,20 @@ def test_a_cases_trajectory_and_plot_read_on_the_event_loop_and_from_a_thread_al
     """The trajectory (JSON and CSV) and the stored plot read the case with the loop reader; one that cannot read
     now (None) sends them through a session in a thread, with the same answers. A case not there is a 404 both
     ways."""
-    reader = client.app.state.loop_reader
-    if reader is None:
+    if client.app.state.loop_reader is None:
         pytest.skip("no loop reader: the database is not an SQLite file")
     links = paper_design.json()["links"]
     paths = [links["trajectory"], f"{links['trajectory']}?format=csv", f"{links['trajectory']}.csv", links["plot"]]
     first = {path: client.get(path).content for path in paths}
     asked = set()
-    try:
-        for answer_none in (False, True):
-            client.app.state.loop_reader = stand_in = LoopReaderStandIn(reader, answer_none)
+    with loop_reader_turns(client.app) as turns:
+        for stand_in in turns:
             for path, content in first.items():
                 again = client.get(path)
                 assert again.status_code == 200 and again.content == content
             for tail in ("trajectory", "trajectory.csv", "plot.svg"):
                 assert_problem(client.get(f"{URL}/no-such-case/{tail}"), 404)
             asked |= {parameters[0] for parameters in stand_in.asked}
-    finally:
-        client.app.state.loop_reader = reader
     assert asked == {paper_design.json()["id"], "no-such-case"}
 
 

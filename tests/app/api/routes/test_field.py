@@ -20,7 +20,7 @@ from app.schemas.examples import DESIGN_EXAMPLE
 from catalog import builtin_catalog
 from solver.domain import CordSet, Launch, Rail, Thrust, Vehicle
 from solver.simulate import simulate
-from tests.app.helpers import LoopReaderStandIn, assert_problem, error_fields
+from tests.app.helpers import assert_problem, error_fields, loop_reader_turns
 
 URL = "/api/v1/designs"
 ROBUST_URL = f"{URL}/robust"
@@ -116,17 +116,12 @@ def test_a_stored_tool_result_is_read_back_without_rebuilding_the_design(client,
 
     monkeypatch.setattr(field_service, "field_design", not_wanted)
     monkeypatch.setattr(field_routes, "catalog_now", not_wanted)
-    reader = client.app.state.loop_reader        # None unless an SQLite file: then the thread's read alone
-    stand_ins = [None] if reader is None else [LoopReaderStandIn(reader, answer_none) for answer_none in (False, True)]
-    try:
-        for stand_in in stand_ins:
-            client.app.state.loop_reader = stand_in
+    with loop_reader_turns(client.app) as turns:
+        for stand_in in turns:
             for link, answer in first.items():
                 again = client.get(paper["links"][link], params=query if link == "setting_chart" else None)
                 assert again.status_code == 200 and again.json() == answer
             assert stand_in is None or (stand_in.asked and all(p[0] == paper["id"] for p in stand_in.asked))
-    finally:
-        client.app.state.loop_reader = reader
 
 
 def test_the_checks_nominal_launch_is_the_designs_own(client, paper):
@@ -317,15 +312,10 @@ def test_a_stored_result_of_a_deleted_case_is_not_answered(client):
     assert client.get(links["engine_out"]).status_code == 200 and client.get(links["plot"]).status_code == 200
     with client.app.state.sessions() as session, session.begin():
         session.execute(update(DesignCase).where(DesignCase.id == design["id"]).values(deleted_at=func.now()))
-    reader = client.app.state.loop_reader
-    stand_ins = [None] if reader is None else [LoopReaderStandIn(reader, answer_none) for answer_none in (False, True)]
-    try:
-        for stand_in in stand_ins:
-            client.app.state.loop_reader = stand_in
+    with loop_reader_turns(client.app) as turns:
+        for _ in turns:
             for link in ("engine_out", "plot"):
                 assert_problem(client.get(links[link]), 404)
-    finally:
-        client.app.state.loop_reader = reader
 
 
 # -- robust sizing ------------------------------------------------------------------------------------------------
