@@ -1,6 +1,6 @@
 """Plots drawn from stored documents, kept in memory for their next read.
 
-Drawing one of the plots below takes matplotlib 0.2–0.4 s, in a thread of the
+Drawing one of the plots below takes matplotlib 0.1–0.4 s, in a thread of the
 server that holds the interpreter's lock for most of it, so every read slowed
 the event loop and the other requests. What each one shows is fixed by what
 its key names, so a second read of the same key can be answered with the
@@ -8,9 +8,10 @@ same bytes:
 
 - a calibration, a cord test, a trade study: stored once, never changed (no
   route edits or deletes them), so their id is enough;
-- a case's cord curve: the case (its reader checks it is not deleted) and the
-  cord's entry as the catalogue has it now (:func:`content_key`), since an
-  operator's cord file or an approval may change it;
+- a case's cord curve: the case (its read refuses a deleted one) and the
+  cord's entry as the catalogue has it now, by content (:func:`content_key`):
+  an added cord's id is never given to another, but the key need not rely
+  on that;
 - a sweep's map: its table as read now (a deleted case leaves it) and the
   axes asked.
 

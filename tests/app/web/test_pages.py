@@ -125,7 +125,7 @@ def test_cord_plot_marks_the_window_and_the_operating_span(client, feasible):
 
 
 def test_the_cord_plot_is_drawn_once_per_cord_entry(client, feasible, monkeypatch):
-    """Both routes share one drawing; a change to the cord's entry (an operator's file, say) draws it anew."""
+    """Both routes share one drawing; a catalogue whose entry for the cord differs draws it anew."""
     page_url, api_url = f"/designs/{feasible['id']}/cord.svg", f"{API}/{feasible['id']}/cord.svg"
     draw = views.cord_force_svg
     first = assert_read_again_without_drawing(client, page_url, monkeypatch, views, "cord_force_svg")
