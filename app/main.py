@@ -89,6 +89,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                                      app.state.loop_reader)
         await dispatcher.start()
         app.state.pool, app.state.dispatcher = pool, dispatcher
+        # The OpenAPI document, built now (0.5–1 s, while the solver processes warm up) rather than by the first
+        # request that reads it: /openapi.json, the report page, a 405's Allow, which would wait that long and
+        # hold the interpreter lock against every other request meanwhile.
+        await run_in_threadpool(app.openapi)
         # What start-up built (routes, schemas, the catalogue) lives as long as the process: out of the collector's
         # sight, so that its full collections, which pause the event loop, walk only what requests leave behind.
         gc.freeze()

@@ -19,3 +19,10 @@ def test_the_gil_switch_interval_is_short_while_serving_and_restored_afterwards(
         assert sys.getswitchinterval() == 0.004
     finally:
         sys.setswitchinterval(original)
+
+
+def test_the_openapi_document_is_built_at_start_up_not_by_the_first_request_that_reads_it(tmp_path):
+    with TestClient(create_app(make_settings(sqlite_url(tmp_path / "main.sqlite3"), warm_up_solver=False))) as client:
+        built = client.app.openapi_schema
+        assert built is not None and "/api/v1/designs" in built["paths"]
+        assert client.get("/openapi.json").json() == built
