@@ -291,13 +291,15 @@ def _build_what_certificates_skip(segment_count: int) -> None:
 def _warm_field_tools(cord: Cord) -> None:
     """Build what the field tools' first use would (~3 s, once per worker): the 2 × 2-scenario robust NLP of a
     two-segment curve (the built-in cords'), the design checks' functions (the sensitivities' derivatives, the
-    engine-out check's fine-grid rail end), and matplotlib's fonts for the printable chart."""
-    from solver.field import FieldDesign, robust_nlp, setting_chart
+    engine-out check's fine-grid rail end), the engine-out tool's setting search (80 ms on its first read
+    otherwise), and matplotlib's fonts for the printable chart."""
+    from solver.field import FieldDesign, engine_out, robust_nlp, setting_chart
 
     robust_nlp(4, cord.launch_curve().segment_count)
     design = FieldDesign(paper_launch().vehicle, Rail(5.0, 0.175, 14.5, 1.0), cord, count=5, cord_length_m=9.0,
                          stall_speed_m_s=18.7, roller_displacement_m=0.65)
     design_checks(design)
+    engine_out(design)
     from app.services.setting_chart_export import chart_svg
 
     chart_svg(setting_chart(design, [65.0]))

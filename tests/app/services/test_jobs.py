@@ -41,3 +41,28 @@ def test_after_the_warm_up_neither_a_feasible_nor_an_infeasible_whole_catalogue_
     seen = whole_catalogue_builds((18.0, 24.0))
     assert [status for status, _ in seen] == ["optimal", "infeasible"]
     assert [built for _, built in seen] == [0, 0], "a first infeasible answer built the diagnosis's functions"
+
+
+def test_after_the_warm_up_the_field_tools_first_read_builds_no_function():
+    """A stored design's tools on first read, as their endpoints answer it: the engine-out check with its setting
+    search, the sensitivities and a setting chart, for the paper's 5 × sandow-18 cut to 9 m at 0.65 m of roller."""
+    from solver.domain import Rail
+    from solver.field import FieldDesign, engine_out, sensitivities, setting_chart
+
+    built: list[int] = []
+
+    def worker() -> None:
+        jobs.warm_up()
+        design = FieldDesign(jobs.paper_launch().vehicle, Rail(5.0, 0.175, 14.5, 1.0),
+                             base_catalog(None).get("sandow-18"), count=5, cord_length_m=9.0, stall_speed_m_s=18.7,
+                             roller_displacement_m=0.65)
+        before = per_thread.cache_info()["builds"]
+        assert engine_out(design).setting_for_required_speed is not None
+        sensitivities(design)
+        setting_chart(design, [55.0, 65.0, 75.0])
+        built.append(per_thread.cache_info()["builds"] - before)
+
+    thread = threading.Thread(target=worker)
+    thread.start()
+    thread.join()
+    assert built == [0], "a field tool's first read built a function the warm-up could have"
