@@ -34,6 +34,7 @@ from app.services.dispatcher import BatchDispatcher
 from app.services.drawn_plots import DrawnPlots
 from app.services.solver_pool import SolverPool
 from app.web import docs
+from app.web.routes import compile_templates
 from app.web.routes import router as web_router
 from app.web.trade_studies import router as trade_study_pages
 from solver.domain import G
@@ -91,8 +92,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.state.pool, app.state.dispatcher = pool, dispatcher
         # The OpenAPI document, built now (0.5–1 s, while the solver processes warm up) rather than by the first
         # request that reads it: /openapi.json, the report page, a 405's Allow, which would wait that long and
-        # hold the interpreter lock against every other request meanwhile.
+        # hold the interpreter lock against every other request meanwhile. The pages' templates likewise.
         await run_in_threadpool(app.openapi)
+        await run_in_threadpool(compile_templates)
         # What start-up built (routes, schemas, the catalogue) lives as long as the process: out of the collector's
         # sight, so that its full collections, which pause the event loop, walk only what requests leave behind.
         gc.freeze()
