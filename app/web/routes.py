@@ -19,6 +19,7 @@ from pydantic import ValidationError
 
 from app.api.access import KEY_COOKIE
 from app.api.deps import BaseCatalogDep, CatalogDep, DrawnPlotsDep, PoolDep, SessionDep, SettingsDep
+from app.api.routes import design_plots
 from app.core.errors import Problem, launch_problem, validation_problem
 from app.schemas.designs import DesignRequest
 from app.services import designs
@@ -95,9 +96,9 @@ def report(design_id: str, request: Request, session: SessionDep, base: BaseCata
 
 @router.get("/designs/{design_id}/cord.svg")
 def cord_plot(design_id: str, session: SessionDep, base: BaseCatalogDep, plots: DrawnPlotsDep) -> Response:
-    """Force against elongation of the chosen cord, with the working window and the operating span."""
-    case = designs.get_case(session, design_id).response
-    return Response(views.case_cord_svg(catalog_for(session, base), case, plots), media_type="image/svg+xml")
+    """Force against elongation of the chosen cord, with the working window and the operating span: the API's
+    ``/api/v1/designs/{id}/cord.svg``, beside the report page."""
+    return design_plots.get_cord_plot(design_id, session, base, plots)
 
 
 @router.get("/login", response_class=HTMLResponse)

@@ -18,7 +18,7 @@ from app.schemas.examples import DESIGN_EXAMPLE
 from app.schemas.inputs import LinearCord
 from app.services.solver_inputs import inline_cord
 from app.api.routes import design_plots
-from app.web import forms, plots, routes, views
+from app.web import forms, plots, views
 from catalog.loader import Catalog
 from tests.app.helpers import assert_read_again_without_drawing
 
@@ -125,7 +125,7 @@ def test_cord_plot_marks_the_window_and_the_operating_span(client, feasible):
 
 
 def test_the_cord_plot_is_drawn_once_per_cord_entry(client, feasible, monkeypatch):
-    """Both routes share one drawing; a catalogue whose entry for the cord differs draws it anew."""
+    """Both routes are one drawing; a catalogue whose entry for the cord differs draws it anew."""
     page_url, api_url = f"/designs/{feasible['id']}/cord.svg", f"{API}/{feasible['id']}/cord.svg"
     draw = views.cord_force_svg
     first = assert_read_again_without_drawing(client, page_url, monkeypatch, views, "cord_force_svg")
@@ -136,8 +136,7 @@ def test_the_cord_plot_is_drawn_once_per_cord_entry(client, feasible, monkeypatc
     def renamed_catalog(session, base):
         return Catalog([dataclasses.replace(c, name="renamed cord") if c.id == cord_id else c for c in base.all()])
 
-    for module in (routes, design_plots):
-        monkeypatch.setattr(module, "catalog_for", renamed_catalog)
+    monkeypatch.setattr(design_plots, "catalog_for", renamed_catalog)     # the page's route answers the API's
     for url in (page_url, api_url):
         renamed = client.get(url)
         assert renamed.status_code == 200 and b"renamed cord" in renamed.content and b"renamed cord" not in first
