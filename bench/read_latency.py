@@ -110,12 +110,12 @@ def drawn_on_read(client: httpx.Client, case: str) -> dict[str, str]:
     from app.schemas.trade_studies import TRADE_STUDY_EXAMPLE
 
     made = {}
-    for label, path, body in (("a calibration's plot", "/api/v1/calibrations", CALIBRATION_EXAMPLE),
-                              ("a cord test's plot", "/api/v1/cord-tests", CORD_TEST),
-                              ("a trade study's chart", "/api/v1/trade-studies", TRADE_STUDY_EXAMPLE)):
+    for label, path, body, link in (("a calibration's plot", "/api/v1/calibrations", CALIBRATION_EXAMPLE, "plot"),
+                                    ("a cord test's plot", "/api/v1/cord-tests", CORD_TEST, "plot"),
+                                    ("a trade study's chart", "/api/v1/trade-studies", TRADE_STUDY_EXAMPLE, "chart")):
         response = client.post(path, json=body)
         assert response.status_code == 201, response.text
-        made[label] = response.json()["links"]["plot" if "chart" not in label else "chart"]
+        made[label] = response.json()["links"][link]
     base = {**DESIGN_EXAMPLE, "search": {**DESIGN_EXAMPLE["search"], "alternatives": 0}}
     response = client.post("/api/v1/sweeps", json={"base": base, "axes": [
         {"path": "uav.mass_kg", "values": [60, 70]}, {"path": "uav.stall_speed_m_s", "values": [17, 18]}]})
@@ -162,13 +162,9 @@ def main() -> None:
                 "GET /api/v1/cords": ("/api/v1/cords", None),
                 "GET /health": ("/health", None),
             }
-            drawn = drawn_on_read(client, links["self"])
             first_reads = {}
-            for name, path in drawn.items():
-                t0 = time.perf_counter()
-                response = client.get(path)
-                assert response.status_code == 200, response.text
-                first_reads[name] = (time.perf_counter() - t0, server_total_s(response.headers.get("server-timing")))
+            for name, path in drawn_on_read(client, links["self"]).items():
+                first_reads[name] = timed_reads(client, path, 1)        # draws
                 kinds[f"{name}, again"] = (path, None)
             figures = {name: timed_reads(client, path, samples, params) for name, (path, params) in kinds.items()}
     print(f"reads over HTTP: python -m app, SQLite, loopback; {samples} reads each, {1e3 * IDLE_S:.0f} ms idle "
@@ -177,7 +173,7 @@ def main() -> None:
         print(f"  {name:<28} {size / 1024:7.1f} kB   client p50 {1e3 * statistics.median(client_s):6.2f} ms   "
               f"in the server p50 {1e3 * statistics.median(server_s):6.2f} ms")
     print("  the first read of each plot drawn on read (the one before the timing):")
-    for name, (client_s, server_s) in first_reads.items():
+    for name, ([client_s], [server_s], _) in first_reads.items():
         print(f"    {name:<26} client {1e3 * client_s:7.1f} ms   in the server {1e3 * server_s:7.1f} ms")
     for what in ("one case", "page of 20"):
         now, then = figures[f"{what}, current form"], figures[f"{what}, stored earlier"]
