@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import copy
-import threading
+from concurrent.futures import ThreadPoolExecutor
 
 from app.schemas.designs import DesignRequest
 from app.schemas.examples import DESIGN_EXAMPLE
@@ -12,14 +12,24 @@ from app.services.cords import base_catalog
 from solver import per_thread
 
 
-def whole_catalogue_builds(stall_speeds_m_s: tuple[float, ...]) -> list[tuple[str, int]]:
-    """In a thread of its own (an empty function cache, as a new worker has): the warm-up, then the OpenAPI
-    example over the whole built-in catalogue at each stall speed; each design's status and how many functions
-    its sizing built."""
-    catalog, seen = base_catalog(None), []
-
-    def worker() -> None:
+def after_the_warm_up(work):
+    """``work()`` after the warm-up, both in a thread of its own (an empty function cache, as a new worker has):
+    what it returns, or what it raises."""
+    def worker():
         jobs.warm_up()
+        return work()
+
+    with ThreadPoolExecutor(max_workers=1) as thread:
+        return thread.submit(worker).result()
+
+
+def whole_catalogue_builds(stall_speeds_m_s: tuple[float, ...]) -> list[tuple[str, int]]:
+    """After the warm-up (:func:`after_the_warm_up`), the OpenAPI example over the whole built-in catalogue at each
+    stall speed; each design's status and how many functions its sizing built."""
+    catalog = base_catalog(None)
+
+    def work() -> list[tuple[str, int]]:
+        seen = []
         for stall_speed_m_s in stall_speeds_m_s:
             body = copy.deepcopy(DESIGN_EXAMPLE)
             del body["search"]["cord_ids"]
@@ -28,11 +38,9 @@ def whole_catalogue_builds(stall_speeds_m_s: tuple[float, ...]) -> list[tuple[st
             before = per_thread.cache_info()["builds"]
             outcome = job(*args)["outcome"]
             seen.append((outcome["status"], per_thread.cache_info()["builds"] - before))
+        return seen
 
-    thread = threading.Thread(target=worker)
-    thread.start()
-    thread.join()
-    return seen
+    return after_the_warm_up(work)
 
 
 def test_after_the_warm_up_neither_a_feasible_nor_an_infeasible_whole_catalogue_design_builds_a_function():
@@ -49,10 +57,7 @@ def test_after_the_warm_up_the_field_tools_first_read_builds_no_function():
     from solver.domain import Rail
     from solver.field import FieldDesign, engine_out, sensitivities, setting_chart
 
-    built: list[int] = []
-
-    def worker() -> None:
-        jobs.warm_up()
+    def work() -> int:
         design = FieldDesign(jobs.paper_launch().vehicle, Rail(5.0, 0.175, 14.5, 1.0),
                              base_catalog(None).get("sandow-18"), count=5, cord_length_m=9.0, stall_speed_m_s=18.7,
                              roller_displacement_m=0.65)
@@ -60,9 +65,6 @@ def test_after_the_warm_up_the_field_tools_first_read_builds_no_function():
         assert engine_out(design).setting_for_required_speed is not None
         sensitivities(design)
         setting_chart(design, [55.0, 65.0, 75.0])
-        built.append(per_thread.cache_info()["builds"] - before)
+        return per_thread.cache_info()["builds"] - before
 
-    thread = threading.Thread(target=worker)
-    thread.start()
-    thread.join()
-    assert built == [0], "a field tool's first read built a function the warm-up could have"
+    assert after_the_warm_up(work) == 0, "a field tool's first read built a function the warm-up could have"
