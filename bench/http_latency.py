@@ -22,7 +22,10 @@ this one run, so the ratios compare like with like on the same load.
    client posting the family. Each request is timed in process and over HTTP
    in turn, ``--rounds`` times (the median kept), so that both sides meet the
    same load: p50/p99 and the ratio to in-process p50 (and the median of the
-   per-request ratios). Target: HTTP p50 ≤ 1.3 × in-process p50. The
+   per-request ratios). Target: HTTP p50 ≤ 1.3 × in-process p50. Two
+   clients, each in a pass of its own: httpx, and the standard library's
+   http.client, which adds about a millisecond less of its own: the service's
+   share is the same in both, the rest is the client's. The
    server's own share is its ``Server-Timing`` total. The server runs
    open (no key exists), or with ``--with-key`` it has an engineer key, which
    every request sends and the server checks.
@@ -50,6 +53,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import asyncio  # noqa: E402
+import http.client  # noqa: E402
 import json  # noqa: E402
 import pickle  # noqa: E402
 import signal  # noqa: E402
@@ -235,40 +239,83 @@ def server_total_s(header: str | None) -> float:
     return server_timing(header or "").get("total", float("nan")) / 1e3
 
 
+class LeanClient:
+    """POST with :mod:`http.client` on one kept-alive connection: the least a client can add over HTTP/1.1 (httpx,
+    in pure Python over h11, adds about a millisecond of its own to each request on this kind of host)."""
+
+    def __init__(self, base_url: str, headers: dict[str, str], timeout_s: float):
+        host, port = httpx.URL(base_url).host, httpx.URL(base_url).port
+        self.connection = http.client.HTTPConnection(host, port, timeout=timeout_s)
+        self.headers = {**headers, "Content-Type": "application/json"}
+
+    def post(self, path: str, body: dict) -> tuple[int, str | None, bytes]:
+        """(status, its Server-Timing header, the whole body); the body is JSON-encoded here, as httpx does."""
+        self.connection.request("POST", path, body=json.dumps(body).encode(), headers=self.headers)
+        response = self.connection.getresponse()
+        return response.status, response.getheader("server-timing"), response.read()
+
+    def close(self) -> None:
+        self.connection.close()
+
+
+#: The HTTP clients each request is timed with, each in a pass of its own (label, how to POST).
+CLIENTS = ("httpx", "http.client")
+
+
 def side_by_side(bodies: list[dict], prepared: list, rounds: int, http: bool, with_key: bool = False) -> dict:
     """Per request, the median over ``rounds`` of the route's job in process and (``http``) of POST
     /api/v1/designs (one client, one worker) with the server's own time in it (its Server-Timing total), taken in
-    turn so that both sides meet the same load [s]."""
-    local = [[] for _ in bodies]
-    remote, in_server = [[] for _ in bodies], [[] for _ in bodies]
+    turn so that both sides meet the same load [s].
+
+    Each round makes one pass over the family per client of :data:`CLIENTS` (httpx, then http.client), each pass
+    timing the job in process right before each POST, so that each client's ratio is to its own paired in-process
+    times, and no POST follows the same request's solve in the worker (whose warm start would favour it)."""
+    clients = CLIENTS if http else ()
+    local = {name: [[] for _ in bodies] for name in clients or ("in process",)}
+    remote = {name: [[] for _ in bodies] for name in clients}
+    in_server = {name: [[] for _ in bodies] for name in clients}
     phases: list[list[dict[str, float]]] = [[] for _ in bodies]
     answers: list = [None] * len(bodies)
     with tempfile.TemporaryDirectory(prefix="catapult-bench-") as folder, ExitStack() as stack:
-        client = None
+        senders = {}
         if http:
             base_url, headers = stack.enter_context(server(Path(folder), with_key=with_key))
             client = stack.enter_context(httpx.Client(base_url=base_url, headers=headers, timeout=120))
+            lean = LeanClient(base_url, headers, 120)
+            stack.callback(lean.close)
+
+            def post_httpx(body: dict) -> tuple[int, str | None, str]:
+                response = client.post("/api/v1/designs", json=body)
+                return response.status_code, response.headers.get("server-timing"), response.text
+
+            senders = {"httpx": post_httpx, "http.client": lambda body: lean.post("/api/v1/designs", body)}
             for cord in request_family.family_cords():
                 response = client.post("/api/v1/cords", json=cord)
                 assert response.status_code == 201, response.text
             for body in bodies[:WARM_REQUESTS]:
-                client.post("/api/v1/designs", json=body).raise_for_status()
+                for post in senders.values():
+                    assert post(body)[0] == 201
         for _ in range(rounds):
-            for i, (body, item) in enumerate(zip(bodies, prepared)):
-                seconds, answers[i] = local_job(item)
-                local[i].append(seconds)
-                if client is not None:
+            for name in clients or ("in process",):
+                for i, (body, item) in enumerate(zip(bodies, prepared)):
+                    seconds, answers[i] = local_job(item)
+                    local[name][i].append(seconds)
+                    if name not in senders:
+                        continue
                     t0 = time.perf_counter()
-                    response = client.post("/api/v1/designs", json=body)
-                    remote[i].append(time.perf_counter() - t0)
-                    assert response.status_code == 201, response.text
-                    header = response.headers.get("server-timing")
-                    in_server[i].append(server_total_s(header))
-                    phases[i].append(server_timing(header or ""))
-    return {"times": [statistics.median(s) for s in local],
-            "remote": [statistics.median(s) for s in remote] if http else None,
-            "in_server": [statistics.median(s) for s in in_server] if http else None,
-            "server_phases": [server_account(p, t) for p, t in zip(phases, local)] if http else None,
+                    status, header, text = senders[name](body)
+                    remote[name][i].append(time.perf_counter() - t0)
+                    assert status == 201, text
+                    in_server[name][i].append(server_total_s(header))
+                    if name == "httpx":
+                        phases[i].append(server_timing(header or ""))
+    all_local = [statistics.median([s for per_client in local.values() for s in per_client[i]])
+                 for i in range(len(bodies))]
+    return {"times": all_local,
+            "paired": {name: [statistics.median(s) for s in local[name]] for name in clients},
+            "remote": {name: [statistics.median(s) for s in remote[name]] for name in clients} if http else None,
+            "in_server": {name: [statistics.median(s) for s in in_server[name]] for name in clients},
+            "server_phases": [server_account(p, t) for p, t in zip(phases, local["httpx"])] if http else None,
             "feasible": [a["outcome"].get("design") is not None for a in answers], "answers": answers}
 
 
@@ -368,7 +415,8 @@ def _round_trip(args, answer_blob: bytes):
 
 
 # -- report ----------------------------------------------------------------------------------------
-def report(local: dict, shares: dict, remote: list[float] | None, parts: dict | None, with_key: bool = False) -> None:
+def report(local: dict, shares: dict, remote: dict[str, list[float]] | None, parts: dict | None,
+           with_key: bool = False) -> None:
     times, feasible = local["times"], local["feasible"]
     print("\n1. In process: the route's job (jobs.* via designs.job_for, checks included), one core")
     line("all", times)
@@ -398,21 +446,28 @@ def report(local: dict, shares: dict, remote: list[float] | None, parts: dict | 
         return
     print("\n3. Over HTTP: python -m app, 1 solver worker, SQLite, loopback, one client, "
           + ("an engineer key on every request" if with_key else "running open (no key exists)"))
-    line("POST /api/v1/designs", remote)
-    line("  feasible", [t for t, f in zip(remote, feasible) if f])
-    line("  infeasible", [t for t, f in zip(remote, feasible) if not f])
-    line("  inside the server (Server-Timing total)", local["in_server"])
-    ratio = statistics.median(remote) / statistics.median(times)
-    per_request = statistics.median([h / t for h, t in zip(remote, times)])
-    print(f"  HTTP p50 / in-process p50 = {ratio:.2f}×   (median per-request ratio {per_request:.2f}×, "
-          f"+{1e3 * (statistics.median(remote) - statistics.median(times)):.1f} ms)   target ≤ {HTTP_RATIO_TARGET}×  "
-          f"{'MET' if ratio <= HTTP_RATIO_TARGET else 'NOT MET'}")
+    for name in CLIENTS:
+        paired, posted = local["paired"][name], remote[name]
+        print(f"  with {name}" + (" (a lean client: the standard library's, on one kept-alive connection)"
+                                  if name != "httpx" else ""))
+        line("  POST /api/v1/designs", posted)
+        line("    feasible", [t for t, f in zip(posted, feasible) if f])
+        line("    infeasible", [t for t, f in zip(posted, feasible) if not f])
+        line("    inside the server (Server-Timing total)", local["in_server"][name])
+        ratio = statistics.median(posted) / statistics.median(paired)
+        per_request = statistics.median([h / t for h, t in zip(posted, paired)])
+        outside = statistics.median([h - t for h, t in zip(posted, local["in_server"][name])])
+        print(f"    HTTP p50 / in-process p50 = {ratio:.3f}×   (median per-request ratio {per_request:.2f}×, "
+              f"+{1e3 * (statistics.median(posted) - statistics.median(paired)):.1f} ms; in-process p50 "
+              f"{1e3 * statistics.median(paired):.1f} ms in this pass; outside the server {1e3 * outside:.2f} ms)   "
+              f"target ≤ {HTTP_RATIO_TARGET}×  {'MET' if ratio <= HTTP_RATIO_TARGET else 'NOT MET'}")
 
     if parts is None:
         return
-    print("\n4. Where the HTTP extra goes (median per request; the service's own functions, a database like the "
-          "server's)")
-    extra = statistics.median([h - t for h, t in zip(remote, times)])
+    print("\n4. Where the HTTP extra goes, as httpx sees it (median per request; the service's own functions, a "
+          "database like the server's)")
+    posted, paired = remote["httpx"], local["paired"]["httpx"]
+    extra = statistics.median([h - t for h, t in zip(posted, paired)])
     accounted = 0.0
     for name, samples in parts["steps"].items():
         value = statistics.median(samples)
@@ -424,7 +479,7 @@ def report(local: dict, shares: dict, remote: list[float] | None, parts: dict | 
           f"(answer {statistics.median(sizes['answer_bytes']) / 1024:.1f} kB)")
     print(f"  {'HTTP − in-process (median)':<40} {ms(extra)}")
     print(f"  {'rest: HTTP, event loop, threads':<40} {ms(extra - accounted)}")
-    outside = statistics.median([h - t for h, t in zip(remote, local["in_server"])])
+    outside = statistics.median([h - t for h, t in zip(posted, local["in_server"]["httpx"])])
     print(f"  {'  of it outside the server (httpx, TCP)':<40} {ms(outside)}")
     accounts = [a for a in local["server_phases"] if a]
     if accounts:
