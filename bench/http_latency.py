@@ -244,8 +244,8 @@ class LeanClient:
     in pure Python over h11, adds about a millisecond of its own to each request on this kind of host)."""
 
     def __init__(self, base_url: str, headers: dict[str, str], timeout_s: float):
-        host, port = httpx.URL(base_url).host, httpx.URL(base_url).port
-        self.connection = http.client.HTTPConnection(host, port, timeout=timeout_s)
+        url = httpx.URL(base_url)
+        self.connection = http.client.HTTPConnection(url.host, url.port, timeout=timeout_s)
         self.headers = {**headers, "Content-Type": "application/json"}
 
     def post(self, path: str, body: dict) -> tuple[int, str | None, bytes]:
@@ -258,7 +258,7 @@ class LeanClient:
         self.connection.close()
 
 
-#: The HTTP clients each request is timed with, each in a pass of its own (label, how to POST).
+#: The HTTP clients each request is timed with, each in a pass of its own.
 CLIENTS = ("httpx", "http.client")
 
 
@@ -268,8 +268,8 @@ def side_by_side(bodies: list[dict], prepared: list, rounds: int, http: bool, wi
     turn so that both sides meet the same load [s].
 
     Each round makes one pass over the family per client of :data:`CLIENTS` (httpx, then http.client), each pass
-    timing the job in process right before each POST, so that each client's ratio is to its own paired in-process
-    times, and no POST follows the same request's solve in the worker (whose warm start would favour it)."""
+    timing the job in process right before each POST, so that each client's ratio is to in-process times taken
+    beside its own POSTs, on the same load."""
     clients = CLIENTS if http else ()
     local = {name: [[] for _ in bodies] for name in clients or ("in process",)}
     remote = {name: [[] for _ in bodies] for name in clients}
