@@ -51,10 +51,15 @@ class DrawnPlots:
     def stored_bytes(self) -> int:
         return self._kept.total if self._kept is not None else 0
 
+    def kept(self, key: Hashable) -> bytes | None:
+        """The plot kept under ``key``, or None: a look that never draws (a route on the event loop asks this
+        first, and draws in a thread only when nothing is kept)."""
+        return self._kept.get(key) if self._kept is not None else None
+
     def get_or_draw(self, key: Hashable, draw: Callable[[], bytes]) -> bytes:
         """The plot kept under ``key``, else ``draw()`` kept under it. What ``draw`` raises (a 404 for a document
         that is not there) goes to the caller, and nothing is kept."""
-        svg = self._kept.get(key) if self._kept is not None else None
+        svg = self.kept(key)
         if svg is None:
             svg = draw()
             if self._kept is not None:

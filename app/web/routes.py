@@ -18,7 +18,7 @@ from fastapi.templating import Jinja2Templates
 from pydantic import ValidationError
 
 from app.api.access import KEY_COOKIE
-from app.api.deps import BaseCatalogDep, CatalogDep, DrawnPlotsDep, PoolDep, SessionDep, SettingsDep
+from app.api.deps import BaseCatalogDep, CatalogDep, DrawnPlotsDep, LoopReaderDep, PoolDep, SessionDep, SettingsDep
 from app.api.routes import design_plots
 from app.core.errors import Problem, launch_problem, validation_problem
 from app.schemas.designs import DesignRequest
@@ -95,10 +95,11 @@ def report(design_id: str, request: Request, session: SessionDep, base: BaseCata
 
 
 @router.get("/designs/{design_id}/cord.svg")
-def cord_plot(design_id: str, session: SessionDep, base: BaseCatalogDep, plots: DrawnPlotsDep) -> Response:
+async def cord_plot(design_id: str, session: SessionDep, base: BaseCatalogDep, reader: LoopReaderDep,
+                    plots: DrawnPlotsDep) -> Response:
     """Force against elongation of the chosen cord, with the working window and the operating span: the API's
     ``/api/v1/designs/{id}/cord.svg``, beside the report page."""
-    return design_plots.get_cord_plot(design_id, session, base, plots)
+    return await design_plots.get_cord_plot(design_id, session, base, reader, plots)
 
 
 @router.get("/login", response_class=HTMLResponse)

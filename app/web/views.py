@@ -4,6 +4,7 @@ except sums of stored terms (the energy balance totals), which are labelled as s
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Hashable
 from dataclasses import dataclass
 from typing import Any
 
@@ -12,7 +13,7 @@ from catalog.loader import Catalog
 
 from app.web.forms import CORD_IDS, FIELDS, GROUPS, OBJECTIVE_LABELS, THRUST_FIELDS, THRUST_KIND, lookup
 from app.core.errors import Problem
-from app.services.drawn_plots import DrawnPlots, content_key
+from app.services.drawn_plots import content_key
 from app.web.plots import OperatingSpan, cord_force_svg
 
 CONSTRAINT_LABELS = {
@@ -113,9 +114,10 @@ def operating_span(case: dict[str, Any], cord: Cord) -> OperatingSpan:
         force_scale=cord.force_scale(request["environment"].get("temperature_c"), request["search"]["derating"]))
 
 
-def case_cord_svg(catalog: Catalog, case: dict[str, Any], plots: DrawnPlots) -> bytes:
-    """The force–elongation plot of a stored case's cord (its page and ``/api/v1/designs/{id}/cord.svg``), drawn
-    once for the case and the cord's entry as ``catalog`` has it."""
+def case_cord_drawing(catalog: Catalog, case: dict[str, Any]) -> tuple[Hashable, Callable[[], bytes]]:
+    """The force–elongation plot of a stored case's cord (its page and ``/api/v1/designs/{id}/cord.svg``): the key
+    it is kept under in :class:`~app.services.drawn_plots.DrawnPlots` (the case, and the cord's entry as
+    ``catalog`` has it), and how to draw it. 404 for a case without a design, or whose cord has gone."""
     cord = case_cord(catalog, case)
     if cord is None:
         raise Problem(404, f"design case {case['id']} has no design, or its cord is no longer in the catalogue",
@@ -126,7 +128,7 @@ def case_cord_svg(catalog: Catalog, case: dict[str, Any], plots: DrawnPlots) -> 
         title = f"{cord.name or cord.id}: {design['count']} cords of b = {design['cord_length_m']:.2f} m"
         return cord_force_svg(cord, operating_span(case, cord), title)
 
-    return plots.get_or_draw(("cord.svg", case["id"], content_key(cord)), draw)
+    return ("cord.svg", case["id"], content_key(cord)), draw
 
 
 def case_title(case: dict[str, Any]) -> str:

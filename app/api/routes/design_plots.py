@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import json
+
 from fastapi import APIRouter, Response
+from starlette.concurrency import run_in_threadpool
 
 from app.api.deps import BaseCatalogDep, DrawnPlotsDep, LoopReaderDep, PoolDep, SessionDep, SettingsDep
 from app.core.errors import Problem
 from app.schemas.problem import problem_responses
 from app.services import designs, field, jobs
-from app.services.cords import catalog_for
+from app.services.cords import catalog_now
 from app.web import views
 
 router = APIRouter(prefix="/designs", tags=["designs"])
@@ -20,9 +23,16 @@ DRAWN_SVG_RESPONSE = {**SVG_RESPONSE, **problem_responses(503, 504)}
 
 @router.get("/{design_id}/cord.svg", response_class=Response, responses=SVG_RESPONSE,
             summary="Force against elongation of the chosen cord, with the working window and the operating span")
-def get_cord_plot(design_id: str, session: SessionDep, base: BaseCatalogDep, plots: DrawnPlotsDep) -> Response:
-    case = designs.get_case(session, design_id).response
-    return Response(views.case_cord_svg(catalog_for(session, base), case, plots), media_type="image/svg+xml")
+async def get_cord_plot(design_id: str, session: SessionDep, base: BaseCatalogDep, reader: LoopReaderDep,
+                        plots: DrawnPlotsDep) -> Response:
+    # The case and the catalogue are read on the loop (on an SQLite file) and a plot drawn before comes from
+    # memory: no thread. Only a first read draws, in a thread (matplotlib, 0.1-0.4 s).
+    case = json.loads(await designs.served_case_now(session, design_id, reader))
+    key, draw = views.case_cord_drawing(await catalog_now(session, base, reader), case)
+    svg = plots.kept(key)
+    if svg is None:
+        svg = await run_in_threadpool(plots.get_or_draw, key, draw)
+    return Response(svg, media_type="image/svg+xml")
 
 
 @router.get("/{design_id}/pareto.svg", response_class=Response, responses=DRAWN_SVG_RESPONSE,

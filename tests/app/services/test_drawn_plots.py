@@ -29,9 +29,19 @@ def test_the_budget_drops_the_plot_read_least_recently():
     assert plots.stored_bytes == 8 and len(plots) == 2
 
 
+def test_kept_looks_without_drawing_and_counts_as_a_read():
+    plots = DrawnPlots(max_bytes=10)
+    assert plots.kept("a") is None and len(plots) == 0          # nothing drawn, nothing kept
+    plots.get_or_draw("a", lambda: b"aaaa")
+    plots.get_or_draw("b", lambda: b"bbbb")
+    assert plots.kept("a") == b"aaaa"                             # "a" is now the one read last ...
+    plots.get_or_draw("c", lambda: b"cccc")
+    assert plots.kept("b") is None and plots.kept("a") == b"aaaa"  # ... so "b" went to make room
+
+
 def test_a_budget_of_zero_keeps_none_and_a_negative_one_is_refused():
     plots = DrawnPlots(max_bytes=0)
-    assert plots.get_or_draw("a", lambda: b"drawn") == b"drawn" and len(plots) == 0
+    assert plots.get_or_draw("a", lambda: b"drawn") == b"drawn" and len(plots) == 0 and plots.kept("a") is None
     with pytest.raises(ValueError, match="max_bytes"):
         DrawnPlots(max_bytes=-1)
 

@@ -133,10 +133,10 @@ def test_the_cord_plot_is_drawn_once_per_cord_entry(client, feasible, monkeypatc
     monkeypatch.setattr(views, "cord_force_svg", draw)
     cord_id = feasible["design"]["cord_id"]
 
-    def renamed_catalog(session, base):
+    async def renamed_catalog(session, base, reader):
         return Catalog([dataclasses.replace(c, name="renamed cord") if c.id == cord_id else c for c in base.all()])
 
-    monkeypatch.setattr(design_plots, "catalog_for", renamed_catalog)     # the page's route answers the API's
+    monkeypatch.setattr(design_plots, "catalog_now", renamed_catalog)     # the page's route answers the API's
     for url in (page_url, api_url):
         renamed = client.get(url)
         assert renamed.status_code == 200 and b"renamed cord" in renamed.content and b"renamed cord" not in first

@@ -209,14 +209,15 @@ def test_a_case_is_read_on_the_event_loop_and_from_a_thread_when_the_loop_cannot
     assert asked == [(case_id,), ("no-such-case",)] * 2
 
 
-def test_a_cases_trajectory_and_plot_read_on_the_event_loop_and_from_a_thread_alike(client, paper_design):
-    """The trajectory (JSON and CSV) and the stored plot read the case with the loop reader; one that cannot read
-    now (None) sends them through a session in a thread, with the same answers. A case not there is a 404 both
-    ways."""
+def test_a_cases_trajectory_and_plots_read_on_the_event_loop_and_from_a_thread_alike(client, paper_design):
+    """The trajectory (JSON and CSV), the stored plot and the cord curve read the case with the loop reader; one
+    that cannot read now (None) sends them through a session in a thread, with the same answers. A case not there
+    is a 404 both ways."""
     if client.app.state.loop_reader is None:
         pytest.skip("no loop reader: the database is not an SQLite file")
     links = paper_design.json()["links"]
-    paths = [links["trajectory"], f"{links['trajectory']}?format=csv", f"{links['trajectory']}.csv", links["plot"]]
+    paths = [links["trajectory"], f"{links['trajectory']}?format=csv", f"{links['trajectory']}.csv", links["plot"],
+             links["cord"]]
     first = {path: client.get(path).content for path in paths}
     asked = set()
     with loop_reader_turns(client.app) as turns:
@@ -224,9 +225,9 @@ def test_a_cases_trajectory_and_plot_read_on_the_event_loop_and_from_a_thread_al
             for path, content in first.items():
                 again = client.get(path)
                 assert again.status_code == 200 and again.content == content
-            for tail in ("trajectory", "trajectory.csv", "plot.svg"):
+            for tail in ("trajectory", "trajectory.csv", "plot.svg", "cord.svg"):
                 assert_problem(client.get(f"{URL}/no-such-case/{tail}"), 404)
-            asked |= {parameters[0] for parameters in stand_in.asked}
+            asked |= {parameters[0] for parameters in stand_in.asked if parameters}   # the cords' read takes none
     assert asked == {paper_design.json()["id"], "no-such-case"}
 
 
