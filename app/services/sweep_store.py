@@ -10,13 +10,15 @@ from __future__ import annotations
 
 from typing import Any
 
+from catalog.bounded_cache import BoundedCache
 from catalog.loader import Catalog
 from pydantic import ValidationError
+from sqlalchemy import case, func, select
 from sqlalchemy.orm import Session
 
 from app.core.db import offline_dialect, prepare_insert, read_transaction
 from app.core.errors import Problem, launch_problem, not_found, validation_errors
-from app.models import Batch, Sweep
+from app.models import Batch, BatchItem, DesignCase, Sweep
 from app.schemas.base import as_served, served_instant
 from app.schemas.designs import DesignRequest
 from app.schemas.sweeps import SweepRequest, SweepResponse
@@ -26,6 +28,17 @@ from solver.domain import LaunchError
 API_PREFIX = "/api/v1/sweeps"
 #: Point problems listed in a refused sweep's answer (the first ones; a bad axis usually breaks many points).
 MAX_LISTED_ERRORS = 20
+#: Rows of finished sweeps' tables kept in memory, per process, for their next read (:func:`results`): about
+#: 22 MB (a row of a whole-catalogue sweep, 49 columns, holds 4.4 kB). A larger sweep's table is built on every read.
+FINISHED_TABLE_ROWS = 5_000
+#: An item in one of these states may still be written: a sweep with one is not finished.
+UNFINISHED_STATUSES = ("queued", "running")
+
+#: Finished sweeps' tables by (database, sweep id, the sweep's cases still there), the least recently read dropped
+#: first. Building a table decodes every stored answer of the sweep (about 40 ms for 200 points), and its map,
+#: its results and its CSV each build it.
+_finished_tables: BoundedCache[tuple[str, str, int], dict[str, Any]] = BoundedCache(
+    FINISHED_TABLE_ROWS, weight=lambda table: len(table["rows"]) + 1)
 
 
 def _invalid(detail: str, errors: list[dict[str, Any]]) -> Problem:
@@ -132,10 +145,36 @@ def get(session: Session, sweep_id: str) -> dict[str, Any]:
 
 
 def results(session: Session, sweep_id: str) -> dict[str, Any]:
-    """One row per point, in grid order: the axis values, then the inputs and key outputs."""
+    """One row per point, in grid order: the axis values, then the inputs and key outputs.
+
+    A finished sweep's table is kept (:data:`FINISHED_TABLE_ROWS`) and shared by its readers, who must not change
+    it. Once no item is queued or running, nothing writes the sweep's items again (the dispatcher writes running
+    items only, a cancel queued ones), and a case can only leave the sweep (deleted, never restored), so the count
+    of its cases still there names its table. The count is read before the table: a case deleted in between
+    leaves the table newer than its key, never older, and the next read's key is the new count.
+    """
     with read_transaction(session):
         sweep, batch = _sweep(session, sweep_id)
         axes, name = sweep.axes, batch.name
-    _, found = batches.cases(session, sweep_id)
-    rows = sweeps.sweep_rows(axes, found)
-    return {"sweep_id": sweep_id, "name": name, "axes": axes, "columns": sweeps.columns_of(rows), "rows": rows}
+        key = _finished_key(session, sweep_id)
+    table = _finished_tables.get(key) if key is not None else None
+    if table is None:
+        _, found = batches.cases(session, sweep_id)
+        rows = sweeps.sweep_rows(axes, found)
+        table = {"sweep_id": sweep_id, "name": name, "axes": axes, "columns": sweeps.columns_of(rows), "rows": rows}
+        if key is not None:
+            _finished_tables.put(key, table)
+    return table
+
+
+def _finished_key(session: Session, sweep_id: str) -> tuple[str, str, int] | None:
+    """(the database, the sweep, how many of its cases are still there) for a finished sweep; None while any of
+    its items is queued or running."""
+    unfinished, cases_there = session.execute(
+        select(func.count(case((BatchItem.status.in_(UNFINISHED_STATUSES), 1))), func.count(DesignCase.id))
+        .select_from(BatchItem)
+        .outerjoin(DesignCase, (DesignCase.id == BatchItem.design_id) & DesignCase.deleted_at.is_(None))
+        .where(BatchItem.batch_id == sweep_id)).one()
+    if unfinished:
+        return None
+    return session.get_bind().url.render_as_string(hide_password=True), sweep_id, cases_there

@@ -6,6 +6,7 @@ import copy
 import csv
 import io
 import itertools
+import json
 import re
 
 import pytest
@@ -123,6 +124,27 @@ def test_map_shows_contours_and_labels_the_infeasible_region(client, sweep):
     assert client.get(f"{URL}/{sweep_id}/map.svg?x=uav.stall_speed_m_s&y=uav.mass_kg").status_code == 200
     problem = assert_problem(client.get(f"{URL}/{sweep_id}/map.svg?x=uav.mass_kg&y=rail.stroke_m"), 422)
     assert problem["errors"][0]["field"] == "y"
+
+
+def test_a_finished_sweeps_results_csv_and_map_read_again_from_its_kept_table(client, sweep, monkeypatch):
+    """The table of a finished sweep is built once: its results, its CSV and its map (whose key is the table) read
+    it again without decoding its cases (app.services.sweep_store.results)."""
+    from app.services import sweeps
+
+    sweep_id = sweep["accepted"]["id"]
+    paths = [f"{URL}/{sweep_id}/results", f"{URL}/{sweep_id}/results?format=csv"]
+    first = {path: client.get(path).content for path in paths}
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("the finished sweep's table was built again")
+
+    monkeypatch.setattr(sweeps, "sweep_rows", refuse)
+    for path, content in first.items():
+        again = client.get(path)
+        assert again.status_code == 200 and again.content == content
+    found = sum(row["success"] for row in json.loads(first[paths[0]])["rows"])
+    drawn = client.get(f"{URL}/{sweep_id}/map.svg?x=uav.stall_speed_m_s&y=uav.mass_kg")
+    assert drawn.status_code == 200 and f"design found ({found})".encode() in drawn.content
 
 
 def test_the_map_is_drawn_once_and_again_when_its_table_changes(client, monkeypatch):
