@@ -30,14 +30,15 @@ from solver.domain import G, LaunchError
 HERE = Path(__file__).parent
 STATIC = HERE / "static"
 templates = Jinja2Templates(directory=HERE / "templates")
+templates.env.filters.update(views.FILTERS)
+templates.env.globals.update(views.CONTEXT, G=G)
 
 
 def compile_templates() -> None:
     """Compile every page's template now (about 0.1 s in all) rather than on the page's first view."""
     for name in templates.env.list_templates(filter_func=lambda name: name.endswith(".html")):
         templates.env.get_template(name)
-templates.env.filters.update(views.FILTERS)
-templates.env.globals.update(views.CONTEXT, G=G)
+
 
 router = APIRouter(include_in_schema=False, dependencies=[Depends(csrf.protect)])
 PAGE_SIZE = 20
