@@ -56,6 +56,7 @@ import asyncio  # noqa: E402
 import http.client  # noqa: E402
 import json  # noqa: E402
 import pickle  # noqa: E402
+import select  # noqa: E402
 import signal  # noqa: E402
 import socket  # noqa: E402
 import statistics  # noqa: E402
@@ -250,9 +251,18 @@ class LeanClient:
 
     def post(self, path: str, body: dict) -> tuple[int, str | None, bytes]:
         """(status, its Server-Timing header, the whole body); the body is JSON-encoded here, as httpx does."""
+        self._reopen_if_closed()
         self.connection.request("POST", path, body=json.dumps(body).encode(), headers=self.headers)
         response = self.connection.getresponse()
         return response.status, response.getheader("server-timing"), response.read()
+
+    def _reopen_if_closed(self) -> None:
+        """Drop a connection the server has closed (idle past its keep-alive timeout, 5 s in uvicorn, while the
+        other client's pass ran), as httpx does before reusing one: http.client opens a new one on the next
+        request. A readable idle socket means the server's end is closed."""
+        sock = self.connection.sock
+        if sock is not None and select.select([sock], [], [], 0)[0]:
+            self.connection.close()
 
     def close(self) -> None:
         self.connection.close()

@@ -49,3 +49,48 @@ def test_the_batch_acceptance_bench_runs_the_services_acceptance_phase_by_phase(
 def test_the_read_bench_reads_cases_of_both_forms_pages_and_the_catalogue():
     out = _run("bench/read_latency.py", "--samples", "5", timeout_s=300)
     assert "page of 20: stored earlier / current form" in out and "GET /api/v1/cords" in out, out
+
+
+def test_the_lean_http_client_reopens_a_connection_the_server_closed_while_it_was_idle():
+    """Between two of its passes the lean client's connection sits idle past uvicorn's keep-alive timeout (5 s)
+    while the other client's pass runs, and the server closes it: the next POST must open a new one, not fail with
+    a broken pipe. Here a server that closes every connection after one answer, without saying so."""
+    import http.server
+    import importlib.util
+    import threading
+
+    spec = importlib.util.spec_from_file_location("http_latency", ROOT / "bench" / "http_latency.py")
+    http_latency = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(http_latency)
+    answered = threading.Semaphore(0)
+
+    class AnswerOnceThenClose(http.server.BaseHTTPRequestHandler):
+        protocol_version = "HTTP/1.1"            # the answer claims a kept-alive connection
+
+        def do_POST(self):
+            self.rfile.read(int(self.headers["Content-Length"]))
+            self.send_response(201)
+            self.send_header("Content-Length", "2")
+            self.send_header("Server-Timing", "total;dur=1.00")
+            self.end_headers()
+            self.wfile.write(b"{}")
+            self.close_connection = True
+
+        def finish(self):
+            super().finish()
+            answered.release()
+
+        def log_message(self, *args):
+            pass
+
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), AnswerOnceThenClose)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    client = http_latency.LeanClient(f"http://127.0.0.1:{server.server_address[1]}", {}, 10)
+    try:
+        for _ in range(3):
+            assert client.post("/api/v1/designs", {"n": 1}) == (201, "total;dur=1.00", b"{}")
+            assert answered.acquire(timeout=10)  # the server has closed its end
+    finally:
+        client.close()
+        server.shutdown()
+        server.server_close()
