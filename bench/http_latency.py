@@ -38,8 +38,10 @@ this one run, so the ratios compare like with like on the same load.
    write (the case's row, its answer built as the response model serves it),
    the response's JSON encoding (sent without validation) — and what is left
    (HTTP, event loop, scheduling). Then the server's own account of the same
-   requests, from its ``Server-Timing`` phases: arrival to the queue, the
-   hand-over to the worker and back, the worker's job against the same job in
+   requests, from its ``Server-Timing`` phases: arrival to the queue (split
+   at the instants the whole body was in and the route began, so that
+   middleware and routing, then JSON, validation and the dependencies, then
+   the route's own work stand apart), the hand-over to the worker and back, the worker's job against the same job in
    process, storing the case, the rest inside the server, and outside it.
 """
 
@@ -331,7 +333,10 @@ def side_by_side(bodies: list[dict], prepared: list, rounds: int, http: bool, wi
 
 #: The server's account of a design request, from its Server-Timing phases [ms]: (label, phase sum).
 SERVER_ACCOUNT = (
-    ("arrival to the queue: body, dependencies, validation, catalogue, prepare", lambda p: p["before-queue"]),
+    ("arrival to the whole body: middleware, routing, the body's bytes", lambda p: p["body-in"]),
+    ("the body to the route: JSON, validation, dependencies (key, catalogue)",
+     lambda p: p["route-start"] - p["body-in"]),
+    ("the route to the queue: calibration, prepare", lambda p: p["before-queue"] - p["route-start"]),
     ("in the queue", lambda p: p["queue"]),
     ("hand-over to the worker and back: pickles, pipes, wake-ups", lambda p: p["worker"] - p["solve-wall"]),
     ("the job in the worker, less the same job in process", lambda p: p["solve-wall"] - p["local"]),
@@ -347,7 +352,7 @@ def server_account(samples: list[dict[str, float]], local_s: list[float]) -> dic
     out: dict[str, list[float]] = {label: [] for label, _ in SERVER_ACCOUNT}
     for phases, seconds in zip(samples, local_s):
         phases = {"queue": 0.0, "store": 0.0, **phases, "local": 1e3 * seconds}
-        if not {"before-queue", "worker", "solve-wall", "total"} <= phases.keys():
+        if not {"body-in", "route-start", "before-queue", "worker", "solve-wall", "total"} <= phases.keys():
             continue                              # a job without a worker process (in-thread): nothing to split
         for label, value in SERVER_ACCOUNT:
             out[label].append(value(phases) / 1e3)

@@ -44,6 +44,13 @@ def note(phase: str, seconds: float) -> None:
         timings[phase] = timings.get(phase, 0.0) + seconds
 
 
+def mark(phase: str) -> None:
+    """Record the time from the arrival of the request in hand to now as ``phase`` [s] (no-op outside a request)."""
+    arrived_s = _arrived_s.get()
+    if arrived_s is not None:
+        note(phase, time.monotonic() - arrived_s)
+
+
 def server_timing(timings: dict[str, float], total_s: float) -> bytes:
     """The ``Server-Timing`` header value: each phase and the total, in milliseconds."""
     parts = [f"{phase};dur={1e3 * seconds:.2f}" for phase, seconds in timings.items()]
@@ -71,4 +78,10 @@ class StampArrival:
                 message = {**message, "headers": [*message.get("headers", []), (b"server-timing", header)]}
             await send(message)
 
-        await self.app(scope, receive, send_timed)
+        async def receive_timed():
+            message = await receive()
+            if message["type"] == "http.request" and not message.get("more_body", False) and "body-in" not in timings:
+                timings["body-in"] = time.monotonic() - arrived_s    # middleware and routing, then the body's bytes
+            return message
+
+        await self.app(scope, receive_timed, send_timed)

@@ -127,6 +127,7 @@ def links(design_id: str, has_design: bool = True) -> dict[str, str]:
 async def create_case(session: Session, request: DesignRequest, catalog: Catalog, pool: SolverPool,
                       settings: Settings) -> dict[str, Any]:
     """Solve a design request and store the case whole: the API's POST and the browser form both do this."""
+    arrival.mark("route-start")          # the body is parsed and validated, the dependencies solved
     # Without a calibration there is nothing to read: no hop to a thread (each costs a wake-up on a busy machine).
     calibration = None if request.calibration_id is None else await run_in_threadpool(
         calibrations.for_request, session, request.calibration_id)

@@ -67,7 +67,8 @@ def test_the_deadline_counts_the_time_spent_waiting(held_app):
 
 def test_a_response_says_where_its_time_went_in_server_timing(tmp_path):
     """Server-Timing names each phase of a design (in the server, in the queue, in the worker, its CPU time, where
-    it ran, storing the case) and the total, and the phases in sequence add up to no more than the total."""
+    it ran, storing the case) and the total, and the phases in sequence add up to no more than the total. The
+    instants the body was in and the route began come in order before the queue."""
     settings = make_settings(sqlite_url(tmp_path / "timing.sqlite3"), warm_up_solver=False)
     with TestClient(create_app(settings)) as client:
         body = copy.deepcopy(DESIGN_EXAMPLE)
@@ -78,9 +79,10 @@ def test_a_response_says_where_its_time_went_in_server_timing(tmp_path):
         for part in response.headers["server-timing"].split(","):
             name, _, duration = part.strip().partition(";dur=")
             phases[name] = float(duration)
-        assert {"before-queue", "queue", "worker", "solve-cpu", "caller-mean-job", "general", "store",
-                "total"} <= set(phases)
+        assert {"body-in", "route-start", "before-queue", "queue", "worker", "solve-cpu", "caller-mean-job",
+                "general", "store", "total"} <= set(phases)
         assert all(value >= 0 for value in phases.values())
+        assert phases["body-in"] <= phases["route-start"] <= phases["before-queue"]
         assert phases["before-queue"] + phases["queue"] + phases["worker"] + phases["store"] <= phases["total"]
         assert phases["solve-cpu"] > 0
         listed = client.get("/api/v1/designs")        # a request without the solver: the total alone
