@@ -41,8 +41,9 @@ this one run, so the ratios compare like with like on the same load.
    requests, from its ``Server-Timing`` phases: arrival to the queue (split
    at the instants the whole body was in and the route began, so that
    middleware and routing, then JSON, validation and the dependencies, then
-   the route's own work stand apart), the hand-over to the worker and back, the worker's job against the same job in
-   process, storing the case, the rest inside the server, and outside it.
+   the route's own work stand apart), the hand-over to the worker and back,
+   the worker's job against the same job in process, storing the case, the
+   rest inside the server, and outside it.
 """
 
 from __future__ import annotations
