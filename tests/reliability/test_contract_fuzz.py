@@ -29,7 +29,9 @@ text, and a one-item array is sent as the bare value, so some of schemathesis' n
 from valid requests on the wire. Schemathesis 4.32.5 already lets most of these pass; one it did not:
 ``temperature_c=-4.3488169679111254e-45`` on ``GET /api/v1/designs/{design_id}/setting-chart.svg``, whose
 schema is an array of numbers in [-60, 60] or null. The bare value is a valid one-item array, and the
-server rightly answered 200. Each such case is counted in the run's figures.
+server rightly answered 200. Later, on the same operation, ``temperature_c=1e-14`` came with both masses negated
+as empty arrays, which send nothing, so the server saw them absent (:func:`_sent_texts`). Each such case is
+counted in the run's figures.
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ from __future__ import annotations
 import functools
 import itertools
 import math
+import types
 
 import httpx
 import pytest
@@ -127,22 +130,33 @@ def _query_fits_as_sent(case) -> bool:
     others = (ParameterLocation.PATH, ParameterLocation.HEADER, ParameterLocation.COOKIE, ParameterLocation.BODY)
     if meta is None or any(meta.is_negative_at(location) for location in others):
         return False
-    declared = _query_schemas()[(case.path, case.method.lower())]
+    declared = _query_parameters()[(case.path, case.method.lower())]
     for name, value in (case.query or {}).items():
         if name not in declared:
             return False
-        texts = [str(item) for item in (value if isinstance(value, list) else [value])]
-        if not _fits(texts, declared[name]):
+        schema, required = declared[name]
+        texts = _sent_texts(value)
+        if not (_fits(texts, schema) if texts else not required):      # nothing sent: the parameter is absent
             return False
     return True
 
 
+def _sent_texts(value) -> list[str]:
+    """The texts a query value goes on the wire as: schemathesis sends ``{}`` as an empty text, and requests
+    repeats the parameter once per item of a list and drops ``None`` (alone or as an item), so ``None`` and ``[]``
+    send nothing."""
+    if value == {}:
+        return [""]
+    items = value if isinstance(value, (list, tuple)) else [value]
+    return [str(item) for item in items if item is not None]
+
+
 @functools.cache
-def _query_schemas() -> dict[tuple[str, str], dict[str, dict]]:
-    """Each operation's query parameters and their schemas, by (path, method), from the service's own document:
-    built once, not on every case hypothesis replays while it shrinks a failure."""
-    return {(path, method): {parameter["name"]: parameter["schema"] for parameter in operation.get("parameters", [])
-                             if parameter["in"] == "query"}
+def _query_parameters() -> dict[tuple[str, str], dict[str, tuple[dict, bool]]]:
+    """Each operation's query parameters with their schemas and whether they are required, by (path, method), from
+    the service's own document: built once, not on every case hypothesis replays while it shrinks a failure."""
+    return {(path, method): {parameter["name"]: (parameter["schema"], parameter.get("required", False))
+                             for parameter in operation.get("parameters", []) if parameter["in"] == "query"}
             for path, operations in service_schema()["paths"].items() for method, operation in operations.items()}
 
 
@@ -203,10 +217,35 @@ def test_contract_stateful(fuzz_server):
 
 def test_the_kept_exception_judges_the_query_text_as_the_server_reads_it():
     """:func:`_fits` on the schema of the case that schemathesis flagged, and on what must stay a failure."""
-    temperature = _query_schemas()[("/api/v1/designs/{design_id}/setting-chart.svg", "get")]["temperature_c"]
+    temperature, _ = _query_parameters()[("/api/v1/designs/{design_id}/setting-chart.svg", "get")]["temperature_c"]
     assert _fits(["-4.3488169679111254e-45"], temperature)          # the flagged case: a valid one-item array
     assert _fits(["-60", "12.5", "60"], temperature)
     assert not _fits(["60.5"], temperature)                           # out of range
     assert not _fits(["warm"], temperature) and not _fits(["nan"], temperature)
     assert not _fits([str(t) for t in range(11)], temperature)        # more than maxItems
     assert not _fits(["1"], {"type": "string"})                       # a schema it does not judge
+
+
+def test_the_kept_exception_reads_a_query_value_that_sends_nothing_as_an_absent_parameter():
+    """The second case schemathesis flagged there: ``temperature_c=1e-14`` with both masses negated as values that
+    never reach the wire, so the server saw a valid query and rightly answered 200."""
+    assert _sent_texts([]) == [] and _sent_texts(None) == [] and _sent_texts([None, 2.5]) == ["2.5"]
+    assert _sent_texts({}) == [""] and _sent_texts(1e-14) == ["1e-14"] and _sent_texts([1, 2]) == ["1", "2"]
+    parameters = _query_parameters()[("/api/v1/designs/{design_id}/setting-chart.svg", "get")]
+    mass, required = parameters["uav_mass_min_kg"]
+    assert not required and not _fits(_sent_texts({}), mass)          # sent as an empty text: still a failure
+    assert not _fits(["0"], mass) and _fits(["0.5"], mass)
+
+    class Meta:
+        @staticmethod
+        def is_negative_at(location):
+            return location == ParameterLocation.QUERY
+
+    def flagged(query):
+        return types.SimpleNamespace(meta=Meta(), path="/api/v1/designs/{design_id}/setting-chart.svg",
+                                     method="GET", query=query)
+
+    assert _query_fits_as_sent(flagged({"temperature_c": 1e-14, "uav_mass_min_kg": [], "uav_mass_max_kg": []}))
+    assert _query_fits_as_sent(flagged({"temperature_c": [None], "uav_mass_max_kg": None}))
+    assert not _query_fits_as_sent(flagged({"temperature_c": 1e-14, "uav_mass_min_kg": {}}))
+    assert not _query_fits_as_sent(flagged({"temperature_c": 61}))
