@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import multiprocessing.connection
 import os
 import time
 
@@ -102,7 +103,12 @@ def test_a_worker_still_warming_up_at_shutdown_is_stopped_not_waited_for():
 
     worker = run(scenario())
     assert worker._launched.wait(60)
-    worker._process.join(10)
+    # Not join(): the pool's own reaper thread waits for the process too, and whichever reaps it second finds no
+    # child and reads no exit code. The sentinel says it ended; the exit code then comes from either.
+    assert multiprocessing.connection.wait([worker._process.sentinel], 10), "still running 10 s after the close"
+    deadline_s = time.monotonic() + 10
+    while worker._process.exitcode is None and time.monotonic() < deadline_s:
+        time.sleep(0.01)
     assert worker._process.exitcode == -9, "killed while warming up (SIGKILL), not left to finish and exit"
 
 
