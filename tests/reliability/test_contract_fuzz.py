@@ -30,8 +30,8 @@ from valid requests on the wire. Schemathesis 4.32.5 already lets most of these 
 ``temperature_c=-4.3488169679111254e-45`` on ``GET /api/v1/designs/{design_id}/setting-chart.svg``, whose
 schema is an array of numbers in [-60, 60] or null. The bare value is a valid one-item array, and the
 server rightly answered 200. Later, on the same operation, ``temperature_c=1e-14`` came with both masses negated
-as empty arrays, which send nothing, so the server saw them absent (:func:`_sent_texts`). Each such case is
-counted in the run's figures.
+as values that send nothing (an empty array, or null items), so the server saw them absent (:func:`_sent_texts`).
+Each such case is counted in the run's figures.
 """
 
 from __future__ import annotations
