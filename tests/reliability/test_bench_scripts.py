@@ -76,14 +76,15 @@ def test_the_lean_http_client_reopens_a_connection_the_server_closed_while_it_wa
             self.wfile.write(b"{}")
             self.close_connection = True
 
-        def finish(self):
-            super().finish()
-            answered.release()
-
         def log_message(self, *args):
             pass
 
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), AnswerOnceThenClose)
+    class ClosingServer(http.server.ThreadingHTTPServer):
+        def shutdown_request(self, request):
+            super().shutdown_request(request)
+            answered.release()                  # only once the socket is closed, not when the answer is written
+
+    server = ClosingServer(("127.0.0.1", 0), AnswerOnceThenClose)
     threading.Thread(target=server.serve_forever, daemon=True).start()
     client = http_latency.LeanClient(f"http://127.0.0.1:{server.server_address[1]}", {}, 10)
     try:
