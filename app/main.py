@@ -19,7 +19,7 @@ from fastapi import Depends, FastAPI
 from starlette.concurrency import run_in_threadpool
 
 from app.api.access import AccessGate, authorize, document_access
-from app.api.router import api_router
+from app.api.router import API_ROOT, API_ROUTERS
 from app.api.routes import health
 from app.core import auth, migrate, openapi
 from app.core.arrival import StampArrival
@@ -28,6 +28,7 @@ from app.core.caller_limit import CallerInFlightLimit
 from app.core.config import Settings
 from app.core.db import BackgroundCheckpoints, LoopReader, create_db_engine, session_factory
 from app.core.errors import install_problem_handlers
+from app.core.flat_routes import add_flat
 from app.core.head import HeadAsGet
 from app.services.cords import base_catalog
 from app.services.dispatcher import BatchDispatcher
@@ -134,9 +135,11 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     install_problem_handlers(app)
     document_access(app)
     openapi.install(app)
-    app.include_router(health.router)
-    app.include_router(api_router)
-    app.include_router(web_router)
-    app.include_router(trade_study_pages)
+    # Flat, not included: an included router costs every request a resolution of its own (app.core.flat_routes).
+    add_flat(app, health.router)
+    for router in API_ROUTERS:
+        add_flat(app, router, API_ROOT)
+    add_flat(app, web_router)
+    add_flat(app, trade_study_pages)
     docs.install(app)
     return app

@@ -1,13 +1,13 @@
 from __future__ import annotations
 
-from fastapi import APIRouter
-
 from app.api.routes import (batches, calibrations, cord_tests, cords, design_plots, designs, field, health, keys,
                             simulations, sweeps, trade_studies)
 
-api_router = APIRouter(prefix="/api/v1")
-for module in (cords, simulations, designs, design_plots, field, batches, sweeps, cord_tests, calibrations,
-               trade_studies, keys):
-    api_router.include_router(module.router)
+#: Where the API's routes are.
+API_ROOT = "/api/v1"
 
-__all__ = ["api_router", "health"]
+#: The API's routers, in the order their routes are matched (and listed in the OpenAPI document).
+API_ROUTERS = tuple(module.router for module in (cords, simulations, designs, design_plots, field, batches, sweeps,
+                                                 cord_tests, calibrations, trade_studies, keys))
+
+__all__ = ["API_ROOT", "API_ROUTERS", "health"]

@@ -63,16 +63,9 @@ def concrete(path: str) -> str:
 
 
 def routes(client: TestClient) -> list[tuple[str, str]]:
-    """(method, path) of every FastAPI operation of the application (FastAPI >= 0.16x wraps included routers)."""
-    found = set()
-    for route in client.app.routes:
-        contexts = route.effective_route_contexts() if hasattr(route, "effective_route_contexts") else [route]
-        for context in contexts:
-            original = getattr(context, "original_route", context)
-            if isinstance(original, APIRoute):
-                path = getattr(context, "path_format", None) or original.path
-                found |= {(method, path) for method in original.methods}
-    return sorted(found)
+    """(method, path) of every FastAPI operation of the application (its routers are added flat)."""
+    return sorted({(method, route.path) for route in client.app.routes if isinstance(route, APIRoute)
+                   for method in route.methods})
 
 
 #: Bodies that cannot pass validation, so that a write that gets past the role check stops at a 422.
