@@ -67,6 +67,11 @@ def description(settings: Settings) -> str:
 """
 
 
+#: The application's routers with the prefix each is added at, in the order their routes are matched.
+ROUTERS = (("", health.router), *((API_ROOT, router) for router in API_ROUTERS), ("", web_router),
+           ("", trade_study_pages))
+
+
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or Settings()
     engine = create_db_engine(settings.database_url, checkpoints_in_background=True)
@@ -136,10 +141,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     document_access(app)
     openapi.install(app)
     # Flat, not included: an included router costs every request a resolution of its own (app.core.flat_routes).
-    add_flat(app, health.router)
-    for router in API_ROUTERS:
-        add_flat(app, router, API_ROOT)
-    add_flat(app, web_router)
-    add_flat(app, trade_study_pages)
+    for prefix, router in ROUTERS:
+        add_flat(app, router, prefix)
     docs.install(app)
     return app

@@ -12,21 +12,18 @@ from pydantic import BaseModel
 from starlette.routing import Mount
 
 from app.api.access import authorize
-from app.api.router import API_ROOT, API_ROUTERS
-from app.api.routes import health
+from app.api.router import API_ROOT
 from app.core import openapi
+from app.core.config import Settings
 from app.core.flat_routes import add_flat
 from app.core.strict_json import StrictJSONRoute
-from app.web.routes import router as web_router
-from app.web.trade_studies import router as trade_study_pages
+from app.main import ROUTERS, create_app
 
 
 def _service_shaped(flat: bool) -> FastAPI:
     """An application with the service's routers and application-wide settings, added flat or included."""
     app = FastAPI(dependencies=[Depends(authorize)], generate_unique_id_function=openapi.operation_id)
-    routers = [("", health.router), *((API_ROOT, router) for router in API_ROUTERS), ("", web_router),
-               ("", trade_study_pages)]
-    for prefix, router in routers:
+    for prefix, router in ROUTERS:
         if flat:
             add_flat(app, router, prefix)
         else:
@@ -101,13 +98,10 @@ def test_the_toy_router_documents_the_same_operations_flat_as_included():
 
 def test_the_service_application_has_only_plain_routes():
     """No included-router node is left for a request to resolve: what flat means."""
-    from app.core.config import Settings
-    from app.main import create_app
-
     app = create_app(Settings(database_url="sqlite://", worker_processes=0, warm_up_solver=False))
     api_routes = [route for route in app.routes if isinstance(route, APIRoute)]
     assert {type(route).__name__ for route in app.routes} <= {"APIRoute", "StrictJSONRoute", "Route", "Mount"}
-    assert sum(len(router.routes) for router in API_ROUTERS) <= len(api_routes)
+    assert sum(len(router.routes) for _, router in ROUTERS) <= len(api_routes)
     (design_post,) = [route for route in api_routes if route.path == f"{API_ROOT}/designs" and "POST" in route.methods]
     assert isinstance(design_post, StrictJSONRoute)
 
